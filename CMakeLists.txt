@@ -45,5 +45,7 @@ if(VDBNOISE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(VDBNOISE_BUILD_EXAMPLES)
+  # Only registers tests: they build examples/ against an installed copy of this build.
+  enable_testing()
   add_subdirectory(examples)
 endif()

@@ -1,4 +1,5 @@
-// vdbnoise field: any single noise sampled into the unit cube, mapped to density [0, 1].
+// vdbnoise field: any single noise sampled into the unit cube, mapped to density [0, 1], or
+// curl noise as a velocity grid with its normalised speed as density.
 
 #include "Commands.h"
 #include "NoiseOptions.h"
@@ -33,8 +34,21 @@ void addFieldCommand(CLI::App& app)
         ->capture_default_str();
     cmd->add_option("--low", f.low, "noise value mapped to density 0 (default: per noise)");
     cmd->add_option("--high", f.high, "noise value mapped to density 1 (default: per noise)");
-    cmd->callback([o] {
-        o->scene.field.noise = toNoiseSpec(o->noise);
+    // Curl noise (field only): a `velocity` grid over an FBm potential, density |v| / max |v|.
+    cmd->get_option("--noise")->description(
+        "perlin|fbm|turbulence|windy|wrinkled|dots|dots3d|marble|worley|curl");
+    CLI::Option* amplitude = cmd->add_option(
+        "--amplitude", f.amplitude,
+        "curl: potential scale; velocity = amplitude*frequency*curl (world units per second)");
+    amplitude->capture_default_str();
+    cmd->callback([o, amplitude] {
+        NoiseOptions noise = o->noise;
+        o->scene.field.curl = noise.noise == "curl";
+        if (o->scene.field.curl) noise.noise = "fbm";  // the potential's noise
+        if (!o->scene.field.curl && amplitude->count() > 0) {
+            throw UserError("--amplitude applies to --noise curl only");
+        }
+        o->scene.field.noise = toNoiseSpec(noise);
         resolveVolumeOptions(o->values, o->scene.volume);
         runSceneFromCli(o->scene, o->report);
     });

@@ -17,6 +17,7 @@ add_library(vdbnoise
   src/VdbFile.cc
   src/Slice.cc
   src/Field.cc
+  src/CurlField.cc
   src/Sampler.cc
   src/Scene.cc
   src/Worley.cc

@@ -102,3 +102,20 @@ if(TARGET vdbnoise_cli)
   endif()
 endif()
 
+# Curl noise through the sampler and `field --noise curl` (issue 5).
+vdbnoise_add_test(TestCurlField SOURCES TestCurlField.cc LABELS unit cli)
+# Blender loads the curl file's `velocity` grid (the name it looks for) and renders its density.
+if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
+  add_test(NAME Blender.WriteCurl
+           COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' field --noise curl --res 48 --quiet -o '${blender_dir}/curl.vdb'")
+  set_tests_properties(Blender.WriteCurl PROPERTIES FIXTURES_SETUP blender_curl LABELS blender)
+  add_test(NAME Blender.Render.curl
+           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_check.py" --
+                   "${blender_dir}/curl.vdb" "${blender_dir}/curl.png"
+                   --require density velocity --res 64 --samples 8)
+  set_tests_properties(Blender.Render.curl PROPERTIES
+    FIXTURES_REQUIRED blender_curl LABELS blender TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "render_check: OK"
+    FAIL_REGULAR_EXPRESSION "render_check: FAIL;Traceback")
+endif()

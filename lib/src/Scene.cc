@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <openvdb/tools/Prune.h>
+
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -130,7 +133,7 @@ void named(const Reader& r, const char* key, F&& f)
     }
 }
 
-void readNoise(Reader& r, NoiseSpec& n)
+void readNoise(Reader& r, NoiseSpec& n, bool* curl = nullptr)
 {
     std::string type = noiseTypeName(n.type), compat = n.fractal.compat == Compat::Pbrt ? "pbrt" : "default";
     std::string feature = worleyFeatureName(n.worley.feature), metric = worleyMetricName(n.worley.metric);
@@ -145,6 +148,9 @@ void readNoise(Reader& r, NoiseSpec& n)
     r.string("feature", feature);
     r.string("metric", metric);
     r.number("density", n.worley.density);
+    // Curl noise is a vector field over an FBm potential, not a NoiseType (fields only).
+    if (curl) *curl = type == "curl";
+    if (curl && *curl) type = noiseTypeName(NoiseType::FBm);
     named(r, "noise", [&] { n.type = parseNoiseType(type); });
     named(r, "feature", [&] { n.worley.feature = parseWorleyFeature(feature); });
     named(r, "metric", [&] { n.worley.metric = parseWorleyMetric(metric); });
@@ -265,7 +271,8 @@ Scene parseScene(const std::string& text)
     if (const json* f = r.object("field")) {
         Reader fr(*f, "field");
         FieldVolumeParams& p = s.field;
-        readNoise(fr, p.noise);
+        readNoise(fr, p.noise, &p.curl);
+        if (p.curl) fr.number("amplitude", p.amplitude);
         fr.number("frequency", p.frequency);
         fr.number("low", p.low);
         fr.number("high", p.high);
@@ -302,8 +309,13 @@ std::string sceneToJson(const Scene& s)
     } else {
         json f = noiseToJson(s.field.noise);
         f["frequency"] = s.field.frequency;
-        f["low"] = std::isnan(s.field.low) ? natural.lo : s.field.low;
-        f["high"] = std::isnan(s.field.high) ? natural.hi : s.field.high;
+        if (s.field.curl) {
+            f["noise"] = "curl";
+            f["amplitude"] = s.field.amplitude;
+        } else {
+            f["low"] = std::isnan(s.field.low) ? natural.lo : s.field.low;
+            f["high"] = std::isnan(s.field.high) ? natural.hi : s.field.high;
+        }
         doc["field"] = f;
     }
     return doc.dump();
@@ -340,10 +352,17 @@ void validate(const Scene& s)
         validate(s.field.noise);
         if (s.field.noise.type == NoiseType::Worley) validate(s.field.noise.worley);
         requirePositive("frequency", s.field.frequency);
-        const Interval natural = naturalRange(s.field.noise);
-        const double lo = std::isnan(s.field.low) ? natural.lo : s.field.low;
-        const double hi = std::isnan(s.field.high) ? natural.hi : s.field.high;
-        if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) throw ValueError("field needs low < high");
+        if (s.field.curl) {
+            if (!std::isnan(s.field.low) || !std::isnan(s.field.high)) {
+                throw ValueError("low and high do not apply to curl noise (density is |v| / max |v|)");
+            }
+            if (!std::isfinite(s.field.amplitude)) throw ValueError("amplitude must be finite");
+        } else {
+            const Interval natural = naturalRange(s.field.noise);
+            const double lo = std::isnan(s.field.low) ? natural.lo : s.field.low;
+            const double hi = std::isnan(s.field.high) ? natural.hi : s.field.high;
+            if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) throw ValueError("field needs low < high");
+        }
     } else {
         throw ValueError("unknown command '" + s.command + "'");
     }
@@ -422,6 +441,69 @@ FieldPtr makeNoiseVolumeField(const FieldVolumeParams& p)
     return clampField(affineField(noise, 1.0 / (hi - lo), -lo / (hi - lo)), 0.0, 1.0);
 }
 
+// -------------------------------------------------------------------------------------------------
+// Curl noise (`field --noise curl`): velocity over the whole domain, density = |v| / max |v|.
+
+namespace {
+
+/// Samples curl-noise velocity at every active voxel of block and returns {density, velocity};
+/// stats are updated to describe the velocity sampling.
+openvdb::GridCPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGrid& block,
+                               const SamplerSettings& settings, SamplerStats& stats)
+{
+    const auto start = std::chrono::steady_clock::now();
+    // Velocity (12 bytes), its float topology copy and the density (4 bytes each) per voxel.
+    const uint64_t estimate = block.activeVoxelCount() * 20 + (uint64_t(1) << 20);
+    const uint64_t limit = settings.maxMemoryBytes ? settings.maxMemoryBytes : defaultMemoryLimit();
+    if (estimate > limit) {
+        std::ostringstream m;
+        m.precision(3);
+        m << "memory estimate " << double(estimate) / double(1ull << 30) << " GiB exceeds the limit of "
+          << double(limit) / double(1ull << 30) << " GiB (lower --res or raise --max-memory)";
+        throw ValueError(m.str());
+    }
+    const VectorFieldPtr field = curlVelocityField(p.noise.fractal, p.frequency, p.amplitude);
+    openvdb::Vec3SGrid::Ptr velocity = sampleVectorField(*field, block, settings);
+    velocity->setName("velocity");
+    velocity->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+
+    // Density: the speed normalised by its maximum (exact, so independent of the thread count).
+    double maxSpeed = 0;
+    for (auto it = velocity->cbeginValueOn(); it; ++it) {
+        maxSpeed = std::max(maxSpeed, openvdb::Vec3d(*it).length());
+    }
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setTransform(velocity->transform().copy());
+    density->setName("density");
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    if (maxSpeed > 0) {
+        density->tree().topologyUnion(velocity->tree());
+        for (auto leaf = density->tree().beginLeaf(); leaf; ++leaf) {
+            const auto* v = velocity->tree().probeConstLeaf(leaf->origin());
+            for (openvdb::Index n = 0; n < openvdb::FloatTree::LeafNodeType::SIZE; ++n) {
+                if (!leaf->isValueOn(n)) continue;
+                const float d = float(openvdb::Vec3d(v->getValue(n)).length() / maxSpeed);
+                if (d > settings.cutoff) leaf->setValueOn(n, d);
+                else leaf->setValueOff(n, 0.0f);
+            }
+        }
+        openvdb::tools::pruneInactive(density->tree());
+    }
+    density->insertMeta(meta::kMaxSpeed, openvdb::DoubleMetadata(maxSpeed));
+
+    stats.octaves = octaveCount(glm::dvec3(settings.voxelSize * p.frequency, 0.0, 0.0),
+                                glm::dvec3(0.0), p.noise.fractal);
+    stats.voxelsEvaluated = velocity->activeVoxelCount();
+    stats.leavesEvaluated = velocity->tree().leafCount();
+    stats.voxelsActive = density->activeVoxelCount();
+    stats.tiles = 0;
+    stats.memoryEstimate += estimate;
+    stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return {density, velocity};
+}
+
+}  // namespace
+
 SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interrupter)
 {
     validate(scene);
@@ -437,9 +519,10 @@ SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interru
     settings.threaded = v.threads != 1;
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
+    const bool curl = scene.command == "field" && scene.field.curl;
     FieldPtr density;
     if (scene.command == "cloud") density = makeCloudField(scene.cloud);
-    else if (scene.command == "marble") density = constantField(1.0);
+    else if (scene.command == "marble" || curl) density = constantField(1.0);
     else density = makeNoiseVolumeField(scene.field);
 
     SceneResult result;
@@ -463,6 +546,7 @@ SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interru
         result.density.octaves = n;
         grids.push_back(c);
     }
+    if (curl) grids = curlGrids(scene.field, *grid, settings, result.density);
 
     const std::string parameters = sceneToJson(scene);
     const int64_t seed = scene.command == "cloud"    ? scene.cloud.seed

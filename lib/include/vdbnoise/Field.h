@@ -138,4 +138,12 @@ FieldPtr affineField(FieldPtr v, double scale, double shift);
 VectorFieldPtr marbleColorField(const MarbleParams& params, double frequency,
                                 Precision precision = Precision::Float);
 
+/// Curl-noise velocity (Bridson et al. 2007) in world units per unit time for a `velocity` grid:
+/// v(p) = amplitude·frequency·curlNoise(frequency·p, n, fractal), the exact world-space curl of
+/// the potential amplitude·curlPotential(frequency·p) (so divergence-free; amplitude is in world
+/// units² per unit time, and amplitude = 1/frequency gives curlNoise's own magnitude), with
+/// n = octaveCount of the footprint voxelSize·frequency as in noiseField.
+VectorFieldPtr curlVelocityField(const FractalParams& fractal, double frequency,
+                                 double amplitude = 1.0, Precision precision = Precision::Float);
+
 }  // namespace vdbnoise

@@ -83,6 +83,13 @@ struct FieldVolumeParams {
     double low = std::numeric_limits<double>::quiet_NaN();
     /// Noise value mapped to density 1 (NaN: the natural upper end).
     double high = std::numeric_limits<double>::quiet_NaN();
+    /// Curl noise (noise "curl") instead of noise.type: a Vec3SGrid `velocity` from
+    /// curlVelocityField over the potential FBm noise.fractal, and `density` = |v| / max |v|
+    /// (low and high must stay NaN).
+    bool curl = false;
+    /// Curl only: scale of the potential; velocity = amplitude·frequency·curlNoise, in world
+    /// units per unit time.
+    double amplitude = 1.0;
 };
 
 /// A complete, resolved description of one output file.
