@@ -11,6 +11,7 @@ option(VDBNOISE_BUILD_TESTS "Build the unit and end-to-end tests" ${VDBNOISE_IS_
 option(VDBNOISE_BUILD_EXAMPLES "Build the examples" ${VDBNOISE_IS_TOP_LEVEL})
 option(VDBNOISE_BUILD_BENCH "Build the benchmarks" ${VDBNOISE_IS_TOP_LEVEL})
 option(VDBNOISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VDBNOISE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; implies VDBNOISE_SANITIZE)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,10 +26,24 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 # double kernels reproduce pbrt bit for bit and every SIMD path gives the same bits.
 add_library(vdbnoise_options INTERFACE)
 target_compile_options(vdbnoise_options INTERFACE -Wall -Wextra -ffp-contract=off)
+if(VDBNOISE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VDBNOISE_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  set(VDBNOISE_SANITIZE ON)
+  # Coverage instrumentation for everything the fuzzers reach; the fuzz targets link libFuzzer.
+  target_compile_options(vdbnoise_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 if(VDBNOISE_SANITIZE)
+  # Every report is fatal (UBSan included), with frames for readable stacks.
   target_compile_options(vdbnoise_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                    -fno-sanitize-recover=undefined)
+                                                    -fno-sanitize-recover=all)
   target_link_options(vdbnoise_options INTERFACE -fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # Third-party headers UBSan must not instrument (each entry explained in the file).
+    target_compile_options(vdbnoise_options INTERFACE
+                           -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer-ignorelist.txt)
+  endif()
 endif()
 
 include(GNUInstallDirs)
@@ -43,6 +58,9 @@ if(VDBNOISE_BUILD_TESTS)
 endif()
 if(VDBNOISE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(VDBNOISE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(VDBNOISE_BUILD_EXAMPLES)
   # Only registers tests: they build examples/ against an installed copy of this build.

@@ -7,6 +7,23 @@
 
 namespace vdbnoise::cli {
 
+namespace {
+
+/// A cell as it may appear in a one-line message: control and non-ASCII bytes as '?', at most
+/// 40 characters.
+std::string printableCell(const std::string& cell)
+{
+    std::string out;
+    for (const char ch : cell) {
+        if (out.size() == 40) return out + "...";
+        const unsigned char c = static_cast<unsigned char>(ch);
+        out += c < 0x20 || c >= 0x7f ? '?' : ch;
+    }
+    return out;
+}
+
+}  // namespace
+
 std::vector<std::string> splitCsvLine(const std::string& line)
 {
     std::vector<std::string> fields;
@@ -67,8 +84,8 @@ bool CsvReader::next(std::vector<double>& values)
             errno = 0;
             const double v = f.empty() ? 0.0 : std::strtod(begin, &end);
             if (f.empty() || end != begin + f.size()) {
-                throw UserError(where + ", column '" + mHeader[i] + "': '" + f +
-                                "' is not a number");
+                throw UserError(where + ", column '" + printableCell(mHeader[i]) + "': '" +
+                                printableCell(f) + "' is not a number");
             }
             values[i] = v;  // ERANGE overflow gives ±inf, which the noise maps to 0
         }

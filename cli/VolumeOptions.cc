@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sys/resource.h>
 
 namespace vdbnoise::cli {
 
@@ -76,6 +77,10 @@ void runSceneFromCli(const Scene& scene, const ReportOptions& report)
         std::printf("octaves used       %.3f\n", s.octaves);
         std::printf("memory estimate    %.1f MiB\n", double(s.memoryEstimate) / (1 << 20));
         std::printf("sampling seconds   %.3f\n", s.seconds);
+        struct rusage usage {};
+        if (::getrusage(RUSAGE_SELF, &usage) == 0) {  // ru_maxrss: KiB on Linux
+            std::printf("peak memory        %.1f MiB (resident, whole run)\n", double(usage.ru_maxrss) / 1024);
+        }
     }
     if (!report.quiet) {
         std::fprintf(stderr, "vdbnoise: wrote %s (%llu active voxels, %.1f%% of %llu evaluated, %.2f s)\n",

@@ -5,6 +5,7 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/version.h"
 
+#include <csignal>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -13,9 +14,12 @@ namespace {
 
 int fail(const std::string& message)
 {
+    // One printable line: newlines become spaces, other control bytes '?'.
     std::string line = message;
-    for (char& c : line)
-        if (c == '\n') c = ' ';
+    for (char& c : line) {
+        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+        else if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';
+    }
     std::cerr << "vdbnoise: error: " << line << std::endl;
     return 1;
 }
@@ -24,6 +28,9 @@ int fail(const std::string& message)
 
 int main(int argc, char** argv)
 {
+    // A write past a file size limit (ulimit -f) then fails with EFBIG, reported as an error,
+    // instead of killing the process with SIGXFSZ.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"vdbnoise " VDBNOISE_VERSION_STRING
                  ": procedural noise (Perlin, FBm, Worley, pbrt textures) sampled into sparse "
                  "OpenVDB volumes"};

@@ -9,6 +9,7 @@ packages=(
   libopenexr-dev libimath-dev libtbb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev
   libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
   python3-numpy python3-matplotlib
 )
 if [[ "${1:-}" == "--with-blender" ]]; then

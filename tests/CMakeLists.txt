@@ -23,8 +23,28 @@ function(vdbnoise_add_test name)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  # The labels are set by a script run after the discovered tests are added: a list of labels
+  # passed through gtest_discover_tests' PROPERTIES would arrive split, keeping only the first.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_LIST ${name}_TESTS)
+  set(labels_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_script}"
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_script}")
+  foreach(label ${labels})
+    set_property(GLOBAL APPEND PROPERTY VDBNOISE_TEST_TARGETS_${label} ${name})
+  endforeach()
 endfunction()
+
+# Writes targets-<label>.txt into the build's tests/ directory: the test programs of each label,
+# for scripts that build only some of them (.ci/sanitize.sh). Runs once this file is done.
+function(vdbnoise_write_test_targets)
+  foreach(label unit cli badinput stress)
+    get_property(targets GLOBAL PROPERTY VDBNOISE_TEST_TARGETS_${label})
+    string(REPLACE ";" "\n" lines "${targets}")
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/targets-${label}.txt" "${lines}\n")
+  endforeach()
+endfunction()
+cmake_language(DEFER CALL vdbnoise_write_test_targets)
 
 vdbnoise_add_test(TestPerlin SOURCES TestPerlin.cc)
 vdbnoise_add_test(TestFractal SOURCES TestFractal.cc)
@@ -52,6 +72,11 @@ vdbnoise_add_test(TestGradient SOURCES TestGradient.cc)
 vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
+endif()
+# Reliability: the CLI on bad input (one ctest per case), numerical stress, determinism and load.
+if(TARGET vdbnoise_cli)
+  vdbnoise_add_test(TestCliBadInput SOURCES TestCliBadInput.cc LABELS cli badinput)
+  vdbnoise_add_test(TestStress SOURCES TestStress.cc LABELS stress)
 endif()
 # Slices, info and safe reading (issue 5); the library and CLI through one test program.
 if(TARGET vdbnoise_cli)

@@ -220,9 +220,13 @@ Scene parseScene(const std::string& text)
     json doc;
     try {
         doc = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, or out_of_range for a number beyond double ("1e400"); the message quotes
+        // the input, so it is clipped and made printable.
         std::string what = e.what();
         if (what.size() > 200) what = what.substr(0, 200) + "...";
+        for (char& c : what)
+            if ((unsigned char)c < 0x20 || (unsigned char)c >= 0x7f) c = '?';
         throw ValueError("scene: not valid JSON: " + what);
     }
     Scene s;
@@ -291,7 +295,6 @@ std::string sceneToJson(const Scene& s)
              {"output", s.volume.output},
              {"res", s.volume.res},
              {"voxel_size", s.volume.voxelSize},
-             {"threads", s.volume.threads},
              {"max_memory_gib", s.volume.maxMemoryGiB},
              {"compression", compressionName(s.volume.compression)},
              {"half", s.volume.half}};
@@ -326,6 +329,12 @@ void validate(const Scene& s)
     const VolumeSettings& v = s.volume;
     if (v.res < 1 || v.res > 65536) throw ValueError("res must be in [1, 65536], got " + std::to_string(v.res));
     if (!(std::isfinite(v.voxelSize) && v.voxelSize >= 0)) throw ValueError("voxel size must be >= 0 (0: 1/res)");
+    if (v.voxelSize > 0 && v.voxelSize < kMinVoxelSize) {
+        std::ostringstream m;
+        m << "voxel size " << v.voxelSize << " is below " << kMinVoxelSize
+          << ", the smallest an OpenVDB transform can represent";
+        throw ValueError(m.str());
+    }
     if (!(std::isfinite(v.maxMemoryGiB) && v.maxMemoryGiB >= 0)) throw ValueError("max memory must be >= 0 GiB");
     if (v.threads < 0) throw ValueError("threads must be >= 0");
     if (s.command == "cloud") {

@@ -21,6 +21,19 @@
 #include <limits>
 #include <sstream>
 
+// GCC defines __SANITIZE_ADDRESS__ under -fsanitize=address; clang only answers __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VDBNOISE_HAS_ASAN 1
+#endif
+#endif
+#ifndef VDBNOISE_HAS_ASAN
+#define VDBNOISE_HAS_ASAN 0
+#endif
+#if defined(__SANITIZE_ADDRESS__) || VDBNOISE_HAS_ASAN
+#include <sanitizer/common_interface_defs.h>
+#endif
+
 namespace vdbnoise {
 
 namespace {
@@ -130,8 +143,16 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
     if (!in) {
         OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
     }
-    openvdb::io::Stream stream(in, /*delayLoad=*/false);
-    openvdb::GridPtrVecPtr grids = stream.getGrids();
+    // A read past the end throws at once: OpenVDB does not check its stream after each read, so
+    // a file cut short would otherwise hand it uninitialised sizes to allocate (gigabytes, slowly).
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    openvdb::GridPtrVecPtr grids;
+    try {
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
+        grids = stream.getGrids();
+    } catch (const std::ios_base::failure&) {
+        OPENVDB_THROW(openvdb::IoError, "the data ends early or a size field is wrong");
+    }
     if (in.fail() || !grids) {
         OPENVDB_THROW(openvdb::IoError, "the data ends early or a size field is wrong");
     }
@@ -142,7 +163,7 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
 }
 
 /// Virtual memory the process maps now, in bytes (0 if unknown).
-size_t currentVirtualMemory() {
+[[maybe_unused]] size_t currentVirtualMemory() {
     std::FILE* f = std::fopen("/proc/self/statm", "r");
     if (!f) return 0;
     unsigned long pages = 0;
@@ -161,11 +182,27 @@ size_t currentVirtualMemory() {
         ::dup2(devNull, STDERR_FILENO);
     }
     // A crash here is expected on corrupt input: no core file.
+#if defined(__SANITIZE_ADDRESS__) || VDBNOISE_HAS_ASAN
+    // Under the sanitizers, reports of this child (OpenVDB failing on a corrupt file, e.g. a
+    // corrupt size asking for petabytes) go to "<log_path>.vdb-reader.<pid>" when reports go to
+    // files, so that .ci/sanitize.sh can tell them from reports about our own code.
+    if (const char* reportPath = __sanitizer_get_report_path()) {
+        std::string base = reportPath;
+        const size_t dot = base.find_last_of('.');
+        if (dot != std::string::npos && dot + 1 < base.size() &&
+            base.find_first_not_of("0123456789", dot + 1) == std::string::npos) {
+            base.erase(dot);  // the parent's ".<pid>"
+        }
+        if (!base.empty() && base != "stderr" && base != "stdout") {
+            __sanitizer_set_report_path((base + ".vdb-reader").c_str());
+        }
+    }
+#endif
     struct rlimit noCore = {0, 0};
     ::setrlimit(RLIMIT_CORE, &noCore);
     // A corrupt size field must fail as bad_alloc, not exhaust the machine: allow what a valid
     // file of this size could need (in-memory grids are at most a few ten times the file size).
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || VDBNOISE_HAS_ASAN
     // AddressSanitizer reserves address space as it goes; a limit would read as corruption.
     const size_t vm = 0;
 #else
@@ -189,7 +226,8 @@ size_t currentVirtualMemory() {
     try {
         const openvdb::GridPtrVecPtr grids = readGridsUnchecked(path);
         // Never destroy the grids in the child: freeing them can wait forever on TBB state
-        // inherited from the parent (seen as a rare hang); _exit releases everything.
+        // inherited from the parent (seen as a rare hang); _exit releases everything (and skips
+        // LeakSanitizer, which runs at exit).
         new openvdb::GridPtrVecPtr(grids);
         if (!gridName.empty() && !findGrid(*grids, gridName)) {
             code = kChildNoSuchGrid;

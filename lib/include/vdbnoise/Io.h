@@ -28,7 +28,11 @@ inline constexpr const char* kMaxSpeed = "vdbnoise_max_speed";  ///< curl: |v| a
 void checkWritable(const std::string& path);
 
 /// Writes grids to path atomically: into a temporary file in the same directory, renamed over
-/// path only when complete, so no partial file is ever visible. Throws openvdb::IoError.
+/// path only when complete, so no partial file is ever visible. Throws openvdb::IoError, naming
+/// the cause, when any byte cannot be written (full disk, file size limit); the temporary file is
+/// removed. Deterministic: the header's UUID, which OpenVDB draws at random, is replaced by a
+/// 128-bit hash of every other byte of the file (a version-8 UUID), so the same grids and options
+/// give the same file, byte for byte.
 void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
               const WriteOptions& options = {}, const openvdb::MetaMap& fileMetadata = {});
 

@@ -17,9 +17,10 @@
 
 namespace vdbnoise {
 
-/// Smallest voxel size: OpenVDB treats a linear map whose determinant is below 1e-15 as
-/// singular, so voxels must be at least 1e-5 (the cube root) on a side.
-inline constexpr double kMinVoxelSize = 1e-5;
+/// Smallest voxel size: OpenVDB refuses a linear map whose determinant is below 3e-15 (three times
+/// its double tolerance; math/Maps.h), i.e. voxels under ∛3e-15 ≈ 1.442e-5 on a side; 1.5e-5
+/// leaves a margin and still admits the unit cube at 65536 voxels per axis (1/65536 ≈ 1.53e-5).
+inline constexpr double kMinVoxelSize = 1.5e-5;
 
 /// Where and how a field is sampled.
 struct SamplerSettings {

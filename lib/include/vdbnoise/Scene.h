@@ -111,6 +111,7 @@ struct Scene {
 Scene parseScene(const std::string& json);
 
 /// The resolved scene as JSON (every parameter, defaults included); parseScene reads it back.
+/// The thread count is left out: it does not change the result, and files must not depend on it.
 std::string sceneToJson(const Scene& scene);
 
 /// Checks every value of a scene; throws ValueError naming the first bad one.

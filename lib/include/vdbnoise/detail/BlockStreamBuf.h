@@ -1,0 +1,78 @@
+#pragma once
+
+/// @file detail/BlockStreamBuf.h
+/// @brief A stream buffer that gathers writes into large blocks for another stream buffer (not
+///        API). OpenVDB writes a grid leaf by leaf (about 2 KiB each) and libstdc++'s filebuf
+///        passes any write over 1 KiB straight to writev, so a 256³ grid costs ~33 000 system
+///        calls; through this buffer it costs one per block.
+
+#include <algorithm>
+#include <cstddef>
+#include <ios>
+#include <streambuf>
+#include <vector>
+
+namespace vdbnoise::detail {
+
+/// Buffers output in blocks of `block` bytes and hands each full block to sink; seeks and sync
+/// flush first, so tellp/seekp (OpenVDB patches grid offsets) see the sink's positions.
+class BlockStreamBuf final : public std::streambuf {
+public:
+    explicit BlockStreamBuf(std::streambuf* sink, std::size_t block = std::size_t(4) << 20)
+        : mSink(sink), mBuffer(block)
+    {
+        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+    }
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        if (!flushBlock()) return traits_type::eof();
+        if (!traits_type::eq_int_type(c, traits_type::eof())) {
+            *pptr() = traits_type::to_char_type(c);
+            pbump(1);
+        }
+        return traits_type::not_eof(c);
+    }
+
+    std::streamsize xsputn(const char* s, std::streamsize n) override
+    {
+        std::streamsize done = 0;
+        while (done < n) {
+            if (pptr() == epptr() && !flushBlock()) return done;
+            const std::streamsize k = std::min<std::streamsize>(epptr() - pptr(), n - done);
+            traits_type::copy(pptr(), s + done, std::size_t(k));
+            pbump(int(k));
+            done += k;
+        }
+        return done;
+    }
+
+    int sync() override { return flushBlock() && mSink->pubsync() == 0 ? 0 : -1; }
+
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!flushBlock()) return pos_type(off_type(-1));
+        return mSink->pubseekoff(off, dir, which);
+    }
+
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+    {
+        if (!flushBlock()) return pos_type(off_type(-1));
+        return mSink->pubseekpos(pos, which);
+    }
+
+private:
+    bool flushBlock()
+    {
+        const std::streamsize n = pptr() - pbase();
+        if (n > 0 && mSink->sputn(pbase(), n) != n) return false;
+        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+        return true;
+    }
+
+    std::streambuf* mSink;
+    std::vector<char> mBuffer;
+};
+
+}  // namespace vdbnoise::detail
