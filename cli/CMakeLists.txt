@@ -14,6 +14,7 @@ add_executable(vdbnoise_cli
   PointsCommand.cc
   SliceCommand.cc
   InfoCommand.cc
+  HeapTuning.cc
 )
 set_target_properties(vdbnoise_cli PROPERTIES OUTPUT_NAME vdbnoise)
 target_link_libraries(vdbnoise_cli PRIVATE vdbnoise::vdbnoise CLI11::CLI11 vdbnoise_options)

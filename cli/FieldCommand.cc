@@ -41,8 +41,13 @@ void addFieldCommand(CLI::App& app)
         "--amplitude", f.amplitude,
         "curl: potential scale; velocity = amplitude*frequency*curl (world units per second)");
     amplitude->capture_default_str();
-    cmd->callback([o, amplitude] {
+    CLI::Option* bias = cmd->get_option("--octave-bias");
+    cmd->callback([o, amplitude, bias] {
         NoiseOptions noise = o->noise;
+        // Turbulence and wrinkled default to their own measured best bias (Fractal.h).
+        if ((noise.noise == "turbulence" || noise.noise == "wrinkled") && bias->count() == 0) {
+            noise.bias = kGridTurbulenceOctaveBias;
+        }
         o->scene.field.curl = noise.noise == "curl";
         if (o->scene.field.curl) noise.noise = "fbm";  // the potential's noise
         if (!o->scene.field.curl && amplitude->count() > 0) {

@@ -1,6 +1,7 @@
 // vdbnoise: command-line front end of the library. Parses, reports and calls the library.
 
 #include "Commands.h"
+#include "HeapTuning.h"
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/version.h"
@@ -31,6 +32,12 @@ int main(int argc, char** argv)
     // A write past a file size limit (ulimit -f) then fails with EFBIG, reported as an error,
     // instead of killing the process with SIGXFSZ.
     std::signal(SIGXFSZ, SIG_IGN);
+    if (argc > 1) {
+        const std::string command = argv[1];
+        if (command == "cloud" || command == "marble" || command == "field" || command == "run") {
+            vdbnoise::cli::tuneHeapForVolumes();
+        }
+    }
     CLI::App app{"vdbnoise " VDBNOISE_VERSION_STRING
                  ": procedural noise (Perlin, FBm, Worley, pbrt textures) sampled into sparse "
                  "OpenVDB volumes"};

@@ -22,6 +22,8 @@ add_library(vdbnoise
   src/Scene.cc
   src/Worley.cc
   src/Batch.cc
+  src/LeafKernels.cc
+  src/WorleyLeaf.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)
 target_include_directories(vdbnoise PUBLIC
@@ -33,6 +35,24 @@ target_link_libraries(vdbnoise PUBLIC glm::glm OpenVDB::openvdb TBB::tbb
 target_compile_options(vdbnoise INTERFACE -ffp-contract=off)
 target_compile_features(vdbnoise PUBLIC cxx_std_17)
 set_target_properties(vdbnoise PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Leaf kernels (detail/LeafKernels.h): src/LeafKernels.inl compiled once per instruction set and
+# chosen at run time, so the binary runs on any x86-64 and uses AVX-512 where it exists. Only IEEE
+# arithmetic without contraction (-ffp-contract=off above), so every variant gives the same bits
+# (-fno-math-errno only lets √ and floor vectorise; the kernels never read errno).
+set(vdbnoise_kernel_sources src/LeafKernelsScalar.cc src/LeafKernelsSse2.cc)
+set_source_files_properties(src/LeafKernelsScalar.cc PROPERTIES COMPILE_OPTIONS
+  "-O3;-fno-math-errno;$<IF:$<CXX_COMPILER_ID:GNU>,-fno-tree-vectorize;-fno-tree-slp-vectorize,-fno-vectorize;-fno-slp-vectorize>")
+set_source_files_properties(src/LeafKernelsSse2.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  list(APPEND vdbnoise_kernel_sources src/LeafKernelsAvx2.cc src/LeafKernelsAvx512.cc)
+  set_source_files_properties(src/LeafKernelsAvx2.cc PROPERTIES COMPILE_OPTIONS
+    "-O3;-fno-math-errno;-mavx2;-mpopcnt;-mbmi;-mbmi2")
+  set_source_files_properties(src/LeafKernelsAvx512.cc PROPERTIES COMPILE_OPTIONS
+    "-O3;-fno-math-errno;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mpopcnt;-mbmi;-mbmi2;-mprefer-vector-width=512")
+  target_compile_definitions(vdbnoise PRIVATE VDBNOISE_HAVE_AVX2_KERNELS=1 VDBNOISE_HAVE_AVX512_KERNELS=1)
+endif()
+target_sources(vdbnoise PRIVATE ${vdbnoise_kernel_sources})
 
 # Slices: OpenEXR's C++ API and libpng, private (a static library still exports them as
 # link-only dependencies, which the package config finds).

@@ -238,8 +238,9 @@ TEST_F(CliVolume, BadInputFailsCleanlyWithoutAFile)
 TEST_F(CliVolume, InterruptedRunExits130AndLeavesNoFile)
 {
     const std::string out = path("big.vdb");
-    // SIGINT a run that takes a few seconds; the sampler checks the interrupter per 64 leaves.
-    const auto r = runShell("'" + std::string(VDBNOISE_CLI) + "' cloud --res 256 --quiet -o '" + out +
+    // SIGINT a run that takes a few seconds (res 512: ~3 s with the leaf kernels); the sampler
+    // checks the interrupter per 64 leaves.
+    const auto r = runShell("'" + std::string(VDBNOISE_CLI) + "' cloud --res 512 --quiet -o '" + out +
                             "' & pid=$!; sleep 0.5; kill -INT $pid; wait $pid");
     EXPECT_EQ(r.exitCode, 130) << r.err;
     EXPECT_TRUE(files().empty()) << "left behind: " << (files().empty() ? "" : files()[0]);

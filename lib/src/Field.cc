@@ -1,8 +1,10 @@
 #include "vdbnoise/Field.h"
 
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -62,6 +64,26 @@ void axisDistanceRange(const Box& box, const glm::dvec3& c, const glm::dvec3& sc
     }
 }
 
+/// The world coordinate of voxel t of a leaf on axis a, as LeafPoints::point computes it.
+inline double leafCoordinate(const LeafPoints& leaf, int a, int t)
+{
+    return leaf.origin[a] + leaf.voxelSize * double(t);
+}
+
+/// For y(v) non-decreasing in v: the largest v found (down from guess) with y(v) ≤ threshold,
+/// or NaN when none is found quickly. Inputs at or below it map to at most threshold, so a child
+/// may return anything not above it there.
+template <typename F>
+double inverseThreshold(F&& y, double guess, double threshold)
+{
+    if (!std::isfinite(guess)) return std::numeric_limits<double>::quiet_NaN();
+    for (int i = 0; i < 64; ++i) {
+        if (y(guess) <= threshold) return guess;
+        guess = std::nextafter(guess, -kInf);
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
 // ---------------------------------------------------------------------------------------------
 // Leaves
 
@@ -75,9 +97,18 @@ public:
     }
     Interval bound(const Box&, double) const override { return {mValue, mValue}; }
 
+    double value() const { return mValue; }
+
 private:
     double mValue;
 };
+
+/// The value of a constant field, or NaN for any other field.
+double constantValue(const FieldPtr& f)
+{
+    const auto* c = dynamic_cast<const ConstantField*>(f.get());
+    return c ? c->value() : std::numeric_limits<double>::quiet_NaN();
+}
 
 class CoordinateField final : public Field {
 public:
@@ -86,6 +117,13 @@ public:
         if (axis < 0 || axis > 2) throw ValueError("coordinate axis must be 0, 1 or 2");
     }
     double evaluate(const glm::dvec3& p, double) const override { return p[mAxis]; }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            const int t = mAxis == 0 ? n >> 6 : mAxis == 1 ? (n >> 3) & 7 : n & 7;
+            out[n] = leafCoordinate(leaf, mAxis, t);
+        }
+    }
     Interval bound(const Box& box, double) const override { return {box.min[mAxis], box.max[mAxis]}; }
 
 private:
@@ -105,6 +143,10 @@ public:
 
     double evaluate(const glm::dvec3& p, double voxelSize) const override
     {
+        if (usesGridKernel()) {
+            // The float grid kernel for one voxel (detail/LeafKernels.h): evaluateLeaf's bits.
+            return detail::evaluateFractalPlan(plan(voxelSize), p * mFrequency + mOffset);
+        }
         double out[3];
         vdbnoise::evaluate(mSpec, p * mFrequency + mOffset, footprint(voxelSize), glm::dvec3(0.0),
                            mPrecision, out);
@@ -113,6 +155,14 @@ public:
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        if (usesGridKernel()) {
+            double q[3][kLeafDim];
+            for (int a = 0; a < 3; ++a)
+                for (int t = 0; t < kLeafDim; ++t)
+                    q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+            detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out);
+            return;
+        }
         const NoiseType t = mSpec.type;
         if (t != NoiseType::FBm && t != NoiseType::Turbulence && t != NoiseType::Wrinkled &&
             t != NoiseType::Perlin) {
@@ -128,6 +178,21 @@ public:
             out[i] = mPrecision == Precision::Double ? evaluateAt<double>(q, n, lattice)
                                                      : evaluateAt<float>(q, n, lattice);
         }
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (!usesGridKernel()) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        // Octaves stop once the partial sums plus every remaining octave's amplitude stay at or
+        // below threshold over the whole leaf.
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out, threshold);
     }
 
     Interval bound(const Box&, double voxelSize) const override
@@ -173,6 +238,43 @@ private:
         return glm::dvec3(voxelSize * mFrequency, 0.0, 0.0);
     }
 
+    /// Float Perlin and its fractals run on the grid kernel, point and leaf alike.
+    bool usesGridKernel() const
+    {
+        const NoiseType t = mSpec.type;
+        return mPrecision == Precision::Float &&
+               (t == NoiseType::Perlin || t == NoiseType::FBm || t == NoiseType::Turbulence ||
+                t == NoiseType::Wrinkled);
+    }
+
+    /// The fractal plan for a voxel size, cached per thread (a leaf costs less than a plan).
+    const detail::FractalPlan& plan(double voxelSize) const
+    {
+        struct Entry {
+            uint64_t field = 0;
+            double voxelSize = 0;
+            detail::FractalPlan plan;
+        };
+        thread_local Entry cache[4];
+        thread_local unsigned next = 0;
+        for (const Entry& e : cache)
+            if (e.field == mId && e.voxelSize == voxelSize) return e.plan;
+        Entry& e = cache[next++ % 4];
+        const double n = octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+        const NoiseType t = mSpec.type == NoiseType::Wrinkled ? NoiseType::Turbulence : mSpec.type;
+        e.plan = detail::makeFractalPlan(t, n, mSpec.fractal);
+        e.field = mId;
+        e.voxelSize = voxelSize;
+        return e.plan;
+    }
+
+    /// Unique per field object (ids are never reused, unlike addresses).
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
+
     template <typename Real>
     double evaluateAt(const glm::dvec3& q, double n, const glm::ivec3& lattice) const
     {
@@ -187,18 +289,35 @@ private:
     double mFrequency;
     glm::dvec3 mOffset;
     Precision mPrecision;
+    uint64_t mId = nextId();
 };
 
 class WorleyField final : public Field {
 public:
     WorleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
-        : mParams(params), mFrequency(frequency), mOffset(offset)
+        : mParams(params), mFrequency(frequency), mOffset(offset),
+          mProcess((validate(params), params.density), params.seed)
     {
-        validate(params);
     }
     double evaluate(const glm::dvec3& p, double) const override
     {
         return worley(p * mFrequency + mOffset, mParams);
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // The leaf-coherent exact search: the same distances as worley() at each voxel.
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const int k = worleyOrder(mParams.feature);
+        double dist[kWorleyMaxOrder * kLeafVoxels];
+        detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist);
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            out[n] = mParams.feature == WorleyFeature::F2MinusF1
+                         ? dist[kLeafVoxels + n] - dist[n]
+                         : dist[(k - 1) * kLeafVoxels + n];
+        }
     }
     Interval bound(const Box&, double) const override { return {0.0, kInf}; }
 
@@ -206,6 +325,7 @@ private:
     WorleyParams mParams;
     double mFrequency;
     glm::dvec3 mOffset;
+    WorleyPointProcess mProcess;
 };
 
 class WorleyFbmField final : public Field {
@@ -236,8 +356,36 @@ public:
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        // evaluateAt for all voxels at once, each octave by the leaf-coherent exact search.
         const double n = octaves(leaf.voxelSize);
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluateAt(leaf.point(i) * mFrequency + mOffset, n);
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const int maxOct = std::clamp(mFractal.maxOctaves, 0, kMaxOctaveLimit);
+        double sum[kLeafVoxels], f1[kLeafVoxels];
+        std::fill(sum, sum + kLeafVoxels, 0.0);
+        double total = 0, lambda = 1, o = 1;
+        for (int i = 0; i < maxOct; ++i) {
+            const double w = i < int(std::floor(n)) ? 1.0
+                             : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
+                                                        : 0.0;
+            if (w > 0) {
+                double s[3][kLeafDim];
+                for (int a = 0; a < 3; ++a)
+                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * lambda;
+                const WorleyPointProcess process(mParams.density, octaveSeed(i));
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
+            }
+            for (int v = 0; v < kLeafVoxels; ++v) {
+                const double value = w > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
+                sum[v] += o * (w * value + (1 - w) * mMean);
+            }
+            total += o;
+            lambda *= 2;
+            o *= mFractal.omega;
+        }
+        for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
     Interval bound(const Box&, double) const override { return {0.0, 1.0}; }
@@ -250,10 +398,12 @@ private:
         return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
     }
 
+    uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
+
     double octaveValue(const glm::dvec3& q, int octave) const
     {
         WorleyParams p = mParams;
-        p.seed = mParams.seed + uint32_t(octave) * 0x9E3779B9u;
+        p.seed = octaveSeed(octave);
         return std::clamp(1.0 - worley(q, p), 0.0, 1.0);
     }
 
@@ -303,6 +453,16 @@ protected:
     /// Value for per-axis distances |Δ|/scale; non-increasing in each component.
     virtual double profile(const glm::dvec3& d) const = 0;
 
+    /// evaluate() over a leaf: the per-axis distances are tables of 8, the profile runs per voxel.
+    template <typename Profile>
+    void leafProfile(const LeafPoints& leaf, double* out, Profile&& profileOf) const
+    {
+        double d[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t) d[a][t] = std::fabs(leafCoordinate(leaf, a, t) - mCenter[a]) / mScale[a];
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = profileOf(glm::dvec3(d[0][n >> 6], d[1][(n >> 3) & 7], d[2][n & 7]));
+    }
+
     glm::dvec3 mCenter, mScale;
 };
 
@@ -311,6 +471,11 @@ public:
     SphereField(const glm::dvec3& c, double r, double edge)
         : RadialShape(c, glm::dvec3(1.0)), mRadius(r), mEdge(edge)
     {
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        leafProfile(leaf, out, [this](const glm::dvec3& d) { return SphereField::profile(d); });
     }
 
 protected:
@@ -330,6 +495,11 @@ public:
     {
     }
 
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        leafProfile(leaf, out, [this](const glm::dvec3& d) { return EllipsoidField::profile(d); });
+    }
+
 protected:
     double profile(const glm::dvec3& d) const override
     {
@@ -345,6 +515,11 @@ public:
     BoxField(const glm::dvec3& lo, const glm::dvec3& hi, double edge)
         : RadialShape(0.5 * (lo + hi), glm::dvec3(1.0)), mHalf(0.5 * (hi - lo)), mEdge(edge)
     {
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        leafProfile(leaf, out, [this](const glm::dvec3& d) { return BoxField::profile(d); });
     }
 
 protected:
@@ -373,6 +548,12 @@ public:
         }
     }
     double evaluate(const glm::dvec3& p, double) const override { return profile(height(p.z)); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        double v[kLeafDim];
+        for (int t = 0; t < kLeafDim; ++t) v[t] = profile(height(leafCoordinate(leaf, 2, t)));
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = v[n & 7];
+    }
 
     Interval bound(const Box& box, double) const override
     {
@@ -418,6 +599,43 @@ public:
         mA->evaluateLeaf(leaf, out);
         mB->evaluateLeaf(leaf, b);
         for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], b[i]);
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // With one constant operand c the node is monotone in the other, v: non-decreasing for
+        // v + c, v − c, v·c (c > 0), min and max, so a threshold on the output is one on v.
+        const double ca = constantValue(mA), cb = constantValue(mB);
+        const bool constB = !std::isnan(cb), constA = !std::isnan(ca) && !constB;
+        const double c = constB ? cb : ca;
+        const bool monotone = (constA || constB) && std::isfinite(c) &&
+                              (mOp == Op::Add || mOp == Op::Min || mOp == Op::Max ||
+                               (mOp == Op::Mul && c > 0) || (mOp == Op::Sub && constB));
+        if (!monotone) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const auto y = [&](double v) { return constB ? apply(v, c) : apply(c, v); };
+        if (mOp == Op::Min && c <= threshold) {
+            std::fill(out, out + kLeafVoxels, c);  // min(v, c) ≤ c: nothing exceeds threshold
+            return;
+        }
+        if (mOp == Op::Max && c > threshold) {
+            evaluateLeaf(leaf, out);  // every value is above threshold
+            return;
+        }
+        const double guess = mOp == Op::Add ? threshold - c
+                             : mOp == Op::Sub ? threshold + c
+                             : mOp == Op::Mul ? threshold / c
+                                              : threshold;
+        const double t = inverseThreshold(y, guess, threshold);
+        if (std::isnan(t)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const FieldPtr& v = constB ? mA : mB;
+        v->evaluateLeafAbove(leaf, t, out);
+        for (int i = 0; i < kLeafVoxels; ++i) out[i] = y(out[i]);
     }
 
     Interval bound(const Box& box, double h) const override
@@ -484,7 +702,28 @@ public:
         mIn[2]->evaluateLeaf(leaf, b);
         mIn[3]->evaluateLeaf(leaf, c);
         mIn[4]->evaluateLeaf(leaf, d);
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = remap(out[i], a[i], b[i], c[i], d[i]);
+        detail::leafKernels().remapArrays(out, a, b, c, d);  // remap() per voxel, vectorised
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // Constant a, b, c, d (affineField): non-decreasing in v when (d − c) and (b − a) have
+        // the same sign, so the threshold moves to v.
+        const double a = constantValue(mIn[1]), b = constantValue(mIn[2]);
+        const double c = constantValue(mIn[3]), d = constantValue(mIn[4]);
+        const bool constant = !std::isnan(a) && !std::isnan(b) && !std::isnan(c) && !std::isnan(d);
+        if (!constant || !((d - c > 0 && b - a > 0) || (d - c < 0 && b - a < 0))) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const auto y = [&](double v) { return remap(v, a, b, c, d); };
+        const double t = inverseThreshold(y, a + (threshold - c) * (b - a) / (d - c), threshold);
+        if (std::isnan(t)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        mIn[0]->evaluateLeafAbove(leaf, t, out);
+        detail::leafKernels().remapConstant(out, a, b, c, d);  // y() per voxel, vectorised
     }
 
     Interval bound(const Box& box, double h) const override
@@ -520,7 +759,21 @@ public:
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
         mV->evaluateLeaf(leaf, out);
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i]);
+        detail::leafKernels().clampValues(out, mLo, mHi);  // apply() per voxel, vectorised
+    }
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (mLo > threshold) {
+            evaluateLeaf(leaf, out);  // every value is above threshold
+            return;
+        }
+        if (mHi <= threshold) {
+            std::fill(out, out + kLeafVoxels, mLo);  // no value is above threshold
+            return;
+        }
+        // Non-decreasing: above threshold exactly where the input is.
+        mV->evaluateLeafAbove(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
     }
     Interval bound(const Box& box, double h) const override
     {
@@ -534,6 +787,45 @@ private:
 
     FieldPtr mV;
     double mLo, mHi;
+};
+
+class CachedField final : public Field {
+public:
+    explicit CachedField(FieldPtr f) : mF(std::move(f))
+    {
+        if (!mF) throw ValueError("cached field has a missing input");
+    }
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // One slot per thread: the readers of a leaf ask for it one after another.
+        struct Slot {
+            uint64_t id = 0;
+            glm::dvec3 origin{0.0};
+            double voxelSize = 0;
+            double values[kLeafVoxels];
+        };
+        thread_local Slot slot;
+        if (!(slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize)) {
+            mF->evaluateLeaf(leaf, slot.values);
+            slot.id = mId;
+            slot.origin = leaf.origin;
+            slot.voxelSize = leaf.voxelSize;
+        }
+        std::copy(slot.values, slot.values + kLeafVoxels, out);
+    }
+    Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
+    double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+
+private:
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
+
+    FieldPtr mF;
+    uint64_t mId = nextId();
 };
 
 class MarbleColorField final : public VectorField {
@@ -560,6 +852,11 @@ private:
 void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
 {
     for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
+}
+
+void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const
+{
+    evaluateLeaf(leaf, out);
 }
 
 void VectorField::evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const
@@ -640,6 +937,8 @@ FieldPtr clampField(FieldPtr v, double lo, double hi)
 {
     return std::make_shared<ClampField>(v, lo, hi);
 }
+
+FieldPtr cachedField(FieldPtr field) { return std::make_shared<CachedField>(std::move(field)); }
 
 FieldPtr affineField(FieldPtr v, double scale, double shift)
 {

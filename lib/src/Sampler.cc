@@ -1,6 +1,7 @@
 #include "vdbnoise/Sampler.h"
 
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
 
 #include <openvdb/tools/Prune.h>
 
@@ -133,11 +134,22 @@ public:
     LeafT* evaluateLeaf(const Coord& origin) const
     {
         double values[kLeafVoxels];
-        mField.evaluateLeaf(LeafPoints{world(origin), mS.voxelSize}, values);
+        // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
+        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff), values);
         auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
         float* buffer = leaf->buffer().data();
         const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
         const bool inside = mS.domain.isInside(leafBox);
+        if (inside) {
+            // Buffer and value mask in one vectorised pass (same test as the loop below).
+            uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
+            const int on = detail::leafKernels().packLeaf(values, mS.cutoff, buffer, words);
+            auto& mask = leaf->getValueMask();
+            for (openvdb::Index w = 0; w < LeafT::NodeMaskType::WORD_COUNT; ++w) {
+                mask.template getWord<openvdb::Index64>(w) = words[w];
+            }
+            return on > 0 ? leaf.release() : nullptr;
+        }
         bool any = false;
         for (int n = 0; n < kLeafVoxels; ++n) {
             const float v = float(values[n]);

@@ -425,7 +425,9 @@ FieldPtr makeCloudField(const CloudParams& p)
         constantField(p.coverage));
 
     // 4. Erosion: Worley detail, wispy at the bottom and billowy at the top.
-    const FieldPtr detail = worleyFbmField(worley, worleyOctaves, p.detailFrequency, glm::dvec3(-41.7));
+    // Read twice below: evaluated once per leaf.
+    const FieldPtr detail =
+        cachedField(worleyFbmField(worley, worleyOctaves, p.detailFrequency, glm::dvec3(-41.7)));
     const FieldPtr height = clampField(affineField(coordinateField(2), 1.0 / (z1 - z0), -z0 / (z1 - z0)), 0, 1);
     const FieldPtr upper = clampField(affineField(height, 4.0, 0.0), 0.0, 1.0);
     // mix(detail, 1 − detail, upper) = detail + (1 − 2·detail)·upper

@@ -1,6 +1,7 @@
 #include "vdbnoise/Worley.h"
 
 #include "vdbnoise/Errors.h"
+#include "WorleyKeys.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,6 +13,9 @@
 namespace vdbnoise {
 
 namespace {
+
+using detail::distanceFromKey;
+using detail::distanceKey;
 
 struct FeatureName {
     WorleyFeature feature;
@@ -61,31 +65,6 @@ void validateOrder(int k)
     if (k < 1 || k > kWorleyMaxOrder) {
         throw ValueError("Worley order k must be in [1, " + std::to_string(kWorleyMaxOrder) +
                          "], got " + std::to_string(k));
-    }
-}
-
-// Distance keys: the metric of a displacement, squared for Euclidean so the loop has no sqrt.
-// Each key is non-decreasing in every |component|, also in floating point (rounding is monotone
-// and the evaluation order is fixed), which is all the search's pruning relies on.
-template <WorleyMetric M>
-inline double distanceKey(double x, double y, double z)
-{
-    if constexpr (M == WorleyMetric::Euclidean) {
-        return x * x + y * y + z * z;
-    } else if constexpr (M == WorleyMetric::Manhattan) {
-        return std::fabs(x) + std::fabs(y) + std::fabs(z);
-    } else {
-        return std::max(std::fabs(x), std::max(std::fabs(y), std::fabs(z)));
-    }
-}
-
-template <WorleyMetric M>
-inline double distanceFromKey(double key)
-{
-    if constexpr (M == WorleyMetric::Euclidean) {
-        return std::sqrt(key);
-    } else {
-        return key;
     }
 }
 

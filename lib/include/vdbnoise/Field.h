@@ -57,6 +57,12 @@ public:
     /// Values at the 512 voxel centres of a leaf; equal, bit for bit, to evaluate() at each.
     virtual void evaluateLeaf(const LeafPoints& leaf, double* out) const;
 
+    /// evaluateLeaf for a caller that keeps only values above threshold (the sampler's cutoff):
+    /// equal to it wherever its value exceeds threshold, elsewhere some value not above it. Lets
+    /// a fractal stop adding octaves once the remaining amplitude cannot lift the leaf over the
+    /// threshold (default: evaluateLeaf).
+    virtual void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const;
+
     /// A conservative bound of the values over box (every value inside lies in it).
     virtual Interval bound(const Box& box, double voxelSize) const = 0;
 
@@ -133,6 +139,10 @@ FieldPtr clampField(FieldPtr v, double lo, double hi);
 
 /// a·v + b.
 FieldPtr affineField(FieldPtr v, double scale, double shift);
+
+/// The same field, evaluated once per leaf (per thread) however many nodes read it: for a field
+/// that feeds several inputs of an expression (the cloud's erosion detail).
+FieldPtr cachedField(FieldPtr field);
 
 /// Marble's RGB colour (pbrt) at p·frequency: a vector field for the `color` grid.
 VectorFieldPtr marbleColorField(const MarbleParams& params, double frequency,

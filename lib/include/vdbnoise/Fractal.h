@@ -41,6 +41,10 @@ inline constexpr int kMaxOctaveLimit = 64;
 /// conservative for point-sampled voxels (DESIGN §3; bench/ measures the alias error per bias).
 inline constexpr double kGridOctaveBias = 1.5;
 
+/// Octave bias for turbulence in grids: |N| folds each octave to about twice its frequency, and
+/// the bias search (bench/, alias error for ω 0.5–0.85) finds +0.5 best, one octave below FBm's.
+inline constexpr double kGridTurbulenceOctaveBias = 0.5;
+
 /// Parameters shared by FBm and turbulence.
 struct FractalParams {
     /// Weight ratio between successive octaves (pbrt's "roughness"), in [0, 1].

@@ -1,0 +1,113 @@
+#pragma once
+
+/// @file detail/KernelAbi.h
+/// @brief Plain data shared by the per-instruction-set leaf kernels and their callers (not API).
+///        No GLM, no inline functions with external linkage: lib/src/LeafKernels.inl is compiled
+///        once per instruction set, and anything inline it shared with the rest of the library
+///        could be linked in its AVX-512 copy and run on a CPU without AVX-512.
+
+#include <cstdint>
+
+namespace vdbnoise::detail {
+
+/// Voxels per leaf axis.
+inline constexpr int kLeafAxis = 8;
+
+/// Most distinct lattice coordinates a leaf axis may touch for the leaf kernel (beyond, when the
+/// voxels are more than about two lattice cells apart, the per-voxel path runs the same math).
+inline constexpr int kMaxLeafLattice = 16;
+
+/// Gradient components of pbrt's 16 hash codes (u = x if h < 8 or h ∈ {12, 13}, else y; v = y if
+/// h < 4 or h ∈ {12, 13}, else z; bit 0 negates u, bit 1 negates v).
+alignas(64) inline constexpr float kGridGradX[16] = {1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, -1, 0, 0};
+alignas(64) inline constexpr float kGridGradY[16] = {1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, 1, 1, -1};
+alignas(64) inline constexpr float kGridGradZ[16] = {0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 0, -1, -1};
+
+/// One axis of a leaf for one octave.
+struct PerlinAxisTable {
+    float w0[kLeafAxis], w1[kLeafAxis], a0[kLeafAxis], a1[kLeafAxis];
+    int32_t corner0[kLeafAxis];        ///< index into lattice of voxel t's lower corner
+    int32_t corner1[kLeafAxis];        ///< index into lattice of voxel t's upper corner
+    int32_t lattice[kMaxLeafLattice];  ///< distinct lattice coordinates (mod 256), in order
+    int count = 0;                     ///< entries of lattice
+};
+
+/// How a leaf octave is combined into the running sum s (per voxel, N the octave's noise).
+enum class OctaveOp : int {
+    Store,      ///< s = N
+    Add,        ///< s += w·N
+    AddAbs,     ///< s += w·|N|
+    AddLerpAbs, ///< s += w·(c + t·|N|), c = (1 − t)·a precomputed in float (pbrt's Lerp)
+};
+
+/// One term of a fractal sum.
+struct OctaveTerm {
+    OctaveOp op = OctaveOp::Add;
+    int octave = 0;              ///< seed-offset index
+    double lambda = 1.0;         ///< frequency multiplier 1.99ⁱ (pbrt: 1.99f)
+    int32_t lattice[3] = {};     ///< lattice offset of the octave's seed
+    float weight = 1.0f;         ///< w
+    float t = 0.0f;              ///< lerp parameter (AddLerpAbs)
+    float c = 0.0f;              ///< (1 − t)·a (AddLerpAbs)
+};
+
+/// A fractal sum over the float grid kernel, equal to fbmOctaves<float> / turbulenceOctaves<float>
+/// with perlin<float> replaced by gridPerlin (same octaves, weights, constants and order): the
+/// sum starts at +0, adds the terms in order, then the constants in order.
+struct FractalPlan {
+    static constexpr int kMaxTerms = 66;
+    OctaveTerm terms[kMaxTerms];
+    int termCount = 0;
+    /// Constants added after the noise terms, in order (turbulence's clamped octaves).
+    float constants[kMaxTerms];
+    int constantCount = 0;
+    /// Whether the result is a single noise (Perlin): s = N, no sum.
+    bool single = false;
+    /// Σ |w|·(1 or t) over the terms: |s − Σ constants| ≤ 1.04·amplitude.
+    double amplitude = 0.0;
+};
+
+/// The gathered feature points of a leaf, per axis already in metric form (the Euclidean square
+/// or the absolute value of the displacement component from voxel t to point p):
+/// x[count·i + p], y[count·j + p] (voxel-major, so a row tests points 8 at a time) and
+/// z[8p + k] (point-major, so a point updates the 8 voxels of a row at once).
+struct WorleyLeafPoints {
+    const double* x;
+    const double* y;
+    const double* z;
+    int count;        ///< points
+    int stride;       ///< row length of x and y (count rounded up to 8; padding is +inf)
+    int first;        ///< points tested against every voxel before pruning starts
+};
+
+/// Function table of one instruction set.
+struct LeafKernelTable {
+    /// One term of a fractal plan over a leaf whose voxels have noise-space coordinates (qx[i],
+    /// qy[j], qz[k]), combined into sum[64i + 8j + k] per term.op; false (sum untouched) when a
+    /// coordinate is not finite or an axis touches more than kMaxLeafLattice lattice coordinates.
+    bool (*octaveLeaf)(const OctaveTerm& term, const double* qx, const double* qy,
+                       const double* qz, float* sum);
+    /// Combines per-voxel noise values (one term computed voxel by voxel) into sum per term.op.
+    void (*combineValues)(const OctaveTerm& term, const float* values, float* sum);
+    /// Adds the constants in order to every voxel of sum, then out[n] = double(sum[n]).
+    void (*finishSum)(float* sum, const float* constants, int count, double* out);
+    /// The largest of a leaf's 512 values (no NaN).
+    float (*maxValue)(const float* values);
+    /// Updates the k smallest keys best[m·512 + n] (ascending in m) with the keys of points;
+    /// chebyshev combines components by max, otherwise by +.
+    void (*worleyKeys)(const WorleyLeafPoints& points, int k, bool chebyshev, double* best);
+    /// out[i] = √in[i] for n values (IEEE, correctly rounded).
+    void (*sqrtArray)(const double* in, int n, double* out);
+    /// v[n] = remap(v[n], a, b, c, d) for 512 values, as RemapField (a range of 0 gives c).
+    void (*remapConstant)(double* v, double a, double b, double c, double d);
+    /// v[n] = remap(v[n], a[n], b[n], c[n], d[n]) for 512 values.
+    void (*remapArrays)(double* v, const double* a, const double* b, const double* c,
+                        const double* d);
+    /// v[n] = clamp(v[n], lo, hi) for 512 values, as ClampField (NaN gives lo).
+    void (*clampValues)(double* v, double lo, double hi);
+    /// Converts values to float, keeps those > cutoff and finite: buffer[n] = v or 0 and bit n
+    /// of mask (8 words); returns the number kept.
+    int (*packLeaf)(const double* values, float cutoff, float* buffer, uint64_t* mask);
+};
+
+}  // namespace vdbnoise::detail

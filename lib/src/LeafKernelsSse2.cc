@@ -1,0 +1,3 @@
+// The leaf kernels for one instruction set (flags in lib/CMakeLists.txt); see LeafKernels.inl.
+#define VDBNOISE_KERNEL_NS sse2
+#include "LeafKernels.inl"
