@@ -44,16 +44,16 @@ void addFieldCommand(CLI::App& app)
     CLI::Option* bias = cmd->get_option("--octave-bias");
     cmd->callback([o, amplitude, bias] {
         NoiseOptions noise = o->noise;
-        // Turbulence and wrinkled default to their own measured best bias (Fractal.h).
-        if ((noise.noise == "turbulence" || noise.noise == "wrinkled") && bias->count() == 0) {
-            noise.bias = kGridTurbulenceOctaveBias;
-        }
         o->scene.field.curl = noise.noise == "curl";
         if (o->scene.field.curl) noise.noise = "fbm";  // the potential's noise
         if (!o->scene.field.curl && amplitude->count() > 0) {
             throw UserError("--amplitude applies to --noise curl only");
         }
         o->scene.field.noise = toNoiseSpec(noise);
+        // Without --octave-bias, each noise gets its own measured best bias (as in scenes).
+        if (bias->count() == 0) {
+            o->scene.field.noise.fractal.octaveBias = gridOctaveBias(o->scene.field.noise.type);
+        }
         resolveVolumeOptions(o->values, o->scene.volume);
         runSceneFromCli(o->scene, o->report);
     });

@@ -324,3 +324,19 @@ TEST_F(SamplerTest, GridsFarFromTheOriginAndTinyOrHugeVoxels)
     tiny.voxelSize = 1e-6;
     EXPECT_THROW(sampleField(*density, tiny), ValueError);
 }
+
+TEST(SceneDefaults, FieldOctaveBiasIsTheNoisesGridDefaultUnlessGiven)
+{
+    // The bias search (bench/) found +1.5 best for FBm and +0.5 for turbulence; a scene without
+    // octave_bias gets the same default as `vdbnoise field`, one with it keeps its value.
+    const auto bias = [](const std::string& field) {
+        return parseScene("{\"command\": \"field\", \"field\": {" + field + "}}").field.noise.fractal.octaveBias;
+    };
+    EXPECT_EQ(bias("\"noise\": \"fbm\""), 1.5);
+    EXPECT_EQ(bias("\"noise\": \"perlin\""), 1.5);
+    EXPECT_EQ(bias("\"noise\": \"turbulence\""), 0.5);
+    EXPECT_EQ(bias("\"noise\": \"wrinkled\""), 0.5);
+    EXPECT_EQ(bias("\"noise\": \"curl\""), 1.5);
+    EXPECT_EQ(bias("\"noise\": \"turbulence\", \"octave_bias\": 0"), 0.0);
+    EXPECT_EQ(bias("\"noise\": \"fbm\", \"octave_bias\": -0.5"), -0.5);
+}

@@ -50,6 +50,12 @@ void evaluateAs(const NoiseSpec& spec, const glm::dvec3& p, const glm::dvec3& dp
 
 }  // namespace
 
+double gridOctaveBias(NoiseType type)
+{
+    return type == NoiseType::Turbulence || type == NoiseType::Wrinkled ? kGridTurbulenceOctaveBias
+                                                                         : kGridOctaveBias;
+}
+
 const char* noiseTypeName(NoiseType type)
 {
     for (const auto& n : kNoiseNames)

@@ -275,7 +275,10 @@ Scene parseScene(const std::string& text)
     if (const json* f = r.object("field")) {
         Reader fr(*f, "field");
         FieldVolumeParams& p = s.field;
+        const bool biasGiven = f->contains("octave_bias");
         readNoise(fr, p.noise, &p.curl);
+        // As on the command line: without octave_bias, the noise's own grid default.
+        if (!biasGiven) p.noise.fractal.octaveBias = gridOctaveBias(p.noise.type);
         if (p.curl) fr.number("amplitude", p.amplitude);
         fr.number("frequency", p.frequency);
         fr.number("low", p.low);

@@ -38,6 +38,10 @@ const char* noiseTypeName(NoiseType type);
 /// Parses a name from noiseTypeName; throws ValueError listing the valid names otherwise.
 NoiseType parseNoiseType(const std::string& name);
 
+/// The octave bias grids use by default for a noise: kGridTurbulenceOctaveBias for turbulence
+/// and wrinkled, kGridOctaveBias otherwise (the best found by bench/vdbnoise_bench's search).
+double gridOctaveBias(NoiseType type);
+
 /// Names of the output channels of a noise ("value"; marble "r,g,b"; dots "inside").
 std::vector<std::string> channelNames(NoiseType type);
 
