@@ -45,7 +45,7 @@ export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_init
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$logs/ubsan"
 export LSAN_OPTIONS="suppressions=$root/.ci/lsan.supp:print_suppressions=0"
 suite_status=0
-ctest --test-dir "$build" -L 'unit|badinput|stress' -E '^Load\.' --output-on-failure -j"$jobs" || suite_status=$?
+ctest --test-dir "$build" -L 'unit|badinput|stress' -E '^Load\.' --no-tests=error --output-on-failure -j"$jobs" || suite_status=$?
 phase "suites done (ctest exit $suite_status)"
 
 # Empty files are only opened, not written (the reading child asks for the report path).

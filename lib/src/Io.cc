@@ -135,10 +135,11 @@ void writeArchive(const std::string& tmp, const std::string& path, const openvdb
     // Stop at the first failed write instead of compressing the rest for nothing.
     out.exceptions(std::ios::badbit);
     int error = 0;
+    errno = 0;
+    // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h). A block
+    // that cannot be written fails the write, seek or flush that flushes it, and all after it.
+    detail::BlockStreamBuf blocks(out.rdbuf());
     try {
-        // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h).
-        // A block that cannot be written fails the write, seek or flush that flushes it.
-        detail::BlockStreamBuf blocks(out.rdbuf());
         std::ostream os(&blocks);
         os.exceptions(std::ios::badbit | std::ios::failbit);
         StreamArchive archive;
@@ -149,6 +150,8 @@ void writeArchive(const std::string& tmp, const std::string& path, const openvdb
     } catch (const std::ios_base::failure&) {
         error = errno != 0 ? errno : EIO;
     }
+    // A failure inside tellp sets no stream state; the buffer remembers it.
+    if (error == 0 && blocks.failed()) error = errno != 0 ? errno : EIO;
     if (error == 0) {
         out.exceptions(std::ios::goodbit);
         errno = 0;

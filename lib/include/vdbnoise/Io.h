@@ -32,7 +32,8 @@ void checkWritable(const std::string& path);
 /// the cause, when any byte cannot be written (full disk, file size limit); the temporary file is
 /// removed. Deterministic: the header's UUID, which OpenVDB draws at random, is replaced by a
 /// 128-bit hash of every other byte of the file (a version-8 UUID), so the same grids and options
-/// give the same file, byte for byte.
+/// give the same file, byte for byte. A file size limit (ulimit -f) is reported as an error only
+/// when the process ignores SIGXFSZ (the CLI does); otherwise the kernel stops the process.
 void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
               const WriteOptions& options = {}, const openvdb::MetaMap& fileMetadata = {});
 

@@ -15,7 +15,9 @@
 namespace vdbnoise::detail {
 
 /// Buffers output in blocks of `block` bytes and hands each full block to sink; seeks and sync
-/// flush first, so tellp/seekp (OpenVDB patches grid offsets) see the sink's positions.
+/// flush first, so tellp/seekp (OpenVDB patches grid offsets) see the sink's positions. A failed
+/// hand-over is sticky: every later write, seek and sync fails too, and failed() says so (a
+/// failure inside tellp sets no stream state, so the writer must ask).
 class BlockStreamBuf final : public std::streambuf {
 public:
     explicit BlockStreamBuf(std::streambuf* sink, std::size_t block = std::size_t(4) << 20)
@@ -23,6 +25,9 @@ public:
     {
         setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
     }
+
+    /// Whether any block could not be handed to the sink (then nothing after it was either).
+    bool failed() const { return mFailed; }
 
 protected:
     int_type overflow(int_type c) override
@@ -65,14 +70,19 @@ protected:
 private:
     bool flushBlock()
     {
+        if (mFailed) return false;
         const std::streamsize n = pptr() - pbase();
-        if (n > 0 && mSink->sputn(pbase(), n) != n) return false;
+        if (n > 0 && mSink->sputn(pbase(), n) != n) {
+            mFailed = true;
+            return false;
+        }
         setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
         return true;
     }
 
     std::streambuf* mSink;
     std::vector<char> mBuffer;
+    bool mFailed = false;
 };
 
 }  // namespace vdbnoise::detail
