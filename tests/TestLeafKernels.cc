@@ -396,6 +396,31 @@ TEST(LeafKernels, CachedFieldIsTheField)
     }
 }
 
+TEST(LeafKernels, NestedCachedFieldsKeepTheirOwnValues)
+{
+    // All cached fields of a thread share one slot: an outer cached field whose input reads an
+    // inner one must still return outer = noise + inner, not the inner values twice.
+    NoiseSpec spec;
+    spec.type = NoiseType::FBm;
+    const FieldPtr inner = cachedField(worleyFbmField(WorleyParams{}, FractalParams{0.5, 2, 1.5, 0, Compat::Default}, 6.0));
+    const FieldPtr outer = cachedField(addField(noiseField(spec, 4.0), inner));
+    const FieldPtr both = addField(outer, inner);  // outer first, then inner (a cache hit or not)
+    for (double x : {0.0, 0.5}) {
+        const LeafPoints leaf{glm::dvec3(x, 0.25, 0.125), 1.0 / 64};
+        for (int pass = 0; pass < 2; ++pass) {  // the second pass starts from a filled slot
+            double a[kVoxels], o[kVoxels];
+            both->evaluateLeaf(leaf, a);
+            outer->evaluateLeaf(leaf, o);
+            for (int v = 0; v < kVoxels; ++v) {
+                const glm::dvec3 p = leaf.point(v);
+                const double want = outer->evaluate(p, leaf.voxelSize);
+                ASSERT_TRUE(sameBits(o[v], want)) << "pass " << pass << " voxel " << v;
+                ASSERT_TRUE(sameBits(a[v], want + inner->evaluate(p, leaf.voxelSize))) << v;
+            }
+        }
+    }
+}
+
 TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
 {
     std::mt19937_64 rng(17);

@@ -798,7 +798,9 @@ public:
     double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
-        // One slot per thread: the readers of a leaf ask for it one after another.
+        // One slot per thread, shared by every cached field: the readers of a leaf ask for it one
+        // after another. The input is evaluated into out first and the slot filled after, so a
+        // cached field inside this one (which takes the slot over) cannot mix its values in.
         struct Slot {
             uint64_t id = 0;
             glm::dvec3 origin{0.0};
@@ -806,13 +808,16 @@ public:
             double values[kLeafVoxels];
         };
         thread_local Slot slot;
-        if (!(slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize)) {
-            mF->evaluateLeaf(leaf, slot.values);
-            slot.id = mId;
-            slot.origin = leaf.origin;
-            slot.voxelSize = leaf.voxelSize;
+        if (slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize) {
+            std::copy(slot.values, slot.values + kLeafVoxels, out);
+            return;
         }
-        std::copy(slot.values, slot.values + kLeafVoxels, out);
+        slot.id = 0;  // invalid until filled (the input may throw)
+        mF->evaluateLeaf(leaf, out);
+        std::copy(out, out + kLeafVoxels, slot.values);
+        slot.id = mId;
+        slot.origin = leaf.origin;
+        slot.voxelSize = leaf.voxelSize;
     }
     Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
     double octavesUsed(double h) const override { return mF->octavesUsed(h); }

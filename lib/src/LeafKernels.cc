@@ -43,7 +43,9 @@ bool cpuHas(KernelIsa isa)
     case KernelIsa::Sse2: return true;
     case KernelIsa::Avx2:
 #if VDBNOISE_HAVE_AVX2_KERNELS
-        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+        // The variant is built with -mavx2 -mpopcnt -mbmi -mbmi2 (lib/CMakeLists.txt).
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
 #else
         return false;
 #endif
@@ -51,7 +53,8 @@ bool cpuHas(KernelIsa isa)
 #if VDBNOISE_HAVE_AVX512_KERNELS
         return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
                __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
-               __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+               __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
 #else
         return false;
 #endif

@@ -682,7 +682,7 @@ void worleyKeys(const WorleyLeafPoints& pts, int k, bool chebyshev, double* best
     }
 }
 
-void sqrtArray(const double* __restrict in, int n, double* __restrict out)
+void sqrtArray(const double* in, int n, double* out)  // in == out allowed (element-wise)
 {
     for (int i = 0; i < n; ++i) out[i] = __builtin_sqrt(in[i]);
 }

@@ -29,7 +29,8 @@ struct PerlinAxisTable {
     int32_t corner0[kLeafAxis];        ///< index into lattice of voxel t's lower corner
     int32_t corner1[kLeafAxis];        ///< index into lattice of voxel t's upper corner
     int32_t lattice[kMaxLeafLattice];  ///< distinct lattice coordinates (mod 256), in order
-    int count = 0;                     ///< entries of lattice
+    int count;                         ///< entries of lattice (no initialiser: a trivial type,
+                                       ///< so no inline constructor is shared between the ISA builds)
 };
 
 /// How a leaf octave is combined into the running sum s (per voxel, N the octave's noise).
