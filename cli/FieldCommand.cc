@@ -5,6 +5,8 @@
 #include "NoiseOptions.h"
 #include "VolumeOptions.h"
 
+#include "vdbnoise/Curl.h"
+
 #include <memory>
 
 namespace vdbnoise::cli {
@@ -42,7 +44,8 @@ void addFieldCommand(CLI::App& app)
         "curl: potential scale; velocity = amplitude*frequency*curl (world units per second)");
     amplitude->capture_default_str();
     CLI::Option* bias = cmd->get_option("--octave-bias");
-    cmd->callback([o, amplitude, bias] {
+    CLI::Option* omega = cmd->get_option("--omega");
+    cmd->callback([o, amplitude, bias, omega] {
         NoiseOptions noise = o->noise;
         o->scene.field.curl = noise.noise == "curl";
         if (o->scene.field.curl) noise.noise = "fbm";  // the potential's noise
@@ -50,6 +53,8 @@ void addFieldCommand(CLI::App& app)
             throw UserError("--amplitude applies to --noise curl only");
         }
         o->scene.field.noise = toNoiseSpec(noise);
+        // Curl: a Kolmogorov-like potential unless --omega is given (Curl.h).
+        if (o->scene.field.curl && omega->count() == 0) o->scene.field.noise.fractal.omega = kCurlPotentialOmega;
         // Without --octave-bias, each noise gets its own measured best bias (as in scenes).
         if (bias->count() == 0) {
             o->scene.field.noise.fractal.octaveBias = gridOctaveBias(o->scene.field.noise.type);

@@ -17,7 +17,9 @@ render() {
 }
 render "$tmp/cloud.vdb" "$out/cloud.png" --density-scale 12
 render "$tmp/marble.vdb" "$out/marble.png" --require density color --density-scale 60
-if "$vdbnoise" slice --help >/dev/null 2>&1; then
-  "$vdbnoise" slice "$tmp/cloud.vdb" -o "$tmp/cloud_slice.exr" --axis y --png
-  cp "$tmp/cloud_slice.png" "$out/cloud_slice.png"
-fi
+"$vdbnoise" slice "$tmp/cloud.vdb" -o "$tmp/cloud_slice.exr" --axis y --png
+cp "$tmp/cloud_slice.png" "$out/cloud_slice.png"
+# Curl noise: a z slice of its normalised speed (the density grid), defaults at res 256.
+"$vdbnoise" field --noise curl --res 256 -o "$tmp/curl.vdb" --quiet
+"$vdbnoise" slice "$tmp/curl.vdb" -o "$tmp/curl_slice.exr" --axis z --png
+cp "$tmp/curl_slice.png" "$out/curl_slice.png"

@@ -264,7 +264,7 @@ T metaValue(const openvdb::GridBase& g, const char* name) {
 TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
     const std::string out = path("curl.vdb");
     const auto r = runCli(
-        "field --noise curl --res 24 --octaves 5 --seed 11 --frequency 3 "
+        "field --noise curl --res 24 --octaves 5 --omega 0.5 --seed 11 --frequency 3 "
         "--amplitude 0.5 --quiet -o '" +
         out + "'");
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -353,6 +353,19 @@ TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
     ASSERT_EQ(info.exitCode, 0) << info.err;
     EXPECT_NE(info.out.find("velocity"), std::string::npos) << info.out;
     EXPECT_NE(info.out.find("density: float, fog volume"), std::string::npos) << info.out;
+}
+
+TEST_F(CliCurl, DefaultPotentialOmegaIsKolmogorovUnlessGiven) {
+    // Without --omega the potential's FBm uses kCurlPotentialOmega (0.4), with it the value given.
+    for (const auto& [args, omega] : {std::pair<std::string, double>{"", kCurlPotentialOmega},
+                                      std::pair<std::string, double>{" --omega 0.5", 0.5}}) {
+        const std::string out = path("omega.vdb");
+        const auto r = runCli("field --noise curl --res 8 --quiet" + args + " -o '" + out + "'");
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const Scene scene = parseScene(metaValue<std::string>(*(*readAll(out))[0], meta::kParameters));
+        EXPECT_EQ(scene.field.noise.fractal.omega, omega) << args;
+    }
+    EXPECT_EQ(kCurlPotentialOmega, 0.4);
 }
 
 TEST_F(CliCurl, RejectsWhatDoesNotApplyAndLeavesNoFile) {

@@ -4,6 +4,7 @@
 
 #include "TestUtil.h"
 
+#include "vdbnoise/Curl.h"
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/Sampler.h"
 #include "vdbnoise/Scene.h"
@@ -339,4 +340,11 @@ TEST(SceneDefaults, FieldOctaveBiasIsTheNoisesGridDefaultUnlessGiven)
     EXPECT_EQ(bias("\"noise\": \"curl\""), 1.5);
     EXPECT_EQ(bias("\"noise\": \"turbulence\", \"octave_bias\": 0"), 0.0);
     EXPECT_EQ(bias("\"noise\": \"fbm\", \"octave_bias\": -0.5"), -0.5);
+    // Curl's potential defaults to the Kolmogorov-like ω (Curl.h); a given ω is kept.
+    const auto omega = [](const std::string& field) {
+        return parseScene("{\"command\": \"field\", \"field\": {" + field + "}}").field.noise.fractal.omega;
+    };
+    EXPECT_EQ(omega("\"noise\": \"curl\""), kCurlPotentialOmega);
+    EXPECT_EQ(omega("\"noise\": \"curl\", \"omega\": 0.5"), 0.5);
+    EXPECT_EQ(omega("\"noise\": \"fbm\""), 0.5);
 }

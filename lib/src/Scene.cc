@@ -1,5 +1,6 @@
 #include "vdbnoise/Scene.h"
 
+#include "vdbnoise/Curl.h"
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/Io.h"
 #include "vdbnoise/Sampler.h"
@@ -275,10 +276,11 @@ Scene parseScene(const std::string& text)
     if (const json* f = r.object("field")) {
         Reader fr(*f, "field");
         FieldVolumeParams& p = s.field;
-        const bool biasGiven = f->contains("octave_bias");
+        const bool biasGiven = f->contains("octave_bias"), omegaGiven = f->contains("omega");
         readNoise(fr, p.noise, &p.curl);
         // As on the command line: without octave_bias, the noise's own grid default.
         if (!biasGiven) p.noise.fractal.octaveBias = gridOctaveBias(p.noise.type);
+        if (p.curl && !omegaGiven) p.noise.fractal.omega = kCurlPotentialOmega;  // Curl.h
         if (p.curl) fr.number("amplitude", p.amplitude);
         fr.number("frequency", p.frequency);
         fr.number("low", p.low);

@@ -21,6 +21,12 @@
 
 namespace vdbnoise {
 
+/// Default ω of the potential's FBm for curl-noise grids (`vdbnoise field --noise curl`, scenes):
+/// Kolmogorov's spectrum E(k) ∝ k^(−5/3) gives each octave of velocity 2^(−1/3) of the previous
+/// one, and v = ∇×ψ adds a factor 2 per octave, so ψ's octaves fall by 2^(−4/3) ≈ 0.397. With
+/// FBm's usual 0.5 every octave adds equally to |v| and the flow looks like white noise.
+inline constexpr double kCurlPotentialOmega = 0.4;
+
 /// Offsets in noise space at which the three components ψ1, ψ2, ψ3 of the potential sample FBm.
 inline constexpr double kCurlPotentialOffsets[3][3] = {
     {0.0, 0.0, 0.0},
