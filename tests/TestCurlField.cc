@@ -207,7 +207,7 @@ TEST_F(CurlField, GridDivergenceIsSmallAndFallsAtSecondOrder) {
 
     // The CLI's defaults at res 64 (8 octaves, bias 1.5: the finest octave near the grid's
     // Nyquist limit, where central differences are poor): reported, and still far below 1.
-    const FractalParams cliDefaults{0.5, 8, kGridOctaveBias, 0, Compat::Default};
+    const FractalParams cliDefaults{kCurlPotentialOmega, 8, kGridOctaveBias, 0, Compat::Default};
     const auto cliCurl = curlVelocityField(cliDefaults, 4.0, 1.0);
     const DivergenceStats d =
         divergence(*sampleEverywhere(*cliCurl, gridSettings(1.0 / 64, 0, 63)));
