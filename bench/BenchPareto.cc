@@ -15,6 +15,9 @@
 //            kernel, (b) the alias error of DESIGN §3, (c) against a box filter of each voxel
 //                                                                       -> pareto.csv
 //   bias     the octave-count bias −0.5 … +2.5 for ω ∈ {0.5, 0.7, 0.85}  -> bias_search.csv
+//   sparse   what the default cloud saves by skipping: sampled as is, without the octave
+//            early-out (evaluateLeafAbove), and without interval bounds (every leaf evaluated),
+//            one thread, with the grids compared voxel for voxel              -> sparse.csv
 //
 // The alias error: truth = the full-octave field (8 octaves, double kernel) sampled 4× finer per
 // axis over the grid plus a margin, windowed in the margin, low-passed to the grid's Nyquist by a
@@ -47,6 +50,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -117,7 +121,7 @@ struct Options {
     bool quick = false;
     std::string out = "bench/results";
     std::string cli;
-    std::set<std::string> sections{"kernels", "cli", "pareto", "bias"};
+    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse"};
 };
 
 // -------------------------------------------------------------------------------------------------
@@ -1072,6 +1076,110 @@ void runPareto(const Options& o, bool pareto, bool bias)
 
 }  // namespace
 
+// -------------------------------------------------------------------------------------------------
+// Sparse savings: the default cloud with and without each way of skipping work.
+
+/// The field without the octave early-out: evaluateLeafAbove is the full evaluateLeaf.
+class NoEarlyOut final : public Field {
+public:
+    explicit NoEarlyOut(FieldPtr f) : mF(std::move(f)) {}
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override { mF->evaluateLeaf(leaf, out); }
+    void evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const override
+    {
+        mF->evaluateLeaf(leaf, out);
+    }
+    Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
+    double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+
+private:
+    FieldPtr mF;
+};
+
+/// The field with no useful bound (every leaf must be evaluated), early-out kept.
+class NoBounds final : public Field {
+public:
+    explicit NoBounds(FieldPtr f) : mF(std::move(f)) {}
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override { mF->evaluateLeaf(leaf, out); }
+    void evaluateLeafAbove(const LeafPoints& leaf, double t, double* out) const override
+    {
+        mF->evaluateLeafAbove(leaf, t, out);
+    }
+    Interval bound(const Box&, double) const override
+    {
+        return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    }
+    double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+
+private:
+    FieldPtr mF;
+};
+
+/// Whether two grids have the same active voxels with the same values (bit for bit).
+bool sameGrid(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b)
+{
+    if (a.activeVoxelCount() != b.activeVoxelCount()) return false;
+    auto acc = b.getConstAccessor();
+    for (auto it = a.cbeginValueOn(); it; ++it) {
+        float v;
+        if (!acc.probeValue(it.getCoord(), v) || std::memcmp(&v, &*it, sizeof v) != 0) return false;
+    }
+    return true;
+}
+
+void runSparse(const Options& o)
+{
+    std::printf("\n== sparse: one thread, sampled as is and without each saving\n");
+    std::printf("%-5s %-6s %-34s %10s %10s %9s %8s  %s\n", "res", "scene", "variant", "seconds", "evaluated",
+                "leaves", "ratio", "grid");
+    Csv csv(o.out + "/sparse.csv",
+            "res,scene,variant,seconds,voxels_evaluated,leaves_evaluated,ratio_to_default,same_grid");
+    // The default cloud, and a thresholded FBm field (`field --noise fbm --octaves 8 --low 0.25
+    // --high 0.8`,
+    // density where FBm exceeds 0.25): most leaves end below the threshold after a few octaves.
+    Scene thresholded;
+    thresholded.command = "field";
+    thresholded.field.noise.type = NoiseType::FBm;
+    thresholded.field.noise.fractal.maxOctaves = 8;
+    thresholded.field.noise.fractal.octaveBias = kGridOctaveBias;
+    thresholded.field.low = 0.25;
+    thresholded.field.high = 0.8;
+    for (const bool isCloud : {true, false})
+    for (int res : o.quick ? std::vector<int>{32} : std::vector<int>{128, 256}) {
+        SamplerSettings settings;
+        settings.voxelSize = 1.0 / res;
+        settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
+        settings.threaded = false;
+        const FieldPtr cloud = isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded.field);
+        const char* scene = isCloud ? "cloud" : "fbm>.25";
+        const FieldPtr variants[] = {cloud, std::make_shared<NoEarlyOut>(cloud), std::make_shared<NoBounds>(cloud),
+                                     std::make_shared<NoBounds>(std::make_shared<NoEarlyOut>(cloud))};
+        const char* names[] = {"default (bounds + octave early-out)", "no octave early-out", "no interval bounds",
+                               "neither"};
+        openvdb::FloatGrid::Ptr reference;
+        double base = 0;
+        for (int v = 0; v < 4; ++v) {
+            double best = 1e300;
+            SamplerStats stats;
+            openvdb::FloatGrid::Ptr grid;
+            for (int rep = 0; rep < (o.quick ? 1 : 5); ++rep) {
+                const double t0 = now();
+                grid = sampleField(*variants[v], settings, &stats);
+                best = std::min(best, now() - t0);
+            }
+            if (v == 0) reference = grid, base = best;
+            const bool same = sameGrid(*grid, *reference);
+            std::printf("%-5d %-6s %-34s %10.3f %10llu %9llu %7.2fx  %s\n", res, scene, names[v], best,
+                        (unsigned long long)stats.voxelsEvaluated, (unsigned long long)stats.leavesEvaluated,
+                        best / base, same ? "identical" : "DIFFERENT");
+            csv.row(res, scene, names[v], best, stats.voxelsEvaluated, stats.leavesEvaluated, best / base,
+                    same ? 1 : 0);
+            if (!same) throw std::runtime_error(std::string("sparse: ") + names[v] + " changed the grid");
+        }
+    }
+}
+
 int main(int argc, char** argv)
 {
     Options o;
@@ -1093,7 +1201,7 @@ int main(int argc, char** argv)
             for (std::string s; std::getline(ss, s, ',');) o.sections.insert(s);
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections kernels,cli,pareto,bias]\n",
+                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections kernels,cli,pareto,bias,sparse]\n",
                          argv[0]);
             return 2;
         }
@@ -1117,6 +1225,7 @@ int main(int argc, char** argv)
         if (o.sections.count("pareto") || o.sections.count("bias")) {
             runPareto(o, o.sections.count("pareto") > 0, o.sections.count("bias") > 0);
         }
+        if (o.sections.count("sparse")) runSparse(o);
         std::printf("\nvdbnoise_bench: done in %.1f s; CSVs in %s\n", now() - t0, o.out.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vdbnoise_bench: error: %s\n", e.what());
