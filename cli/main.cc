@@ -6,6 +6,8 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/version.h"
 
+#include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <exception>
 #include <iostream>
@@ -15,8 +17,14 @@ namespace {
 
 int fail(const std::string& message)
 {
-    // One printable line: newlines become spaces, other control bytes '?'.
+    // One printable line: newlines become spaces, other control bytes '?'. OpenVDB's exceptions
+    // start with their type name ("IoError: cannot write ..."), which says nothing to a user.
     std::string line = message;
+    const size_t colon = line.find("Error: ");
+    if (colon != std::string::npos && colon > 0 && std::isupper(static_cast<unsigned char>(line[0])) &&
+        std::all_of(line.begin(), line.begin() + colon, [](char c) { return std::isalpha(static_cast<unsigned char>(c)); })) {
+        line.erase(0, colon + 7);
+    }
     for (char& c : line) {
         if (c == '\n' || c == '\r' || c == '\t') c = ' ';
         else if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';

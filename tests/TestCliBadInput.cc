@@ -17,6 +17,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -232,7 +233,7 @@ std::vector<BadInput> cases()
          tinyMount("size=64k")},
         {"SliceOutputInMissingDirectory", "slice '{dir}/in.vdb' -o '{dir}/no/dir/out.exr'", "no/dir",
          vdbInput([](std::string&) {})},
-        {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr, "",
+        {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr, "File too large",
          vdbInput([](std::string&) {}), "", "ulimit -f 2; "},
 
         // Scene files.
@@ -358,6 +359,8 @@ TEST_P(CliBadInput, FailsWithOneLineAndNoFile)
     EXPECT_NE(r.exitCode, 0) << "the command succeeded";
     EXPECT_LT(r.exitCode, 128) << "killed by signal " << r.exitCode - 128;
     EXPECT_EQ(r.err.rfind("vdbnoise: error: ", 0), 0u) << r.err;
+    EXPECT_FALSE(std::regex_search(firstLine, std::regex("^vdbnoise: error: [A-Za-z]*Error: ")))
+        << "an exception type name instead of the problem: " << firstLine;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line: " << r.err;
     EXPECT_TRUE(std::all_of(firstLine.begin(), firstLine.end(),
                             [](char ch) { return (unsigned char)ch >= 0x20 && ch != 0x7f; }))
