@@ -4,35 +4,12 @@
 #   cmake -DBUILD_DIR=<vdbnoise build> -DSOURCE_DIR=<tests/package> -DWORK_DIR=<scratch>
 #         [-DBUILD_TYPE=Release] [-DREQUIRED_FILES=<built files>] -P RunPackageTest.cmake
 
-foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
-  if(NOT DEFINED ${var})
-    message(FATAL_ERROR "RunPackageTest.cmake: -D${var}=... is required")
-  endif()
-endforeach()
-if(NOT DEFINED BUILD_TYPE OR BUILD_TYPE STREQUAL "")
-  set(BUILD_TYPE Release)
-endif()
-
-function(run_step what)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "package test: ${what} failed (${rc})\n${out}\n${err}")
-  endif()
-  set(step_output "${out}" PARENT_SCOPE)
-endfunction()
-
-set(prefix "${WORK_DIR}/prefix")
+set(STEP_NAME "package test")
+include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/InstalledPackageSteps.cmake)
 set(consumer_build "${WORK_DIR}/consumer-build")
-file(REMOVE_RECURSE "${WORK_DIR}")
-file(MAKE_DIRECTORY "${WORK_DIR}")
 
 # The library and CLI are built by the normal build (building the tests builds them too).
-foreach(f ${REQUIRED_FILES})
-  if(NOT EXISTS "${f}")
-    message(FATAL_ERROR "package test: ${f} is not built; build the project before running ctest")
-  endif()
-endforeach()
-run_step("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+install_build_into_prefix()
 foreach(f include/vdbnoise/Io.h include/vdbnoise/VdbFile.h include/vdbnoise/Slice.h
           include/vdbnoise/version.h bin/vdbnoise)
   if(NOT EXISTS "${prefix}/${f}")
@@ -47,18 +24,7 @@ if(n_config LESS 3)
 endif()
 message(STATUS "installed into ${prefix}: ${config_files}")
 
-# Configure against the prefix only: no package registry, so the build tree cannot leak in.
-run_step("configuring the consumer"
-         ${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${consumer_build}" -DCMAKE_BUILD_TYPE=${BUILD_TYPE}
-         "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-         -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
-file(READ "${consumer_build}/CMakeCache.txt" cache)
-string(REGEX MATCH "vdbnoise_DIR:PATH=[^\n]*" found_dir "${cache}")
-message(STATUS "consumer found ${found_dir}")
-string(FIND "${found_dir}" "${prefix}" at)
-if(NOT at GREATER -1)
-  message(FATAL_ERROR "package test: the consumer did not use the installed package: ${found_dir}")
-endif()
+configure_against_prefix("${consumer_build}")
 
 run_step("building the consumer" ${CMAKE_COMMAND} --build "${consumer_build}")
 run_step("running the consumer" "${consumer_build}/consumer" "${WORK_DIR}/consumer.vdb")
