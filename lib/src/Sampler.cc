@@ -197,15 +197,6 @@ std::string gib(uint64_t bytes)
     return m.str();
 }
 
-void checkMemory(uint64_t estimate, const SamplerSettings& s)
-{
-    const uint64_t limit = s.maxMemoryBytes ? s.maxMemoryBytes : defaultMemoryLimit();
-    if (estimate > limit) {
-        throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " + gib(limit) +
-                         " (lower --res or raise --max-memory)");
-    }
-}
-
 /// Calls the interrupter from worker threads at most every few leaves; remembers a cancel.
 class Progress {
 public:
@@ -239,6 +230,15 @@ std::string SamplerStats::toJson() const
       << ",\"leaves_skipped\":" << leavesSkipped << ",\"tiles\":" << tiles
       << ",\"memory_estimate\":" << memoryEstimate << ",\"octaves\":" << octaves << "}";
     return o.str();
+}
+
+void checkMemoryEstimate(uint64_t estimate, const SamplerSettings& s)
+{
+    const uint64_t limit = s.maxMemoryBytes ? s.maxMemoryBytes : defaultMemoryLimit();
+    if (estimate > limit) {
+        throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " + gib(limit) +
+                         " (lower --res or raise --max-memory)");
+    }
 }
 
 uint64_t defaultMemoryLimit()
@@ -294,14 +294,14 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
                 }
     }
     // Bound the memory of the nodes before enumerating their children.
-    checkMemory(level2.size() * sizeof(Internal2), settings);
+    checkMemoryEstimate(level2.size() * sizeof(Internal2), settings);
     const std::vector<Region> level1 = walker.descend(level2, tiles, stats.leavesSkipped);
-    checkMemory(level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1), settings);
+    checkMemoryEstimate(level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1), settings);
     const std::vector<Region> leaves = walker.descend(level1, tiles, stats.leavesSkipped);
 
     stats.memoryEstimate = level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1) +
                            leaves.size() * (sizeof(LeafT) + LeafT::SIZE * sizeof(float));
-    checkMemory(stats.memoryEstimate, settings);
+    checkMemoryEstimate(stats.memoryEstimate, settings);
 
     // Evaluate the leaves in parallel; each result depends only on its origin.
     std::vector<LeafT*> built(leaves.size(), nullptr);

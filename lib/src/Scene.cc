@@ -470,14 +470,7 @@ openvdb::GridCPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatG
     const auto start = std::chrono::steady_clock::now();
     // Velocity (12 bytes), its float topology copy and the density (4 bytes each) per voxel.
     const uint64_t estimate = block.activeVoxelCount() * 20 + (uint64_t(1) << 20);
-    const uint64_t limit = settings.maxMemoryBytes ? settings.maxMemoryBytes : defaultMemoryLimit();
-    if (estimate > limit) {
-        std::ostringstream m;
-        m.precision(3);
-        m << "memory estimate " << double(estimate) / double(1ull << 30) << " GiB exceeds the limit of "
-          << double(limit) / double(1ull << 30) << " GiB (lower --res or raise --max-memory)";
-        throw ValueError(m.str());
-    }
+    checkMemoryEstimate(estimate, settings);
     const VectorFieldPtr field = curlVelocityField(p.noise.fractal, p.frequency, p.amplitude);
     openvdb::Vec3SGrid::Ptr velocity = sampleVectorField(*field, block, settings);
     velocity->setName("velocity");

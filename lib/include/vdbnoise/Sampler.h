@@ -45,6 +45,10 @@ struct SamplerSettings {
 /// 80% of this machine's physical memory, the default limit.
 uint64_t defaultMemoryLimit();
 
+/// Throws ValueError when estimate (bytes) exceeds the settings' limit (maxMemoryBytes, or
+/// defaultMemoryLimit() when 0), naming both; for any allocation driven by the settings.
+void checkMemoryEstimate(uint64_t estimate, const SamplerSettings& settings);
+
 /// The linear transform of a grid sampled with these settings.
 openvdb::math::Transform::Ptr samplerTransform(const SamplerSettings& settings);
 
