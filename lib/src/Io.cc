@@ -4,6 +4,8 @@
 #include "vdbnoise/detail/BlockStreamBuf.h"
 #include "vdbnoise/detail/Hash.h"
 
+#include "TempFile.h"
+
 #include <openvdb/io/Archive.h>
 
 #include <cctype>
@@ -28,7 +30,10 @@ std::string directoryOf(const std::string& path)
     return path.substr(0, slash);
 }
 
-/// Creates an empty temporary file beside path; returns its name.
+}  // namespace
+
+namespace detail {
+
 std::string makeTemporaryBeside(const std::string& path)
 {
     const std::string dir = directoryOf(path);
@@ -47,6 +52,12 @@ std::string makeTemporaryBeside(const std::string& path)
     ::close(fd);
     return tmpl;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::makeTemporaryBeside;
 
 /// An archive writing to a stream the caller owns, so that the caller sees a failed write
 /// (io::File::write does not look at its stream's state after writing).

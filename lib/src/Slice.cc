@@ -5,6 +5,8 @@
 #include "vdbnoise/VdbFile.h"
 #include "vdbnoise/version.h"
 
+#include "TempFile.h"
+
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfDoubleAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -96,13 +98,6 @@ bool isSliceable(const openvdb::GridBase& grid) {
     return grid.apply<SliceableGridTypes>([](const auto&) {});
 }
 
-std::string directoryOf(const std::string& path) {
-    const size_t slash = path.find_last_of('/');
-    if (slash == std::string::npos) return ".";
-    if (slash == 0) return "/";
-    return path.substr(0, slash);
-}
-
 /// Temporary files beside their targets, removed unless committed.
 class TempFiles {
 public:
@@ -112,19 +107,7 @@ public:
 
     /// Creates an empty temporary file beside target and returns its name.
     std::string create(const std::string& target) {
-        const size_t slash = target.find_last_of('/');
-        const std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
-        std::string name = directoryOf(target) + "/." + base + ".tmp.XXXXXX";
-        const int fd = ::mkstemp(name.data());
-        if (fd < 0) {
-            OPENVDB_THROW(openvdb::IoError,
-                          "cannot write '" << target << "': " << std::strerror(errno));
-        }
-        // mkstemp makes the file private (0600); the result gets the usual 0666 & ~umask.
-        const mode_t mask = ::umask(0);
-        ::umask(mask);
-        ::fchmod(fd, 0666 & ~mask);
-        ::close(fd);
+        std::string name = detail::makeTemporaryBeside(target);
         mEntries.emplace_back(name, target);
         return name;
     }
