@@ -387,7 +387,7 @@ Scene cliScene(int res, const std::string& output)
     scene.field.frequency = 2.0;
     scene.field.noise.type = NoiseType::FBm;
     scene.field.noise.fractal.maxOctaves = 6;
-    scene.field.noise.fractal.octaveBias = kGridOctaveBias;
+    applyFieldDefaults(scene.field, false, false);  // the bias the CLI gives FBm
     return scene;
 }
 
@@ -1136,22 +1136,21 @@ void runSparse(const Options& o)
     Csv csv(o.out + "/sparse.csv",
             "res,scene,variant,seconds,voxels_evaluated,leaves_evaluated,ratio_to_default,same_grid");
     // The default cloud, and a thresholded FBm field (`field --noise fbm --octaves 8 --low 0.25
-    // --high 0.8`,
-    // density where FBm exceeds 0.25): most leaves end below the threshold after a few octaves.
-    Scene thresholded;
-    thresholded.command = "field";
-    thresholded.field.noise.type = NoiseType::FBm;
-    thresholded.field.noise.fractal.maxOctaves = 8;
-    thresholded.field.noise.fractal.octaveBias = kGridOctaveBias;
-    thresholded.field.low = 0.25;
-    thresholded.field.high = 0.8;
+    // --high 0.8`: density where FBm exceeds 0.25): most leaves end below the threshold after a
+    // few octaves.
+    FieldVolumeParams thresholded;
+    thresholded.noise.type = NoiseType::FBm;
+    thresholded.noise.fractal.maxOctaves = 8;
+    thresholded.low = 0.25;
+    thresholded.high = 0.8;
+    applyFieldDefaults(thresholded, false, false);
     for (const bool isCloud : {true, false})
     for (int res : o.quick ? std::vector<int>{32} : std::vector<int>{128, 256}) {
         SamplerSettings settings;
         settings.voxelSize = 1.0 / res;
         settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
         settings.threaded = false;
-        const FieldPtr cloud = isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded.field);
+        const FieldPtr cloud = isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded);
         const char* scene = isCloud ? "cloud" : "fbm>.25";
         const FieldPtr variants[] = {cloud, std::make_shared<NoEarlyOut>(cloud), std::make_shared<NoBounds>(cloud),
                                      std::make_shared<NoBounds>(std::make_shared<NoEarlyOut>(cloud))};

@@ -5,8 +5,6 @@
 #include "NoiseOptions.h"
 #include "VolumeOptions.h"
 
-#include "vdbnoise/Curl.h"
-
 #include <memory>
 
 namespace vdbnoise::cli {
@@ -53,12 +51,7 @@ void addFieldCommand(CLI::App& app)
             throw UserError("--amplitude applies to --noise curl only");
         }
         o->scene.field.noise = toNoiseSpec(noise);
-        // Curl: a Kolmogorov-like potential unless --omega is given (Curl.h).
-        if (o->scene.field.curl && omega->count() == 0) o->scene.field.noise.fractal.omega = kCurlPotentialOmega;
-        // Without --octave-bias, each noise gets its own measured best bias (as in scenes).
-        if (bias->count() == 0) {
-            o->scene.field.noise.fractal.octaveBias = gridOctaveBias(o->scene.field.noise.type);
-        }
+        applyFieldDefaults(o->scene.field, bias->count() > 0, omega->count() > 0);
         resolveVolumeOptions(o->values, o->scene.volume);
         runSceneFromCli(o->scene, o->report);
     });

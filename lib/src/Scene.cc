@@ -278,9 +278,7 @@ Scene parseScene(const std::string& text)
         FieldVolumeParams& p = s.field;
         const bool biasGiven = f->contains("octave_bias"), omegaGiven = f->contains("omega");
         readNoise(fr, p.noise, &p.curl);
-        // As on the command line: without octave_bias, the noise's own grid default.
-        if (!biasGiven) p.noise.fractal.octaveBias = gridOctaveBias(p.noise.type);
-        if (p.curl && !omegaGiven) p.noise.fractal.omega = kCurlPotentialOmega;  // Curl.h
+        applyFieldDefaults(p, biasGiven, omegaGiven);
         if (p.curl) fr.number("amplitude", p.amplitude);
         fr.number("frequency", p.frequency);
         fr.number("low", p.low);
@@ -290,6 +288,12 @@ Scene parseScene(const std::string& text)
     r.finish();
     named(r, s.command.c_str(), [&] { validate(s); });
     return s;
+}
+
+void applyFieldDefaults(FieldVolumeParams& p, bool biasGiven, bool omegaGiven)
+{
+    if (!biasGiven) p.noise.fractal.octaveBias = gridOctaveBias(p.noise.type);
+    if (p.curl && !omegaGiven) p.noise.fractal.omega = kCurlPotentialOmega;
 }
 
 std::string sceneToJson(const Scene& s)

@@ -110,6 +110,11 @@ struct Scene {
 /// ValueError naming the key ("scene: 'cloud.coverage' must be a number").
 Scene parseScene(const std::string& json);
 
+/// Resolves the field defaults that depend on the noise (scene files and `vdbnoise field` alike):
+/// the octave bias becomes gridOctaveBias(noise type) unless biasGiven, and curl's potential ω
+/// kCurlPotentialOmega (Curl.h) unless omegaGiven.
+void applyFieldDefaults(FieldVolumeParams& params, bool biasGiven, bool omegaGiven);
+
 /// The resolved scene as JSON (every parameter, defaults included); parseScene reads it back.
 /// The thread count is left out: it does not change the result, and files must not depend on it.
 std::string sceneToJson(const Scene& scene);
