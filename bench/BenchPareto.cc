@@ -879,83 +879,58 @@ std::vector<Config> configsFor(const Scenario& s, KernelIsa widest)
         v.push_back(c);
     };
     // The CLI's defaults: float kernel, the widest instruction set, the grid bias of the mode.
-    const double defaultBias = s.mode == "turbulence" ? kGridTurbulenceOctaveBias : kGridOctaveBias;
+    const double defaultBias =
+        gridOctaveBias(s.mode == "turbulence" ? NoiseType::Turbulence : NoiseType::FBm);
     Config def;
     def.family = "default";
     def.label = "float simd";
     def.isa = widest;
     def.bias = defaultBias;
     def.isDefault = true;
-    if (s.mode == "worley_f1") {
-        add(def);
+    // The default with one thing changed (the caller sets it).
+    const auto variant = [&](const char* family, const std::string& label) {
         Config c = def;
         c.isDefault = false;
-        c.family = "scalar";
-        c.label = "float scalar isa";
-        c.isa = KernelIsa::Scalar;
-        add(c);
-        c = def;
-        c.isDefault = false;
-        c.family = "point";
-        c.label = "per-voxel search";
-        c.pointApi = true;
-        add(c);
-        for (int ss : {2, 3}) {
-            c = def;
-            c.isDefault = false;
-            c.family = "supersample";
-            c.supersample = ss;
-            c.label = std::to_string(ss * ss * ss) + " samples";
-            add(c);
-        }
-        return v;
-    }
+        c.family = family;
+        c.label = label;
+        return c;
+    };
+    const bool worley = s.mode == "worley_f1";
     add(def);
-    Config c = def;
-    c.isDefault = false;
-    c.family = "double";
-    c.label = "double kernel";
-    c.precision = Precision::Double;
-    add(c);
-    c = def;
-    c.isDefault = false;
-    c.family = "scalar";
-    c.label = "float scalar isa";
+    if (!worley) {
+        Config c = variant("double", "double kernel");
+        c.precision = Precision::Double;
+        add(c);
+    }
+    Config c = variant("scalar", "float scalar isa");
     c.isa = KernelIsa::Scalar;
     add(c);
-    for (int ss : {2, 3}) {
-        c = def;
-        c.isDefault = false;
-        c.family = "supersample";
-        c.supersample = ss;
-        c.label = std::to_string(ss * ss * ss) + " samples";
+    if (worley) {
+        c = variant("point", "per-voxel search");
+        c.pointApi = true;
         add(c);
     }
-    if (s.mode == "perlin") return v;
-    c = def;
-    c.isDefault = false;
-    c.family = "clamp_off";
-    c.label = "8 octaves (no clamping)";
+    for (int ss : {2, 3}) {
+        c = variant("supersample", std::to_string(ss * ss * ss) + " samples");
+        c.supersample = ss;
+        add(c);
+    }
+    if (worley || s.mode == "perlin") return v;
+    c = variant("clamp_off", "8 octaves (no clamping)");
     c.clampOff = true;
     add(c);
     for (double bias : {-0.5, 0.0, 0.5, 1.0, 1.5, 2.0, 2.5}) {
         if (bias == defaultBias) continue;
-        c = def;
-        c.isDefault = false;
-        c.family = bias == 0.0 ? "pbrt" : "bias";
-        c.bias = bias;
         char label[64];
         std::snprintf(label, sizeof label, "bias %+.1f", bias);
-        c.label = label;
+        c = variant(bias == 0.0 ? "pbrt" : "bias", label);
+        c.bias = bias;
         add(c);
     }
     for (int k = 1; k <= 7; ++k) {
-        c = def;
-        c.isDefault = false;
-        c.family = "fewer_octaves";
+        c = variant("fewer_octaves", std::to_string(k) + " octaves");
         c.octaves = k;
         c.clampOff = true;
-        c.label = std::to_string(k) + " octaves";
         add(c);
     }
     return v;
