@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <iostream>
 
 namespace vdbnoise::cli {
 
@@ -92,6 +93,20 @@ bool CsvReader::next(std::vector<double>& values)
         return true;
     }
     return false;
+}
+
+void writeCsvChunk(std::string& out)
+{
+    if (out.size() > (1 << 16)) {
+        std::cout << out;
+        out.clear();
+    }
+}
+
+void finishCsvOutput(const std::string& out)
+{
+    std::cout << out << std::flush;
+    if (!std::cout) throw UserError("could not write to standard output");
 }
 
 }  // namespace vdbnoise::cli

@@ -1,7 +1,8 @@
 #pragma once
 
 /// @file Csv.h
-/// @brief A strict reader for the numeric CSV that `vdbnoise sample` takes on standard input.
+/// @brief A strict reader for the numeric CSV that `vdbnoise sample` takes on standard input,
+///        and the chunked writing of the CSV that `sample` and `points` print.
 
 #include <istream>
 #include <string>
@@ -34,6 +35,13 @@ private:
     long mLine = 0;
     std::string mBuffer;
 };
+
+/// CSV output (`sample`, `points`): rows are appended to out, and this writes out to standard
+/// output and clears it once it holds more than 64 KiB, so the output goes in large chunks.
+void writeCsvChunk(std::string& out);
+
+/// Writes the rest of out and flushes standard output; throws UserError when writing failed.
+void finishCsvOutput(const std::string& out);
 
 /// Splits a line at commas, trimming spaces, tabs and a trailing carriage return of each field.
 std::vector<std::string> splitCsvLine(const std::string& line);

@@ -10,7 +10,6 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
-#include <iostream>
 #include <memory>
 #include <sstream>
 
@@ -113,15 +112,11 @@ void runPoints(const PointsOptions& options)
                                   cube.x, cube.y, cube.z, p.x, p.y, p.z);
                     out += row;
                 });
-                if (out.size() > (1 << 16)) {
-                    std::cout << out;
-                    out.clear();
-                }
+                writeCsvChunk(out);
             }
         }
     }
-    std::cout << out << std::flush;
-    if (!std::cout) throw UserError("could not write to standard output");
+    finishCsvOutput(out);
 }
 
 }  // namespace

@@ -77,13 +77,9 @@ void runSample(const SampleOptions& options)
             out += number;
         }
         out += '\n';
-        if (out.size() > (1 << 16)) {
-            std::cout << out;
-            out.clear();
-        }
+        writeCsvChunk(out);
     }
-    std::cout << out << std::flush;
-    if (!std::cout) throw UserError("could not write to standard output");
+    finishCsvOutput(out);
 }
 
 }  // namespace
