@@ -2,6 +2,8 @@
 
 #include "vdbnoise/Errors.h"
 
+#include "NameTable.h"
+
 #include <cmath>
 #include <sstream>
 
@@ -9,12 +11,7 @@ namespace vdbnoise {
 
 namespace {
 
-struct NoiseName {
-    NoiseType type;
-    const char* name;
-};
-
-constexpr NoiseName kNoiseNames[] = {
+constexpr detail::NamedValue<NoiseType> kNoiseNames[] = {
     {NoiseType::Perlin, "perlin"}, {NoiseType::FBm, "fbm"},
     {NoiseType::Turbulence, "turbulence"}, {NoiseType::Windy, "windy"},
     {NoiseType::Wrinkled, "wrinkled"}, {NoiseType::Dots, "dots"},
@@ -56,21 +53,11 @@ double gridOctaveBias(NoiseType type)
                                                                          : kGridOctaveBias;
 }
 
-const char* noiseTypeName(NoiseType type)
-{
-    for (const auto& n : kNoiseNames)
-        if (n.type == type) return n.name;
-    return "unknown";
-}
+const char* noiseTypeName(NoiseType type) { return detail::nameOf(kNoiseNames, type); }
 
 NoiseType parseNoiseType(const std::string& name)
 {
-    std::ostringstream valid;
-    for (const auto& n : kNoiseNames) {
-        if (name == n.name) return n.type;
-        valid << (&n == kNoiseNames ? "" : ", ") << n.name;
-    }
-    throw ValueError("unknown noise '" + name + "' (valid: " + valid.str() + ")");
+    return detail::valueNamed(kNoiseNames, name, "noise", /*ignoreCase=*/false);
 }
 
 std::vector<std::string> channelNames(NoiseType type)

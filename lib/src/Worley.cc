@@ -1,10 +1,11 @@
 #include "vdbnoise/Worley.h"
 
 #include "vdbnoise/Errors.h"
+
+#include "NameTable.h"
 #include "WorleyKeys.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,38 +18,16 @@ namespace {
 using detail::distanceFromKey;
 using detail::distanceKey;
 
-struct FeatureName {
-    WorleyFeature feature;
-    const char* name;
-};
-
-constexpr FeatureName kFeatureNames[] = {
+constexpr detail::NamedValue<WorleyFeature> kFeatureNames[] = {
     {WorleyFeature::F1, "F1"}, {WorleyFeature::F2, "F2"},           {WorleyFeature::F3, "F3"},
     {WorleyFeature::F4, "F4"}, {WorleyFeature::F2MinusF1, "F2-F1"},
 };
 
-struct MetricName {
-    WorleyMetric metric;
-    const char* name;
-};
-
-constexpr MetricName kMetricNames[] = {
+constexpr detail::NamedValue<WorleyMetric> kMetricNames[] = {
     {WorleyMetric::Euclidean, "euclidean"},
     {WorleyMetric::Manhattan, "manhattan"},
     {WorleyMetric::Chebyshev, "chebyshev"},
 };
-
-bool equalsIgnoringCase(const std::string& a, const char* b)
-{
-    size_t i = 0;
-    for (; i < a.size() && b[i] != '\0'; ++i) {
-        if (std::tolower(static_cast<unsigned char>(a[i])) !=
-            std::tolower(static_cast<unsigned char>(b[i]))) {
-            return false;
-        }
-    }
-    return i == a.size() && b[i] == '\0';
-}
 
 void validateDensity(double density)
 {
@@ -272,38 +251,18 @@ int worleyOrder(WorleyFeature feature)
                      std::to_string(static_cast<int>(feature)));
 }
 
-const char* worleyFeatureName(WorleyFeature feature)
-{
-    for (const auto& n : kFeatureNames)
-        if (n.feature == feature) return n.name;
-    return "unknown";
-}
+const char* worleyFeatureName(WorleyFeature feature) { return detail::nameOf(kFeatureNames, feature); }
 
 WorleyFeature parseWorleyFeature(const std::string& name)
 {
-    std::ostringstream valid;
-    for (const auto& n : kFeatureNames) {
-        if (equalsIgnoringCase(name, n.name)) return n.feature;
-        valid << (&n == kFeatureNames ? "" : ", ") << n.name;
-    }
-    throw ValueError("unknown Worley feature '" + name + "' (valid: " + valid.str() + ")");
+    return detail::valueNamed(kFeatureNames, name, "Worley feature", /*ignoreCase=*/true);
 }
 
-const char* worleyMetricName(WorleyMetric metric)
-{
-    for (const auto& n : kMetricNames)
-        if (n.metric == metric) return n.name;
-    return "unknown";
-}
+const char* worleyMetricName(WorleyMetric metric) { return detail::nameOf(kMetricNames, metric); }
 
 WorleyMetric parseWorleyMetric(const std::string& name)
 {
-    std::ostringstream valid;
-    for (const auto& n : kMetricNames) {
-        if (equalsIgnoringCase(name, n.name)) return n.metric;
-        valid << (&n == kMetricNames ? "" : ", ") << n.name;
-    }
-    throw ValueError("unknown Worley metric '" + name + "' (valid: " + valid.str() + ")");
+    return detail::valueNamed(kMetricNames, name, "Worley metric", /*ignoreCase=*/true);
 }
 
 WorleyPointProcess::WorleyPointProcess(double density, uint32_t seed)
