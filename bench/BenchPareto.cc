@@ -302,18 +302,29 @@ void runKernels(const Options& o)
             "noise,regime,frequency,octaves,isa,ns_per_voxel,naive_ns_per_voxel,speedup_vs_naive,res");
     std::printf("\n== kernels: ns/voxel/core into VDB leaves, %d^3 (naive: point API per voxel, %d^3)\n",
                 res, naiveRes);
-    std::printf("%-10s %-26s %-7s %10s %10s %8s\n", "noise", "regime", "isa", "ns/voxel", "naive", "ratio");
+    std::printf("%-10s %-26s %-7s %10s %10s %8s  %s\n", "noise", "regime", "isa", "ns/voxel", "naive", "ratio",
+                "issue target (widest isa)");
+    // The issue's targets, ns per voxel per core on the widest instruction set.
+    const std::map<std::string, double> targets = {{"perlin", 0.5}, {"fbm6", 2.5}, {"worley_f1", 8.0}};
     LeafSet leaves = makeLeaves(res, h);
     const size_t voxels = leaves.leaves.size() * kLeafVoxels;
     const KernelIsa saved = detail::activeKernelIsa();
+    const std::vector<KernelIsa> order = isas();  // widest first
     for (const KernelCase& c : cases) {
         const double naive = naiveNsPerVoxel(c.naive, naiveRes, h, c.frequency, minTime);
-        for (KernelIsa isa : isas()) {
+        for (KernelIsa isa : order) {
             detail::setKernelIsa(isa);
             const double t = bestCpuTime([&] { fillLeaves(*c.field, leaves); }, minTime);
             const double ns = nsPerVoxel(t, voxels);
-            std::printf("%-10s %-26s %-7s %10.3f %10.2f %7.1fx\n", c.name.c_str(), c.regime.c_str(),
-                        detail::kernelIsaName(isa), ns, naive, naive / ns);
+            std::string target;
+            if (isa == order.front() && targets.count(c.name)) {
+                const double goal = targets.at(c.name);
+                char text[64];
+                std::snprintf(text, sizeof text, "<= %.1f: %s", goal, ns <= goal ? "met" : "missed");
+                target = text;
+            }
+            std::printf("%-10s %-26s %-7s %10.3f %10.2f %7.1fx  %s\n", c.name.c_str(), c.regime.c_str(),
+                        detail::kernelIsaName(isa), ns, naive, naive / ns, target.c_str());
             csv.row(c.name, c.regime, c.frequency, c.octaves, detail::kernelIsaName(isa), ns, naive,
                     naive / ns, res);
         }
