@@ -25,13 +25,13 @@
 // RMS(grid − truth) / RMS(truth) over the grid. Timings are single-threaded unless stated, and
 // every ratio compares runs of this one process. --quick runs tiny sizes (the ctest smoke test).
 
-#include "vdbnoise/Field.h"
-#include "vdbnoise/Fractal.h"
-#include "vdbnoise/Io.h"
-#include "vdbnoise/Noise.h"
-#include "vdbnoise/Sampler.h"
-#include "vdbnoise/Scene.h"
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Fractal.h"
+#include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/scene/Scene.h"
+#include "vdbnoise/noise/Worley.h"
 #include "vdbnoise/detail/LeafKernels.h"
 
 #include "HeapTuning.h"  // cli/: the CLI's malloc settings, applied in the breakdown child too

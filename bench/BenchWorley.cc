@@ -4,7 +4,7 @@
 // "Worley/..." times the point API worley(p, params) (validation and the per-density constant
 // included); "WorleySearch/..." times worleyNearest with a WorleyPointProcess built once.
 
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <benchmark/benchmark.h>
 

@@ -2,7 +2,7 @@
 
 #include "Commands.h"
 
-#include "vdbnoise/VdbFile.h"
+#include "vdbnoise/vdb/VdbFile.h"
 
 #include <iostream>
 #include <memory>

@@ -3,7 +3,7 @@
 /// @file NoiseOptions.h
 /// @brief The noise options shared by `sample` and `field` (DESIGN §6).
 
-#include "vdbnoise/Noise.h"
+#include "vdbnoise/noise/Noise.h"
 
 #include <CLI/CLI.hpp>
 

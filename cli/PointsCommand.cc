@@ -4,7 +4,7 @@
 #include "Csv.h"
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <cerrno>
 #include <cinttypes>

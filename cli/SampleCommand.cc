@@ -4,7 +4,7 @@
 #include "Csv.h"
 #include "NoiseOptions.h"
 
-#include "vdbnoise/Noise.h"
+#include "vdbnoise/noise/Noise.h"
 
 #include <cstdio>
 #include <iostream>

@@ -2,7 +2,7 @@
 
 #include "Commands.h"
 
-#include "vdbnoise/Slice.h"
+#include "vdbnoise/vdb/Slice.h"
 
 #include <iostream>
 #include <memory>

@@ -4,7 +4,7 @@
 /// @brief Options shared by the commands that write volumes (cloud, marble, field, run), and
 ///        the common way of running a scene: progress, statistics, messages.
 
-#include "vdbnoise/Scene.h"
+#include "vdbnoise/scene/Scene.h"
 
 #include <CLI/CLI.hpp>
 

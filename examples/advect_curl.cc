@@ -5,9 +5,9 @@
 //
 //   advect_curl            prints a few lines ending in "advect_curl: OK"
 
-#include <vdbnoise/Batch.h>
-#include <vdbnoise/Field.h>
-#include <vdbnoise/Sampler.h>
+#include <vdbnoise/noise/Batch.h>
+#include <vdbnoise/field/Field.h>
+#include <vdbnoise/vdb/Sampler.h>
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/VelocityFields.h>

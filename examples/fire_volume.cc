@@ -8,10 +8,10 @@
 //
 //   fire_volume [OUT_DIR]     writes OUT_DIR/fire.vdb, ends with "fire_volume: OK"
 
-#include <vdbnoise/Field.h>
-#include <vdbnoise/Io.h>
-#include <vdbnoise/Sampler.h>
-#include <vdbnoise/VdbFile.h>
+#include <vdbnoise/field/Field.h>
+#include <vdbnoise/vdb/Io.h>
+#include <vdbnoise/vdb/Sampler.h>
+#include <vdbnoise/vdb/VdbFile.h>
 #include <vdbnoise/version.h>
 
 #include <openvdb/openvdb.h>

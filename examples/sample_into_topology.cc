@@ -6,10 +6,10 @@
 //
 //   sample_into_topology [OUT_DIR]     writes OUT_DIR/noisy_sphere.vdb, ends with "... OK"
 
-#include <vdbnoise/Field.h>
-#include <vdbnoise/Io.h>
-#include <vdbnoise/Noise.h>
-#include <vdbnoise/Sampler.h>
+#include <vdbnoise/field/Field.h>
+#include <vdbnoise/vdb/Io.h>
+#include <vdbnoise/noise/Noise.h>
+#include <vdbnoise/vdb/Sampler.h>
 #include <vdbnoise/version.h>
 
 #include <openvdb/openvdb.h>

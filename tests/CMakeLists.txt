@@ -50,8 +50,9 @@ vdbnoise_add_test(TestPerlin SOURCES TestPerlin.cc)
 vdbnoise_add_test(TestFractal SOURCES TestFractal.cc)
 vdbnoise_add_test(TestTextures SOURCES TestTextures.cc)
 # One translation unit per public header, each including only that header.
-file(GLOB VDBNOISE_PUBLIC_HEADERS RELATIVE "${PROJECT_SOURCE_DIR}/lib/include"
+file(GLOB_RECURSE VDBNOISE_PUBLIC_HEADERS RELATIVE "${PROJECT_SOURCE_DIR}/lib/include"
      "${PROJECT_SOURCE_DIR}/lib/include/vdbnoise/*.h")
+list(FILTER VDBNOISE_PUBLIC_HEADERS EXCLUDE REGEX "/detail/")
 set(header_units)
 foreach(header ${VDBNOISE_PUBLIC_HEADERS})
   string(MAKE_C_IDENTIFIER "${header}" id)
@@ -144,4 +145,19 @@ if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
     FIXTURES_REQUIRED blender_curl LABELS blender TIMEOUT 600
     PASS_REGULAR_EXPRESSION "render_check: OK"
     FAIL_REGULAR_EXPRESSION "render_check: FAIL;Traceback")
+endif()
+
+# Grid identity: the CLI's grids keep the topology and bits recorded before the layered refactor
+# (tests/data/grid_identity_digests.txt; issue 11 changes structure, not results).
+add_executable(vdb_digest tools/vdb_digest.cc)
+# Links OpenVDB through the library target (OpenVDB is found in lib/); uses no vdbnoise code.
+target_link_libraries(vdb_digest PRIVATE vdbnoise::vdbnoise vdbnoise_options)
+if(TARGET vdbnoise_cli)
+  add_test(NAME GridIdentity
+           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:vdbnoise_cli> -DDIGEST=$<TARGET_FILE:vdb_digest>
+                   -DCASES=${VDBNOISE_TEST_DATA_DIR}/grid_identity_cases.txt
+                   -DDIGESTS=${VDBNOISE_TEST_DATA_DIR}/grid_identity_digests.txt
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/grid-identity
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/GridIdentity.cmake)
+  set_tests_properties(GridIdentity PROPERTIES LABELS cli TIMEOUT 600)
 endif()

@@ -2,7 +2,7 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <gtest/gtest.h>
 

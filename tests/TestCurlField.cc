@@ -4,13 +4,13 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Curl.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Field.h"
-#include "vdbnoise/Gradient.h"
-#include "vdbnoise/Io.h"
-#include "vdbnoise/Sampler.h"
-#include "vdbnoise/Scene.h"
+#include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Gradient.h"
+#include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/scene/Scene.h"
 
 #include <openvdb/openvdb.h>
 

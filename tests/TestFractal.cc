@@ -2,7 +2,7 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Fractal.h"
+#include "vdbnoise/noise/Fractal.h"
 
 #include <gtest/gtest.h>
 

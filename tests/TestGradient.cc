@@ -2,11 +2,11 @@
 // values bit-identical to the plain kernels, divergence of curl noise, and batch results
 // identical for any thread count.
 
-#include "vdbnoise/Batch.h"
-#include "vdbnoise/Curl.h"
+#include "vdbnoise/noise/Batch.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Gradient.h"
-#include "vdbnoise/Noise.h"
+#include "vdbnoise/noise/Gradient.h"
+#include "vdbnoise/noise/Noise.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

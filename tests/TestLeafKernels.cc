@@ -4,10 +4,10 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Field.h"
-#include "vdbnoise/Noise.h"
-#include "vdbnoise/Sampler.h"
-#include "vdbnoise/Scene.h"
+#include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/detail/LeafKernels.h"
 
 #include <gtest/gtest.h>

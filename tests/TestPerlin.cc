@@ -2,7 +2,7 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Perlin.h"
+#include "vdbnoise/noise/Perlin.h"
 
 #include <gtest/gtest.h>
 

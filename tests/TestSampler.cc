@@ -4,10 +4,10 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Curl.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Sampler.h"
-#include "vdbnoise/Scene.h"
+#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/scene/Scene.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Statistics.h>

@@ -5,9 +5,9 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Io.h"
-#include "vdbnoise/Slice.h"
-#include "vdbnoise/VdbFile.h"
+#include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Slice.h"
+#include "vdbnoise/vdb/VdbFile.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfDoubleAttribute.h>

@@ -10,11 +10,11 @@
 #include "TestUtil.h"
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Io.h"
-#include "vdbnoise/Noise.h"
-#include "vdbnoise/Sampler.h"
-#include "vdbnoise/Scene.h"
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/scene/Scene.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <openvdb/openvdb.h>
 

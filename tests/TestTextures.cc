@@ -2,7 +2,7 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/Textures.h"
+#include "vdbnoise/noise/Textures.h"
 
 #include <gtest/gtest.h>
 

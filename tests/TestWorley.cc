@@ -2,8 +2,8 @@
 // and determinism, precision at large coordinates, and the parameters' validation.
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Noise.h"
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <gtest/gtest.h>
 

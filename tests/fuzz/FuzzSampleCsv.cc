@@ -7,7 +7,7 @@
 #include "Commands.h"
 #include "Csv.h"
 
-#include "vdbnoise/Noise.h"
+#include "vdbnoise/noise/Noise.h"
 
 #include <cmath>
 #include <cstddef>

@@ -3,7 +3,7 @@
 // a scene that parses must survive a round trip through sceneToJson unchanged.
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/Scene.h"
+#include "vdbnoise/scene/Scene.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -10,7 +10,7 @@ set(consumer_build "${WORK_DIR}/consumer-build")
 
 # The library and CLI are built by the normal build (building the tests builds them too).
 install_build_into_prefix()
-foreach(f include/vdbnoise/Io.h include/vdbnoise/VdbFile.h include/vdbnoise/Slice.h
+foreach(f include/vdbnoise/core.h include/vdbnoise/vdbnoise.h include/vdbnoise/vdb/Io.h include/vdbnoise/vdb/VdbFile.h include/vdbnoise/vdb/Slice.h
           include/vdbnoise/version.h bin/vdbnoise)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "package test: ${f} was not installed into ${prefix}")
@@ -27,6 +27,19 @@ message(STATUS "installed into ${prefix}: ${config_files}")
 configure_against_prefix("${consumer_build}")
 
 run_step("building the consumer" ${CMAKE_COMMAND} --build "${consumer_build}")
+
+# vdbnoise::core alone: it runs, and neither its compile nor its link line names OpenVDB.
+run_step("running the core consumer" "${consumer_build}/consumer_core")
+message(STATUS "${step_output}")
+if(NOT step_output MATCHES "core consumer: vdbnoise [0-9.]+ perlin 0.13691995878400012")
+  message(FATAL_ERROR "package test: unexpected core consumer output: ${step_output}")
+endif()
+foreach(f link.txt flags.make)
+  file(READ "${consumer_build}/CMakeFiles/consumer_core.dir/${f}" line)
+  if(line MATCHES "[Oo]pen[Vv][Dd][Bb]")
+    message(FATAL_ERROR "package test: vdbnoise::core brings OpenVDB into ${f}: ${line}")
+  endif()
+endforeach()
 run_step("running the consumer" "${consumer_build}/consumer" "${WORK_DIR}/consumer.vdb")
 message(STATUS "${step_output}")
 if(NOT step_output MATCHES "consumer: vdbnoise [0-9]+\\.[0-9]+\\.[0-9]+ .*wrote ([0-9]+) active voxels, read back 1 grid 'density' with ([0-9]+) active voxels")

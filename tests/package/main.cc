@@ -1,9 +1,9 @@
 // Consumer of the installed vdbnoise package: Perlin noise into a tiny fog volume, written with
 // writeVdb and read back with readVdb. Prints one line that the package test checks.
 
-#include <vdbnoise/Io.h>
-#include <vdbnoise/Perlin.h>
-#include <vdbnoise/VdbFile.h>
+#include <vdbnoise/vdb/Io.h>
+#include <vdbnoise/noise/Perlin.h>
+#include <vdbnoise/vdb/VdbFile.h>
 #include <vdbnoise/version.h>
 
 #include <algorithm>

@@ -28,7 +28,7 @@
 /// number of voxels per instruction, so the scalar, SSE2, AVX2 and AVX-512 builds of a kernel and
 /// the single-point functions return identical bits (TestLeafKernels checks every path).
 
-#include "vdbnoise/Worley.h"
+#include "vdbnoise/noise/Worley.h"
 #include "vdbnoise/detail/KernelAbi.h"
 
 #include <glm/vec3.hpp>

@@ -1,0 +1,159 @@
+#pragma once
+
+/// @file Field.h
+/// @brief Composable scalar fields for the sampler: noise, shape masks and arithmetic nodes.
+///
+/// Every node gives (a) a batch evaluation over the 8×8×8 voxel centres of one leaf and (b) a
+/// conservative interval bound over a box, so the sampler can leave empty space unallocated and
+/// turn constant regions into tiles (DESIGN §4). The voxel size is passed along because it sets
+/// the octave count of fractal nodes (level-of-detail octave clamping). No OpenVDB here.
+
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/noise/Worley.h"
+
+#include <glm/vec3.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vdbnoise {
+
+/// Voxels per leaf axis and per leaf (OpenVDB's LeafNode<T, 3>).
+inline constexpr int kLeafDim = 8;
+inline constexpr int kLeafVoxels = kLeafDim * kLeafDim * kLeafDim;
+
+/// The voxel centres of one leaf: origin + (i, j, k)·voxelSize for i, j, k in [0, 8), stored
+/// with k (z) fastest, as OpenVDB's leaf buffers are.
+struct LeafPoints {
+    glm::dvec3 origin{0.0};  ///< world position of the centre of voxel (0, 0, 0)
+    double voxelSize = 1.0;  ///< world distance between neighbouring centres
+
+    /// World position of voxel n of the buffer (n = 64i + 8j + k).
+    glm::dvec3 point(int n) const
+    {
+        return origin + voxelSize * glm::dvec3(n >> 6, (n >> 3) & 7, n & 7);
+    }
+};
+
+/// An axis-aligned box in world space (inclusive).
+struct Box {
+    glm::dvec3 min{0.0}, max{0.0};
+};
+
+/// A closed interval [lo, hi]; lo == hi means the value is known exactly.
+struct Interval {
+    double lo = 0.0, hi = 0.0;
+};
+
+/// A scalar field in world space.
+class Field {
+public:
+    virtual ~Field() = default;
+
+    /// Value at world position p for a grid of the given voxel size.
+    virtual double evaluate(const glm::dvec3& p, double voxelSize) const = 0;
+
+    /// Values at the 512 voxel centres of a leaf; equal, bit for bit, to evaluate() at each.
+    virtual void evaluateLeaf(const LeafPoints& leaf, double* out) const;
+
+    /// evaluateLeaf for a caller that keeps only values above threshold (the sampler's cutoff):
+    /// equal to it wherever its value exceeds threshold, elsewhere some value not above it. Lets
+    /// a fractal stop adding octaves once the remaining amplitude cannot lift the leaf over the
+    /// threshold (default: evaluateLeaf).
+    virtual void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const;
+
+    /// A conservative bound of the values over box (every value inside lies in it).
+    virtual Interval bound(const Box& box, double voxelSize) const = 0;
+
+    /// Largest octave count any fractal in this field uses at the voxel size (−1: none).
+    virtual double octavesUsed(double /*voxelSize*/) const { return -1.0; }
+};
+
+/// Shared pointer to an immutable field.
+using FieldPtr = std::shared_ptr<const Field>;
+
+/// A vector field (colour, velocity) sampled on a topology the scalar sampler found.
+class VectorField {
+public:
+    virtual ~VectorField() = default;
+
+    /// Value at world position p for a grid of the given voxel size.
+    virtual glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const = 0;
+
+    /// Values at the 512 voxel centres of a leaf (default: evaluate() at each).
+    virtual void evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const;
+};
+
+/// Shared pointer to an immutable vector field.
+using VectorFieldPtr = std::shared_ptr<const VectorField>;
+
+/// A constant value everywhere.
+FieldPtr constantField(double value);
+
+/// The world coordinate along axis (0 x, 1 y, 2 z).
+FieldPtr coordinateField(int axis);
+
+/// A noise from Noise.h at noise-space position p·frequency + offset. Fractal octave counts
+/// follow the voxel footprint voxelSize·frequency (octaveCount with the spec's bias). Marble
+/// gives its spline parameter t in [0, 1]; dots give 0/1.
+FieldPtr noiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset = {},
+                    Precision precision = Precision::Float);
+
+/// Worley noise (F-values per params) at p·frequency + offset.
+FieldPtr worleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset = {});
+
+/// Inverted Worley F1 FBm in [0, 1]: Σ ωⁱ clamp(1 − F1(2ⁱ q), 0, 1) / Σ ωⁱ with q = p·frequency +
+/// offset and octaves clamped by the footprint like FBm (Schneider & Vos 2015, "Worley FBm").
+FieldPtr worleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
+                        const glm::dvec3& offset = {});
+
+/// 1 inside a sphere of the given radius, falling smoothly to 0 over `edge` inside its surface.
+FieldPtr sphereField(const glm::dvec3& center, double radius, double edge);
+
+/// 1 inside an ellipsoid (normalised distance |(p − c)/r| ≤ 1 − edge), 0 outside it.
+FieldPtr ellipsoidField(const glm::dvec3& center, const glm::dvec3& radii, double edge);
+
+/// 1 inside an axis-aligned box, falling smoothly to 0 over `edge` inside its faces.
+FieldPtr boxField(const glm::dvec3& min, const glm::dvec3& max, double edge);
+
+/// Height profile over z: 0 below z0, rising to 1 by z0 + rise·(z1 − z0), 1 until
+/// z0 + fall·(z1 − z0), back to 0 at z1 (smoothstep ramps). A flat, dense base and thin top.
+FieldPtr heightGradientField(double z0, double z1, double rise, double fall);
+
+/// Binary arithmetic nodes.
+FieldPtr addField(FieldPtr a, FieldPtr b);
+FieldPtr subField(FieldPtr a, FieldPtr b);
+FieldPtr mulField(FieldPtr a, FieldPtr b);
+FieldPtr minField(FieldPtr a, FieldPtr b);
+FieldPtr maxField(FieldPtr a, FieldPtr b);
+
+/// Maximum of any number of fields (a union of shape masks).
+FieldPtr unionField(const std::vector<FieldPtr>& fields);
+
+/// remap(v, a, b, c, d) = c + (v − a)(d − c)/(b − a), each argument a field.
+FieldPtr remapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d);
+
+/// clamp(v, lo, hi).
+FieldPtr clampField(FieldPtr v, double lo, double hi);
+
+/// a·v + b.
+FieldPtr affineField(FieldPtr v, double scale, double shift);
+
+/// The same field, evaluated once per leaf (per thread) however many nodes read it: for a field
+/// that feeds several inputs of an expression (the cloud's erosion detail).
+FieldPtr cachedField(FieldPtr field);
+
+/// Marble's RGB colour (pbrt) at p·frequency: a vector field for the `color` grid.
+VectorFieldPtr marbleColorField(const MarbleParams& params, double frequency,
+                                Precision precision = Precision::Float);
+
+/// Curl-noise velocity (Bridson et al. 2007) in world units per unit time for a `velocity` grid:
+/// v(p) = amplitude·frequency·curlNoise(frequency·p, n, fractal), the exact world-space curl of
+/// the potential amplitude·curlPotential(frequency·p) (so divergence-free; amplitude is in world
+/// units² per unit time, and amplitude = 1/frequency gives curlNoise's own magnitude), with
+/// n = octaveCount of the footprint voxelSize·frequency as in noiseField.
+VectorFieldPtr curlVelocityField(const FractalParams& fractal, double frequency,
+                                 double amplitude = 1.0, Precision precision = Precision::Float);
+
+}  // namespace vdbnoise

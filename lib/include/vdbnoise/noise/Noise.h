@@ -1,0 +1,56 @@
+#pragma once
+
+/// @file Noise.h
+/// @brief Point evaluation of any noise the library offers, chosen at run time: the API behind
+///        `vdbnoise sample` and the reference the sampler is tested against.
+
+#include "vdbnoise/noise/Fractal.h"
+#include "vdbnoise/noise/Textures.h"
+#include "vdbnoise/noise/Worley.h"
+
+#include <glm/vec3.hpp>
+
+#include <string>
+#include <vector>
+
+namespace vdbnoise {
+
+/// The noises and textures that can be evaluated at points.
+enum class NoiseType { Perlin, FBm, Turbulence, Windy, Wrinkled, Dots, Dots3D, Marble, Worley };
+
+/// Everything that defines a noise at a point, with pbrt's defaults.
+struct NoiseSpec {
+    /// Which noise.
+    NoiseType type = NoiseType::FBm;
+    /// Octaves, omega, bias, seed and compatibility (fractals, wrinkled, marble's FBm).
+    FractalParams fractal{};
+    /// Marble's scale (its FBm parameters are `fractal`).
+    double scale = 1.0;
+    /// Marble's variation.
+    double variation = 0.2;
+    /// Worley's density, metric, feature and seed.
+    WorleyParams worley{};
+};
+
+/// The name used on the command line and in scenes ("perlin", "fbm", ...).
+const char* noiseTypeName(NoiseType type);
+
+/// Parses a name from noiseTypeName; throws ValueError listing the valid names otherwise.
+NoiseType parseNoiseType(const std::string& name);
+
+/// The octave bias grids use by default for a noise: kGridTurbulenceOctaveBias for turbulence
+/// and wrinkled, kGridOctaveBias otherwise (the best found by bench/vdbnoise_bench's search).
+double gridOctaveBias(NoiseType type);
+
+/// Names of the output channels of a noise ("value"; marble "r,g,b"; dots "inside").
+std::vector<std::string> channelNames(NoiseType type);
+
+/// Checks every parameter of spec; throws ValueError naming the first bad one.
+void validate(const NoiseSpec& spec);
+
+/// Evaluates spec at p with footprint differentials dpdx, dpdy (zero: a point sample, so the
+/// maximum octave count), writing channelNames(spec.type).size() values to out.
+void evaluate(const NoiseSpec& spec, const glm::dvec3& p, const glm::dvec3& dpdx,
+              const glm::dvec3& dpdy, Precision precision, double* out);
+
+}  // namespace vdbnoise

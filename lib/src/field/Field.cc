@@ -1,0 +1,381 @@
+// The field base class, constants, coordinates and the arithmetic nodes (remap, clamp, cache).
+
+#include "vdbnoise/field/Field.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include "field/FieldMath.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+namespace vdbnoise {
+
+namespace {
+
+using namespace fieldmath;
+
+// ---------------------------------------------------------------------------------------------
+// Leaves
+
+class ConstantField final : public Field {
+public:
+    explicit ConstantField(double v) : mValue(v) {}
+    double evaluate(const glm::dvec3&, double) const override { return mValue; }
+    void evaluateLeaf(const LeafPoints&, double* out) const override
+    {
+        std::fill(out, out + kLeafVoxels, mValue);
+    }
+    Interval bound(const Box&, double) const override { return {mValue, mValue}; }
+
+    double value() const { return mValue; }
+
+private:
+    double mValue;
+};
+
+/// The value of a constant field, or NaN for any other field.
+double constantValue(const FieldPtr& f)
+{
+    const auto* c = dynamic_cast<const ConstantField*>(f.get());
+    return c ? c->value() : std::numeric_limits<double>::quiet_NaN();
+}
+
+class CoordinateField final : public Field {
+public:
+    explicit CoordinateField(int axis) : mAxis(axis)
+    {
+        if (axis < 0 || axis > 2) throw ValueError("coordinate axis must be 0, 1 or 2");
+    }
+    double evaluate(const glm::dvec3& p, double) const override { return p[mAxis]; }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            const int t = mAxis == 0 ? n >> 6 : mAxis == 1 ? (n >> 3) & 7 : n & 7;
+            out[n] = leafCoordinate(leaf, mAxis, t);
+        }
+    }
+    Interval bound(const Box& box, double) const override { return {box.min[mAxis], box.max[mAxis]}; }
+
+private:
+    int mAxis;
+};
+
+
+
+// ---------------------------------------------------------------------------------------------
+// Arithmetic nodes
+
+enum class Op { Add, Sub, Mul, Min, Max };
+
+class BinaryField final : public Field {
+public:
+    BinaryField(Op op, FieldPtr a, FieldPtr b) : mOp(op), mA(std::move(a)), mB(std::move(b))
+    {
+        if (!mA || !mB) throw ValueError("field node has a missing input");
+    }
+
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        return apply(mA->evaluate(p, h), mB->evaluate(p, h));
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        double b[kLeafVoxels];
+        mA->evaluateLeaf(leaf, out);
+        mB->evaluateLeaf(leaf, b);
+        for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], b[i]);
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // With one constant operand c the node is monotone in the other, v: non-decreasing for
+        // v + c, v − c, v·c (c > 0), min and max, so a threshold on the output is one on v.
+        const double ca = constantValue(mA), cb = constantValue(mB);
+        const bool constB = !std::isnan(cb), constA = !std::isnan(ca) && !constB;
+        const double c = constB ? cb : ca;
+        const bool monotone = (constA || constB) && std::isfinite(c) &&
+                              (mOp == Op::Add || mOp == Op::Min || mOp == Op::Max ||
+                               (mOp == Op::Mul && c > 0) || (mOp == Op::Sub && constB));
+        if (!monotone) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const auto y = [&](double v) { return constB ? apply(v, c) : apply(c, v); };
+        if (mOp == Op::Min && c <= threshold) {
+            std::fill(out, out + kLeafVoxels, c);  // min(v, c) ≤ c: nothing exceeds threshold
+            return;
+        }
+        if (mOp == Op::Max && c > threshold) {
+            evaluateLeaf(leaf, out);  // every value is above threshold
+            return;
+        }
+        const double guess = mOp == Op::Add ? threshold - c
+                             : mOp == Op::Sub ? threshold + c
+                             : mOp == Op::Mul ? threshold / c
+                                              : threshold;
+        const double t = inverseThreshold(y, guess, threshold);
+        if (std::isnan(t)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const FieldPtr& v = constB ? mA : mB;
+        v->evaluateLeafAbove(leaf, t, out);
+        for (int i = 0; i < kLeafVoxels; ++i) out[i] = y(out[i]);
+    }
+
+    Interval bound(const Box& box, double h) const override
+    {
+        const Interval a = mA->bound(box, h), b = mB->bound(box, h);
+        switch (mOp) {
+        case Op::Add: return a + b;
+        case Op::Sub: return a - b;
+        case Op::Mul: return a * b;
+        case Op::Min: return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)};
+        case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
+        }
+        return unbounded();
+    }
+
+    double octavesUsed(double h) const override
+    {
+        return std::max(mA->octavesUsed(h), mB->octavesUsed(h));
+    }
+
+private:
+    double apply(double a, double b) const
+    {
+        switch (mOp) {
+        case Op::Add: return a + b;
+        case Op::Sub: return a - b;
+        case Op::Mul: return a * b;
+        case Op::Min: return std::min(a, b);
+        case Op::Max: return std::max(a, b);
+        }
+        return 0.0;
+    }
+
+    Op mOp;
+    FieldPtr mA, mB;
+};
+
+class RemapField final : public Field {
+public:
+    RemapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d)
+        : mIn{std::move(v), std::move(a), std::move(b), std::move(c), std::move(d)}
+    {
+        for (const auto& f : mIn)
+            if (!f) throw ValueError("remap has a missing input");
+    }
+
+    static double remap(double v, double a, double b, double c, double d)
+    {
+        const double range = b - a;
+        return range == 0.0 ? c : c + (v - a) * (d - c) / range;
+    }
+
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        return remap(mIn[0]->evaluate(p, h), mIn[1]->evaluate(p, h), mIn[2]->evaluate(p, h),
+                     mIn[3]->evaluate(p, h), mIn[4]->evaluate(p, h));
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        double a[kLeafVoxels], b[kLeafVoxels], c[kLeafVoxels], d[kLeafVoxels];
+        mIn[0]->evaluateLeaf(leaf, out);
+        mIn[1]->evaluateLeaf(leaf, a);
+        mIn[2]->evaluateLeaf(leaf, b);
+        mIn[3]->evaluateLeaf(leaf, c);
+        mIn[4]->evaluateLeaf(leaf, d);
+        detail::leafKernels().remapArrays(out, a, b, c, d);  // remap() per voxel, vectorised
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // Constant a, b, c, d (affineField): non-decreasing in v when (d − c) and (b − a) have
+        // the same sign, so the threshold moves to v.
+        const double a = constantValue(mIn[1]), b = constantValue(mIn[2]);
+        const double c = constantValue(mIn[3]), d = constantValue(mIn[4]);
+        const bool constant = !std::isnan(a) && !std::isnan(b) && !std::isnan(c) && !std::isnan(d);
+        if (!constant || !((d - c > 0 && b - a > 0) || (d - c < 0 && b - a < 0))) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const auto y = [&](double v) { return remap(v, a, b, c, d); };
+        const double t = inverseThreshold(y, a + (threshold - c) * (b - a) / (d - c), threshold);
+        if (std::isnan(t)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        mIn[0]->evaluateLeafAbove(leaf, t, out);
+        detail::leafKernels().remapConstant(out, a, b, c, d);  // y() per voxel, vectorised
+    }
+
+    Interval bound(const Box& box, double h) const override
+    {
+        Interval in[5];
+        for (int i = 0; i < 5; ++i) in[i] = mIn[i]->bound(box, h);
+        const Interval range = in[2] - in[1];
+        Interval r = in[3] + (in[0] - in[1]) * (in[4] - in[3]) / range;
+        // A zero range returns c; include it when the range can vanish.
+        if (range.lo <= 0.0 && range.hi >= 0.0) r = {std::min(r.lo, in[3].lo), std::max(r.hi, in[3].hi)};
+        return r;
+    }
+
+    double octavesUsed(double h) const override
+    {
+        double m = -1;
+        for (const auto& f : mIn) m = std::max(m, f->octavesUsed(h));
+        return m;
+    }
+
+private:
+    FieldPtr mIn[5];
+};
+
+class ClampField final : public Field {
+public:
+    ClampField(FieldPtr v, double lo, double hi) : mV(std::move(v)), mLo(lo), mHi(hi)
+    {
+        if (!mV) throw ValueError("clamp has a missing input");
+        if (!(lo <= hi)) throw ValueError("clamp needs lo <= hi");
+    }
+    double evaluate(const glm::dvec3& p, double h) const override { return apply(mV->evaluate(p, h)); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mV->evaluateLeaf(leaf, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);  // apply() per voxel, vectorised
+    }
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (mLo > threshold) {
+            evaluateLeaf(leaf, out);  // every value is above threshold
+            return;
+        }
+        if (mHi <= threshold) {
+            std::fill(out, out + kLeafVoxels, mLo);  // no value is above threshold
+            return;
+        }
+        // Non-decreasing: above threshold exactly where the input is.
+        mV->evaluateLeafAbove(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
+    }
+    Interval bound(const Box& box, double h) const override
+    {
+        const Interval v = mV->bound(box, h);
+        return {apply(v.lo), apply(v.hi)};
+    }
+    double octavesUsed(double h) const override { return mV->octavesUsed(h); }
+
+private:
+    double apply(double v) const { return v < mLo ? mLo : v > mHi ? mHi : std::isnan(v) ? mLo : v; }
+
+    FieldPtr mV;
+    double mLo, mHi;
+};
+
+class CachedField final : public Field {
+public:
+    explicit CachedField(FieldPtr f) : mF(std::move(f))
+    {
+        if (!mF) throw ValueError("cached field has a missing input");
+    }
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // One slot per thread, shared by every cached field: the readers of a leaf ask for it one
+        // after another. The input is evaluated into out first and the slot filled after, so a
+        // cached field inside this one (which takes the slot over) cannot mix its values in.
+        struct Slot {
+            uint64_t id = 0;
+            glm::dvec3 origin{0.0};
+            double voxelSize = 0;
+            double values[kLeafVoxels];
+        };
+        thread_local Slot slot;
+        if (slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize) {
+            std::copy(slot.values, slot.values + kLeafVoxels, out);
+            return;
+        }
+        slot.id = 0;  // invalid until filled (the input may throw)
+        mF->evaluateLeaf(leaf, out);
+        std::copy(out, out + kLeafVoxels, slot.values);
+        slot.id = mId;
+        slot.origin = leaf.origin;
+        slot.voxelSize = leaf.voxelSize;
+    }
+    Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
+    double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+
+private:
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
+
+    FieldPtr mF;
+    uint64_t mId = nextId();
+};
+
+
+}  // namespace
+
+void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
+{
+    for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
+}
+
+void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const
+{
+    evaluateLeaf(leaf, out);
+}
+
+void VectorField::evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const
+{
+    for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
+}
+
+FieldPtr constantField(double value) { return std::make_shared<ConstantField>(value); }
+
+FieldPtr coordinateField(int axis) { return std::make_shared<CoordinateField>(axis); }
+
+
+FieldPtr addField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Add, a, b); }
+FieldPtr subField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Sub, a, b); }
+FieldPtr mulField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Mul, a, b); }
+FieldPtr minField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Min, a, b); }
+FieldPtr maxField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Max, a, b); }
+
+FieldPtr unionField(const std::vector<FieldPtr>& fields)
+{
+    if (fields.empty()) throw ValueError("union of no fields");
+    FieldPtr u = fields.front();
+    for (size_t i = 1; i < fields.size(); ++i) u = maxField(u, fields[i]);
+    return u;
+}
+
+FieldPtr remapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d)
+{
+    return std::make_shared<RemapField>(v, a, b, c, d);
+}
+
+FieldPtr clampField(FieldPtr v, double lo, double hi)
+{
+    return std::make_shared<ClampField>(v, lo, hi);
+}
+
+FieldPtr cachedField(FieldPtr field) { return std::make_shared<CachedField>(std::move(field)); }
+
+FieldPtr affineField(FieldPtr v, double scale, double shift)
+{
+    return remapField(v, constantField(0.0), constantField(1.0), constantField(shift),
+                      constantField(shift + scale));
+}
+
+}  // namespace vdbnoise

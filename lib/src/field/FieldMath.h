@@ -1,0 +1,85 @@
+#pragma once
+
+// Interval arithmetic and small helpers shared by the field nodes (private to lib/src/field).
+
+#include "vdbnoise/field/Field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vdbnoise::fieldmath {
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------------------------
+// Interval arithmetic (conservative; 0·∞ counts as 0, an unknown result is (−∞, ∞)).
+
+inline Interval unbounded() { return {-kInf, kInf}; }
+
+inline double mulBound(double a, double b) { return (a == 0.0 || b == 0.0) ? 0.0 : a * b; }
+
+inline Interval sanitize(Interval r)
+{
+    if (std::isnan(r.lo) || std::isnan(r.hi)) return unbounded();
+    return r;
+}
+
+inline Interval operator+(Interval a, Interval b) { return sanitize({a.lo + b.lo, a.hi + b.hi}); }
+inline Interval operator-(Interval a, Interval b) { return sanitize({a.lo - b.hi, a.hi - b.lo}); }
+
+inline Interval operator*(Interval a, Interval b)
+{
+    const double p[4] = {mulBound(a.lo, b.lo), mulBound(a.lo, b.hi), mulBound(a.hi, b.lo),
+                         mulBound(a.hi, b.hi)};
+    return sanitize({*std::min_element(p, p + 4), *std::max_element(p, p + 4)});
+}
+
+inline Interval operator/(Interval a, Interval b)
+{
+    if (b.lo <= 0.0 && b.hi >= 0.0) return unbounded();
+    return a * Interval{1.0 / b.hi, 1.0 / b.lo};
+}
+
+/// Hermite ramp from 0 at e0 to 1 at e1 (e0 < e1).
+inline double ramp(double e0, double e1, double x)
+{
+    if (!(e1 > e0)) return x < e0 ? 0.0 : 1.0;
+    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    return t * t * (3 - 2 * t);
+}
+
+/// Nearest and farthest |p − c| per axis over a box, for functions that grow with each |Δ|.
+inline void axisDistanceRange(const Box& box, const glm::dvec3& c, const glm::dvec3& scale,
+                       glm::dvec3& nearest, glm::dvec3& farthest)
+{
+    for (int a = 0; a < 3; ++a) {
+        const double lo = box.min[a] - c[a], hi = box.max[a] - c[a];
+        nearest[a] = (lo <= 0.0 && hi >= 0.0) ? 0.0 : std::min(std::fabs(lo), std::fabs(hi));
+        farthest[a] = std::max(std::fabs(lo), std::fabs(hi));
+        nearest[a] /= scale[a];
+        farthest[a] /= scale[a];
+    }
+}
+
+/// The world coordinate of voxel t of a leaf on axis a, as LeafPoints::point computes it.
+inline double leafCoordinate(const LeafPoints& leaf, int a, int t)
+{
+    return leaf.origin[a] + leaf.voxelSize * double(t);
+}
+
+/// For y(v) non-decreasing in v: the largest v found (down from guess) with y(v) ≤ threshold,
+/// or NaN when none is found quickly. Inputs at or below it map to at most threshold, so a child
+/// may return anything not above it there.
+template <typename F>
+inline double inverseThreshold(F&& y, double guess, double threshold)
+{
+    if (!std::isfinite(guess)) return std::numeric_limits<double>::quiet_NaN();
+    for (int i = 0; i < 64; ++i) {
+        if (y(guess) <= threshold) return guess;
+        guess = std::nextafter(guess, -kInf);
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
+
+}  // namespace vdbnoise::fieldmath

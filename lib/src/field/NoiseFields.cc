@@ -1,0 +1,367 @@
+// Noise nodes: pbrt noises and textures, Worley and Worley FBm (lib/include/vdbnoise/field/Field.h).
+
+#include "vdbnoise/field/Field.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include "field/FieldMath.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+namespace vdbnoise {
+
+namespace {
+
+using namespace fieldmath;
+
+class NoiseField final : public Field {
+public:
+    NoiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset, Precision precision)
+        : mSpec(spec), mFrequency(frequency), mOffset(offset), mPrecision(precision)
+    {
+        validate(spec);
+        if (!(std::isfinite(frequency) && frequency > 0)) {
+            throw ValueError("noise frequency must be finite and > 0, got " + std::to_string(frequency));
+        }
+    }
+
+    double evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
+        if (usesGridKernel()) {
+            // The float grid kernel for one voxel (detail/LeafKernels.h): evaluateLeaf's bits.
+            return detail::evaluateFractalPlan(plan(voxelSize), p * mFrequency + mOffset);
+        }
+        double out[3];
+        vdbnoise::evaluate(mSpec, p * mFrequency + mOffset, footprint(voxelSize), glm::dvec3(0.0),
+                           mPrecision, out);
+        return out[0];
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        if (usesGridKernel()) {
+            double q[3][kLeafDim];
+            for (int a = 0; a < 3; ++a)
+                for (int t = 0; t < kLeafDim; ++t)
+                    q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+            detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out);
+            return;
+        }
+        const NoiseType t = mSpec.type;
+        if (t != NoiseType::FBm && t != NoiseType::Turbulence && t != NoiseType::Wrinkled &&
+            t != NoiseType::Perlin) {
+            Field::evaluateLeaf(leaf, out);
+            return;
+        }
+        // The octave count is the same for every voxel of a grid: compute it once. This is the
+        // same n that evaluate() derives per point, so the values are bit-identical.
+        const double n = octaveCount(footprint(leaf.voxelSize), glm::dvec3(0.0), mSpec.fractal);
+        const glm::ivec3 lattice = detail::seedOffset(mSpec.fractal.seed, 0);
+        for (int i = 0; i < kLeafVoxels; ++i) {
+            const glm::dvec3 q = leaf.point(i) * mFrequency + mOffset;
+            out[i] = mPrecision == Precision::Double ? evaluateAt<double>(q, n, lattice)
+                                                     : evaluateAt<float>(q, n, lattice);
+        }
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (!usesGridKernel()) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        // Octaves stop once the partial sums plus every remaining octave's amplitude stay at or
+        // below threshold over the whole leaf.
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out, threshold);
+    }
+
+    Interval bound(const Box&, double voxelSize) const override
+    {
+        const FractalParams& f = mSpec.fractal;
+        const double n = octaveCount(footprint(voxelSize), glm::dvec3(0.0), f);
+        switch (mSpec.type) {
+        case NoiseType::Perlin: return {-kPerlinBound, kPerlinBound};
+        case NoiseType::FBm: {
+            const double b = kPerlinBound * fractalWeightSum(n, f.omega);
+            return {-b, b};
+        }
+        case NoiseType::Turbulence:
+        case NoiseType::Wrinkled:
+            // Every octave, resolved or clamped to its mean, adds at most 1.04·ωⁱ (pbrt's
+            // variant one octave more).
+            return {0.0, kPerlinBound * fractalWeightSum(f.maxOctaves + 1.0, f.omega)};
+        case NoiseType::Windy: {
+            const double b = kPerlinBound * kPerlinBound * fractalWeightSum(3, 0.5) *
+                             fractalWeightSum(6, 0.5);
+            return {-b, b};
+        }
+        case NoiseType::Dots:
+        case NoiseType::Dots3D:
+        case NoiseType::Marble: return {0.0, 1.0};
+        case NoiseType::Worley: return {0.0, kInf};
+        }
+        return unbounded();
+    }
+
+    double octavesUsed(double voxelSize) const override
+    {
+        if (mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
+            mSpec.type == NoiseType::Dots3D) {
+            return 1.0;
+        }
+        return octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+    }
+
+private:
+    glm::dvec3 footprint(double voxelSize) const
+    {
+        return glm::dvec3(voxelSize * mFrequency, 0.0, 0.0);
+    }
+
+    /// Float Perlin and its fractals run on the grid kernel, point and leaf alike.
+    bool usesGridKernel() const
+    {
+        const NoiseType t = mSpec.type;
+        return mPrecision == Precision::Float &&
+               (t == NoiseType::Perlin || t == NoiseType::FBm || t == NoiseType::Turbulence ||
+                t == NoiseType::Wrinkled);
+    }
+
+    /// The fractal plan for a voxel size, cached per thread (a leaf costs less than a plan).
+    const detail::FractalPlan& plan(double voxelSize) const
+    {
+        struct Entry {
+            uint64_t field = 0;
+            double voxelSize = 0;
+            detail::FractalPlan plan;
+        };
+        thread_local Entry cache[4];
+        thread_local unsigned next = 0;
+        for (const Entry& e : cache)
+            if (e.field == mId && e.voxelSize == voxelSize) return e.plan;
+        Entry& e = cache[next++ % 4];
+        const double n = octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+        const NoiseType t = mSpec.type == NoiseType::Wrinkled ? NoiseType::Turbulence : mSpec.type;
+        e.plan = detail::makeFractalPlan(t, n, mSpec.fractal);
+        e.field = mId;
+        e.voxelSize = voxelSize;
+        return e.plan;
+    }
+
+    /// Unique per field object (ids are never reused, unlike addresses).
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
+
+    template <typename Real>
+    double evaluateAt(const glm::dvec3& q, double n, const glm::ivec3& lattice) const
+    {
+        switch (mSpec.type) {
+        case NoiseType::Perlin: return perlin<Real>(q, lattice);
+        case NoiseType::FBm: return fbmOctaves<Real>(q, n, mSpec.fractal);
+        default: return turbulenceOctaves<Real>(q, n, mSpec.fractal);
+        }
+    }
+
+    NoiseSpec mSpec;
+    double mFrequency;
+    glm::dvec3 mOffset;
+    Precision mPrecision;
+    uint64_t mId = nextId();
+};
+
+class WorleyField final : public Field {
+public:
+    WorleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
+        : mParams(params), mFrequency(frequency), mOffset(offset),
+          mProcess((validate(params), params.density), params.seed)
+    {
+    }
+    double evaluate(const glm::dvec3& p, double) const override
+    {
+        return worley(p * mFrequency + mOffset, mParams);
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // The leaf-coherent exact search: the same distances as worley() at each voxel.
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const int k = worleyOrder(mParams.feature);
+        double dist[kWorleyMaxOrder * kLeafVoxels];
+        detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist);
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            out[n] = mParams.feature == WorleyFeature::F2MinusF1
+                         ? dist[kLeafVoxels + n] - dist[n]
+                         : dist[(k - 1) * kLeafVoxels + n];
+        }
+    }
+    Interval bound(const Box&, double) const override { return {0.0, kInf}; }
+
+private:
+    WorleyParams mParams;
+    double mFrequency;
+    glm::dvec3 mOffset;
+    WorleyPointProcess mProcess;
+};
+
+class WorleyFbmField final : public Field {
+public:
+    WorleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
+                   const glm::dvec3& offset)
+        : mParams(params), mFractal(fractal), mFrequency(frequency), mOffset(offset)
+    {
+        validate(params);
+        mParams.feature = WorleyFeature::F1;
+        // The mean of clamp(1 − F1) stands in for octaves the voxel cannot hold; measure it once
+        // on a fixed point set (deterministic).
+        double sum = 0;
+        const int n = 16;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                for (int k = 0; k < n; ++k) {
+                    const glm::dvec3 q((i + 0.37) * 0.61, (j + 0.71) * 0.59, (k + 0.13) * 0.67);
+                    sum += octaveValue(q, 0);
+                }
+        mMean = sum / (n * n * n);
+    }
+
+    double evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
+        return evaluateAt(p * mFrequency + mOffset, octaves(voxelSize));
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // evaluateAt for all voxels at once, each octave by the leaf-coherent exact search.
+        const double n = octaves(leaf.voxelSize);
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const int maxOct = std::clamp(mFractal.maxOctaves, 0, kMaxOctaveLimit);
+        double sum[kLeafVoxels], f1[kLeafVoxels];
+        std::fill(sum, sum + kLeafVoxels, 0.0);
+        double total = 0, lambda = 1, o = 1;
+        for (int i = 0; i < maxOct; ++i) {
+            const double w = i < int(std::floor(n)) ? 1.0
+                             : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
+                                                        : 0.0;
+            if (w > 0) {
+                double s[3][kLeafDim];
+                for (int a = 0; a < 3; ++a)
+                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * lambda;
+                const WorleyPointProcess process(mParams.density, octaveSeed(i));
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
+            }
+            for (int v = 0; v < kLeafVoxels; ++v) {
+                const double value = w > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
+                sum[v] += o * (w * value + (1 - w) * mMean);
+            }
+            total += o;
+            lambda *= 2;
+            o *= mFractal.omega;
+        }
+        for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
+    }
+
+    Interval bound(const Box&, double) const override { return {0.0, 1.0}; }
+
+    double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
+
+private:
+    double octaves(double voxelSize) const
+    {
+        return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
+    }
+
+    uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
+
+    double octaveValue(const glm::dvec3& q, int octave) const
+    {
+        WorleyParams p = mParams;
+        p.seed = octaveSeed(octave);
+        return std::clamp(1.0 - worley(q, p), 0.0, 1.0);
+    }
+
+    double evaluateAt(const glm::dvec3& q, double n) const
+    {
+        const int maxOct = std::clamp(mFractal.maxOctaves, 0, kMaxOctaveLimit);
+        double sum = 0, total = 0, lambda = 1, o = 1;
+        for (int i = 0; i < maxOct; ++i) {
+            // Full octaves below floor(n), a smoothstep-faded one, then the clamped mean.
+            const double w = i < int(std::floor(n)) ? 1.0
+                             : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
+                                                        : 0.0;
+            const double v = w > 0 ? octaveValue(q * lambda, i) : 0.0;
+            sum += o * (w * v + (1 - w) * mMean);
+            total += o;
+            lambda *= 2;
+            o *= mFractal.omega;
+        }
+        return total > 0 ? sum / total : mMean;
+    }
+
+    WorleyParams mParams;
+    FractalParams mFractal;
+    double mFrequency;
+    glm::dvec3 mOffset;
+    double mMean = 0.5;
+};
+
+
+class MarbleColorField final : public VectorField {
+public:
+    MarbleColorField(const MarbleParams& params, double frequency, Precision precision)
+        : mParams(params), mFrequency(frequency), mPrecision(precision)
+    {
+    }
+    glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
+        const glm::dvec3 q = p * mFrequency, fp(voxelSize * mFrequency, 0.0, 0.0);
+        return mPrecision == Precision::Double ? marble<double>(q, fp, glm::dvec3(0.0), mParams)
+                                               : marble<float>(q, fp, glm::dvec3(0.0), mParams);
+    }
+
+private:
+    MarbleParams mParams;
+    double mFrequency;
+    Precision mPrecision;
+};
+
+}  // namespace
+
+FieldPtr noiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset,
+                    Precision precision)
+{
+    return std::make_shared<NoiseField>(spec, frequency, offset, precision);
+}
+
+FieldPtr worleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
+{
+    return std::make_shared<WorleyField>(params, frequency, offset);
+}
+
+FieldPtr worleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
+                        const glm::dvec3& offset)
+{
+    return std::make_shared<WorleyFbmField>(params, fractal, frequency, offset);
+}
+
+VectorFieldPtr marbleColorField(const MarbleParams& params, double frequency, Precision precision)
+{
+    return std::make_shared<MarbleColorField>(params, frequency, precision);
+}
+
+}  // namespace vdbnoise

@@ -1,0 +1,353 @@
+// The leaf kernels' dispatcher and their scalar parts: per-axis tables, fractal plans and the
+// single-point form of the float grid kernel (the definition the leaf kernel reproduces).
+
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include "vdbnoise/noise/Fractal.h"
+#include "vdbnoise/noise/Noise.h"
+#include "vdbnoise/noise/Perlin.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+namespace vdbnoise::detail {
+
+namespace scalar {
+extern const LeafKernelTable kTable;
+}
+namespace sse2 {
+extern const LeafKernelTable kTable;
+}
+#if VDBNOISE_HAVE_AVX2_KERNELS
+namespace avx2 {
+extern const LeafKernelTable kTable;
+}
+#endif
+#if VDBNOISE_HAVE_AVX512_KERNELS
+namespace avx512 {
+extern const LeafKernelTable kTable;
+}
+#endif
+
+namespace {
+
+bool cpuHas(KernelIsa isa)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_cpu_init();
+    switch (isa) {
+    case KernelIsa::Scalar:
+    case KernelIsa::Sse2: return true;
+    case KernelIsa::Avx2:
+#if VDBNOISE_HAVE_AVX2_KERNELS
+        // The variant is built with -mavx2 -mpopcnt -mbmi -mbmi2 (lib/CMakeLists.txt).
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
+#else
+        return false;
+#endif
+    case KernelIsa::Avx512:
+#if VDBNOISE_HAVE_AVX512_KERNELS
+        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+               __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+               __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
+#else
+        return false;
+#endif
+    }
+    return false;
+#else
+    return isa == KernelIsa::Scalar || isa == KernelIsa::Sse2;
+#endif
+}
+
+KernelIsa widestSupported()
+{
+    for (KernelIsa isa : {KernelIsa::Avx512, KernelIsa::Avx2, KernelIsa::Sse2}) {
+        if (cpuHas(isa)) return isa;
+    }
+    return KernelIsa::Scalar;
+}
+
+KernelIsa initialIsa()
+{
+    const KernelIsa widest = widestSupported();
+    const char* env = std::getenv("VDBNOISE_SIMD");
+    if (!env) return widest;
+    for (KernelIsa isa :
+         {KernelIsa::Scalar, KernelIsa::Sse2, KernelIsa::Avx2, KernelIsa::Avx512}) {
+        if (std::strcmp(env, kernelIsaName(isa)) == 0) return cpuHas(isa) ? isa : widest;
+    }
+    return widest;
+}
+
+std::atomic<int>& isaSlot()
+{
+    static std::atomic<int> slot{int(initialIsa())};
+    return slot;
+}
+
+}  // namespace
+
+const char* kernelIsaName(KernelIsa isa)
+{
+    switch (isa) {
+    case KernelIsa::Scalar: return "scalar";
+    case KernelIsa::Sse2: return "sse2";
+    case KernelIsa::Avx2: return "avx2";
+    case KernelIsa::Avx512: return "avx512";
+    }
+    return "unknown";
+}
+
+bool kernelIsaSupported(KernelIsa isa) { return cpuHas(isa); }
+
+KernelIsa activeKernelIsa() { return KernelIsa(isaSlot().load(std::memory_order_relaxed)); }
+
+void setKernelIsa(KernelIsa isa)
+{
+    isaSlot().store(int(cpuHas(isa) ? isa : widestSupported()), std::memory_order_relaxed);
+}
+
+const LeafKernelTable& leafKernels(KernelIsa isa)
+{
+    switch (isa) {
+    case KernelIsa::Scalar: return scalar::kTable;
+    case KernelIsa::Sse2: return sse2::kTable;
+#if VDBNOISE_HAVE_AVX2_KERNELS
+    case KernelIsa::Avx2: return avx2::kTable;
+#endif
+#if VDBNOISE_HAVE_AVX512_KERNELS
+    case KernelIsa::Avx512: return avx512::kTable;
+#endif
+    default: break;
+    }
+    return sse2::kTable;
+}
+
+const LeafKernelTable& leafKernels() { return leafKernels(activeKernelIsa()); }
+
+// ---------------------------------------------------------------------------------------------
+// The float grid Perlin kernel
+
+GridAxisValue gridAxisValue(double q, int latticeOffset)
+{
+    const LatticeSplit s = splitCoordinate(q);
+    GridAxisValue v;
+    v.cell = (s.cell + latticeOffset) & (kPerlinPeriod - 1);
+    const float f = float(s.frac);
+    v.w1 = fade(f);
+    v.w0 = 1.0f - v.w1;
+    v.a0 = v.w0 * f;
+    v.a1 = v.w1 * (f - 1.0f);
+    return v;
+}
+
+float gridPerlin(const glm::dvec3& q, const glm::ivec3& lattice)
+{
+    if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) return 0.0f;
+    const GridAxisValue x = gridAxisValue(q.x, lattice.x);
+    const GridAxisValue y = gridAxisValue(q.y, lattice.y);
+    const GridAxisValue z = gridAxisValue(q.z, lattice.z);
+    const uint8_t* P = kPerlinPerm;
+    constexpr int kMask = kPerlinPeriod - 1;
+    float rx[2], s[2];
+    for (int a = 0; a < 2; ++a) {
+        const int px = P[(x.cell + a) & kMask];
+        float qx[2], qy[2], qz[2];
+        for (int b = 0; b < 2; ++b) {
+            const int pxy = P[px + ((y.cell + b) & kMask)];
+            const int h0 = P[pxy + z.cell] & 15;
+            const int h1 = P[pxy + ((z.cell + 1) & kMask)] & 15;
+            // Stage 1: the z contraction.
+            qx[b] = z.w0 * kGridGradX[h0] + z.w1 * kGridGradX[h1];
+            qy[b] = z.w0 * kGridGradY[h0] + z.w1 * kGridGradY[h1];
+            qz[b] = z.a0 * kGridGradZ[h0] + z.a1 * kGridGradZ[h1];
+        }
+        // Stage 2: the y contraction.
+        rx[a] = y.w0 * qx[0] + y.w1 * qx[1];
+        s[a] = (y.a0 * qy[0] + y.a1 * qy[1]) + (y.w0 * qz[0] + y.w1 * qz[1]);
+    }
+    // Stage 3: the x contraction.
+    return (x.a0 * rx[0] + x.w0 * s[0]) + (x.a1 * rx[1] + x.w1 * s[1]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fractal plans: fbmOctaves<float> and turbulenceOctaves<float> unrolled into terms.
+
+namespace {
+
+OctaveTerm octaveTerm(OctaveOp op, int octave, double lambda, uint32_t seed, float weight)
+{
+    OctaveTerm t;
+    t.op = op;
+    t.octave = octave;
+    t.lambda = lambda;
+    const glm::ivec3 lattice = seedOffset(seed, octave);
+    for (int a = 0; a < 3; ++a) t.lattice[a] = lattice[a];
+    t.weight = weight;
+    return t;
+}
+
+void addTerm(FractalPlan& plan, const OctaveTerm& term)
+{
+    plan.terms[plan.termCount++] = term;
+    plan.amplitude += std::fabs(double(term.weight)) *
+                      (term.op == OctaveOp::AddLerpAbs ? std::fabs(double(term.t)) : 1.0);
+}
+
+void addConstant(FractalPlan& plan, float c) { plan.constants[plan.constantCount++] = c; }
+
+}  // namespace
+
+FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& params)
+{
+    FractalPlan plan;
+    const FractalConstants k = fractalConstants(params.compat);
+    const int maxOctaves = std::clamp(params.maxOctaves, 0, kMaxOctaveLimit);
+    if (type == NoiseType::Perlin) {
+        plan.single = true;
+        addTerm(plan, octaveTerm(OctaveOp::Store, 0, 1.0, params.seed, 1.0f));
+        return plan;
+    }
+    if (type == NoiseType::FBm) {
+        // fbmOctaves<float>
+        if (!(n > 0)) return plan;
+        n = std::min(n, double(maxOctaves));
+        const int nInt = int(std::floor(n));
+        double lambda = 1, o = 1;
+        for (int i = 0; i < nInt; ++i) {
+            addTerm(plan, octaveTerm(OctaveOp::Add, i, lambda, params.seed, float(o)));
+            lambda *= k.lacunarity;
+            o *= params.omega;
+        }
+        const double partial = smoothStep(k.blendLow, k.blendHigh, n - nInt);
+        if (partial > 0) {
+            addTerm(plan, octaveTerm(OctaveOp::Add, nInt, lambda, params.seed, float(o * partial)));
+        }
+        return plan;
+    }
+    // turbulenceOctaves<float> (Turbulence, Wrinkled)
+    n = n > 0 ? std::min(n, double(maxOctaves)) : 0.0;
+    const int nInt = int(std::floor(n));
+    double lambda = 1, o = 1;
+    for (int i = 0; i < nInt; ++i) {
+        addTerm(plan, octaveTerm(OctaveOp::AddAbs, i, lambda, params.seed, float(o)));
+        lambda *= k.lacunarity;
+        o *= params.omega;
+    }
+    const double partial = smoothStep(k.blendLow, k.blendHigh, n - nInt);
+    // Real(o) * lerp(Real(partial), a, absN) = w·(c + t·|N|) with c = (1 − t)·a in float.
+    const auto lerpTerm = [&](float a) {
+        const float t = float(partial);
+        OctaveTerm term = octaveTerm(OctaveOp::AddLerpAbs, nInt, lambda, params.seed, float(o));
+        term.t = t;
+        term.c = (1.0f - t) * a;
+        return term;
+    };
+    if (params.compat == Compat::Pbrt) {
+        addTerm(plan, lerpTerm(float(0.2)));
+        for (int i = nInt; i < maxOctaves; ++i) {
+            addConstant(plan, float(o * k.clampedMean));
+            o *= params.omega;
+        }
+        return plan;
+    }
+    if (nInt < maxOctaves) {
+        if (partial > 0) {
+            addTerm(plan, lerpTerm(float(k.clampedMean)));
+        } else {
+            // absN = 0: Real(o) * lerp(0, mean, 0), a constant.
+            const float t = float(partial);
+            addConstant(plan, float(o) * ((1.0f - t) * float(k.clampedMean) + t * 0.0f));
+        }
+        o *= params.omega;
+        for (int i = nInt + 1; i < maxOctaves; ++i) {
+            addConstant(plan, float(o * k.clampedMean));
+            o *= params.omega;
+        }
+    }
+    return plan;
+}
+
+float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
+{
+    if (plan.single) {
+        const OctaveTerm& t = plan.terms[0];
+        return gridPerlin(t.lambda * q, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
+    }
+    float sum = 0.0f;
+    for (int i = 0; i < plan.termCount; ++i) {
+        const OctaveTerm& t = plan.terms[i];
+        const float v = gridPerlin(t.lambda * q, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
+        switch (t.op) {
+        case OctaveOp::Store: sum = v; break;
+        case OctaveOp::Add: sum = sum + t.weight * v; break;
+        case OctaveOp::AddAbs: sum = sum + t.weight * std::fabs(v); break;
+        case OctaveOp::AddLerpAbs: sum = sum + t.weight * (t.c + t.t * std::fabs(v)); break;
+        }
+    }
+    for (int i = 0; i < plan.constantCount; ++i) sum = sum + plan.constants[i];
+    return sum;
+}
+
+void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafAxis],
+                             const double qy[kLeafAxis], const double qz[kLeafAxis], double* out,
+                             double threshold)
+{
+    constexpr int kVoxels = kLeafAxis * kLeafAxis * kLeafAxis;
+    const LeafKernelTable& kernels = leafKernels();
+    alignas(64) float sum[kVoxels];
+    std::fill(sum, sum + kVoxels, 0.0f);
+    // remaining[i]: an upper bound of what terms after i and the constants can still add.
+    double remaining[FractalPlan::kMaxTerms + 1];
+    const bool early = threshold > -std::numeric_limits<double>::infinity() && !plan.single;
+    if (early) {
+        double rest = 0, scale = 1;
+        for (int i = 0; i < plan.constantCount; ++i) rest += double(plan.constants[i]);
+        for (int i = plan.termCount - 1; i >= 0; --i) {
+            remaining[i] = rest;
+            const OctaveTerm& t = plan.terms[i];
+            const double w = t.weight;
+            double up = 0;
+            switch (t.op) {
+            case OctaveOp::Store:
+            case OctaveOp::Add: up = kPerlinBound * std::fabs(w); break;
+            case OctaveOp::AddAbs: up = std::max(0.0, kPerlinBound * w); break;
+            case OctaveOp::AddLerpAbs:
+                up = std::max(w * double(t.c), w * (double(t.c) + kPerlinBound * double(t.t)));
+                break;
+            }
+            rest += up;
+            scale += std::fabs(up);
+        }
+        // Float rounding of at most 66 sums of values below `scale`, with room to spare.
+        for (int i = 0; i < plan.termCount; ++i) remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
+    }
+    for (int i = 0; i < plan.termCount; ++i) {
+        OctaveTerm term = plan.terms[i];
+        if (plan.single) term.op = OctaveOp::Store;
+        if (!kernels.octaveLeaf(term, qx, qy, qz, sum)) {
+            // Voxels more than about two lattice cells apart (or coordinates beyond double
+            // range): this octave one voxel at a time, the same arithmetic, combined the same way.
+            alignas(64) float values[kVoxels];
+            const glm::ivec3 lattice(term.lattice[0], term.lattice[1], term.lattice[2]);
+            for (int n = 0; n < kVoxels; ++n) {
+                values[n] = gridPerlin(term.lambda * glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), lattice);
+            }
+            kernels.combineValues(term, values, sum);
+        }
+        if (early && i + 1 < plan.termCount && double(kernels.maxValue(sum)) + remaining[i] <= threshold) {
+            // Every voxel stays at or below threshold whatever the remaining octaves add.
+            for (int n = 0; n < kVoxels; ++n) out[n] = double(sum[n]);
+            return;
+        }
+    }
+    kernels.finishSum(sum, plan.constants, plan.constantCount, out);
+}
+
+}  // namespace vdbnoise::detail

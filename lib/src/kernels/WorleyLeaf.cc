@@ -1,0 +1,392 @@
+// The leaf-coherent exact Worley search: one gather of feature points serves all 512 voxels.
+//
+// Why it is exact (the argument of searchNearest in Worley.cc, applied to a box of cubes). Every
+// voxel v has cube index c(v) and fraction f(v) exactly as worleyNearest splits it, and every
+// key below is computed as the point search computes it: for a point at offset o in the cube C,
+// displacement component fl(fl(double(C − c) − f) + o), combined by the metric in the same order.
+//  (1) After the points of every cube of the box B_m = [lo − m, hi + m]³ (lo, hi: the smallest
+//      and largest voxel cube per axis) have been tested, a voxel's k smallest keys over B_m are
+//      exact when no point outside B_m can be strictly smaller. A cube outside B_m has, on some
+//      axis, an offset d ≤ lo − m − 1 − c or d ≥ hi + m + 1 − c, and the per-axis gap of
+//      axisOffset is non-decreasing in |d|, so every point in it has a key of at least
+//      key(L, 0, 0), L the least of those six boundary gaps. If key(L, 0, 0) is not below the
+//      voxel's k-th key, the voxel is done.
+//  (2) The voxels not done get the next shell B_{m+1} \ B_m. A shell cube is skipped when
+//      key(gx, gy, gz), with g_a the least per-axis gap from any pending voxel to the cube, is not
+//      below the largest pending k-th key: every key of the cube is at least that, for every
+//      pending voxel. Then (1) again with m + 1.
+// The k smallest keys of a multiset do not depend on the order in which it is visited, so the
+// result is the point search's, bit for bit.
+
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include "kernels/WorleyKeys.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace vdbnoise::detail {
+
+namespace {
+
+constexpr int kVoxels = kLeafAxis * kLeafAxis * kLeafAxis;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Leaves spanning more cubes than this per axis (voxels more than ~half a cube apart) take the
+/// per-voxel search: the box of candidate cubes would grow as the cube of the span.
+constexpr int64_t kMaxSpan = 4;
+
+/// Shells beyond the first before the few voxels still pending go to the per-voxel search.
+constexpr int kMaxShells = 4;
+
+/// Per-axis component of a key: the square (Euclidean) or the absolute value.
+template <WorleyMetric M>
+inline double axisKey(double v)
+{
+    if constexpr (M == WorleyMetric::Euclidean) {
+        return v * v;
+    } else {
+        return std::fabs(v);
+    }
+}
+
+/// The least |displacement| on one axis of any point in a cube at offset d (as searchNearest).
+inline double axisGap(int64_t d, double f)
+{
+    const double base = double(d) - f;
+    return d > 0 ? base : d < 0 ? -(base + 1.0) : 0.0;
+}
+
+struct Split {
+    int64_t cube[3][kLeafAxis];
+    double frac[3][kLeafAxis];
+    int64_t lo[3], hi[3];
+};
+
+/// splitWorleyPoint per axis; false for non-finite coordinates or too wide a leaf.
+bool splitAxes(const double* const q[3], Split& s)
+{
+    for (int a = 0; a < 3; ++a) {
+        s.lo[a] = std::numeric_limits<int64_t>::max();
+        s.hi[a] = std::numeric_limits<int64_t>::min();
+        for (int t = 0; t < kLeafAxis; ++t) {
+            if (!std::isfinite(q[a][t])) return false;
+            const double x = std::clamp(q[a][t], -kWorleyCoordinateLimit, kWorleyCoordinateLimit);
+            const double fl = std::floor(x);
+            s.frac[a][t] = x - fl;
+            s.cube[a][t] = static_cast<int64_t>(fl);
+            s.lo[a] = std::min(s.lo[a], s.cube[a][t]);
+            s.hi[a] = std::max(s.hi[a], s.cube[a][t]);
+        }
+        if (s.hi[a] - s.lo[a] > kMaxSpan) return false;
+    }
+    return true;
+}
+
+struct GatheredPoint {
+    int64_t cube[3];
+    double offset[3];
+};
+
+/// The Poisson CDF values WorleyPointProcess::drawCount walks, tabulated once per density:
+/// drawCount(u) = the first n with u < cdf[n], or cdf.size() when u is beyond every entry (the
+/// walk stops where a term no longer changes the sum), the same arithmetic in the same order.
+struct CountTable {
+    double density = -1;
+    std::vector<double> cdf;
+
+    void build(double d)
+    {
+        density = d;
+        cdf.clear();
+        double term = expNegative(d), sum = term;
+        cdf.push_back(sum);
+        for (int n = 1;; ++n) {
+            term *= d * (n < 256 ? kReciprocals.value[n] : 1.0 / n);
+            const double next = sum + term;
+            if (next == sum) break;
+            sum = next;
+            cdf.push_back(sum);
+        }
+    }
+
+    int count(double u) const
+    {
+        int n = 0;
+        const int size = int(cdf.size());
+        while (n < size && !(u < cdf[size_t(n)])) ++n;
+        return n;
+    }
+};
+
+const CountTable& countTable(double density)
+{
+    thread_local CountTable table;
+    if (table.density != density) table.build(density);
+    return table;
+}
+
+/// Appends the feature points of the cubes (cx, cy, cz0..cz1) given hxy, the hash of (cx, cy):
+/// WorleyPointProcess::forEachOffsetOfHash for each cube, written out so the generators of a
+/// column run side by side. SplitMix64 from state h returns mix64(h + j·φ) as its j-th output
+/// (j = 0, 1, ...): the count from output 0, point i from outputs 3i + 1 .. 3i + 3.
+inline void gatherColumn(const CountTable& table, uint64_t hxy, int64_t cx, int64_t cy, int64_t cz0,
+                         int64_t cz1, std::vector<GatheredPoint>& out)
+{
+    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
+    constexpr int kMaxColumn = 2 * 4 + 2 * 8 + 1;
+    uint64_t hash[kMaxColumn];
+    int count[kMaxColumn];
+    const int cubes = int(cz1 - cz0 + 1);
+    for (int z = 0; z < cubes; ++z) hash[z] = worleyHashStep(hxy, cz0 + z);
+    for (int z = 0; z < cubes; ++z) count[z] = table.count(uniform53(mix64(hash[z])));
+    for (int z = 0; z < cubes; ++z) {
+        uint64_t state = hash[z] + kGolden;
+        for (int i = 0; i < count[z]; ++i) {
+            const double x = uniform53(mix64(state));
+            const double y = uniform53(mix64(state + kGolden));
+            const double w = uniform53(mix64(state + 2 * kGolden));
+            state += 3 * kGolden;
+            out.push_back(GatheredPoint{{cx, cy, cz0 + z}, {x, y, w}});
+        }
+    }
+}
+
+/// Appends the feature points of cube c (hashes built axis by axis, as the search does).
+inline void gatherCube(const WorleyPointProcess& process, uint64_t hxy, const int64_t c[3],
+                       std::vector<GatheredPoint>& out)
+{
+    process.forEachOffsetOfHash(worleyHashStep(hxy, c[2]), [&](const glm::dvec3& o) {
+        out.push_back(GatheredPoint{{c[0], c[1], c[2]}, {o.x, o.y, o.z}});
+    });
+}
+
+/// Inserts key into an ascending list of k keys (keeps the k smallest of the multiset).
+inline void insertKey(double* best, int stride, int k, double key)
+{
+    for (int m = 0; m < k; ++m) {
+        double& b = best[m * stride];
+        const double lo = key < b ? key : b;
+        key = key < b ? b : key;
+        b = lo;
+    }
+}
+
+struct Scratch {
+    std::vector<GatheredPoint> points, shell;
+    int ring0 = 0;  // points in the leaf's own cubes (the first of points)
+    std::vector<double> keys;  // x, y, z tables, 8 per point each
+    std::vector<int> pending;
+    std::vector<std::pair<int, WorleyResult>> resolved;  // voxels the per-voxel search found
+};
+
+Scratch& scratch()
+{
+    thread_local Scratch s;
+    return s;
+}
+
+template <WorleyMetric M>
+void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double* best)
+{
+    Scratch& sc = scratch();
+    const uint64_t seedKey = process.seedKey();
+
+    // Gather the core box B_1: the leaf's own cubes first (the nearest points, tested against
+    // every voxel), then the ring around them.
+    int m = 1;
+    sc.points.clear();
+    const CountTable& table = countTable(process.density());
+    for (int ring = 0; ring < 2; ++ring) {
+        for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
+            const bool xIn = cx >= s.lo[0] && cx <= s.hi[0];
+            if (ring == 0 && !xIn) continue;
+            const uint64_t hx = worleyHashStep(seedKey, cx);
+            for (int64_t cy = s.lo[1] - m; cy <= s.hi[1] + m; ++cy) {
+                const bool yIn = cy >= s.lo[1] && cy <= s.hi[1];
+                if (ring == 0 && !yIn) continue;
+                const uint64_t hxy = worleyHashStep(hx, cy);
+                if (ring == 0) {
+                    gatherColumn(table, hxy, cx, cy, s.lo[2], s.hi[2], sc.points);
+                } else if (xIn && yIn) {
+                    gatherColumn(table, hxy, cx, cy, s.lo[2] - m, s.lo[2] - m, sc.points);
+                    gatherColumn(table, hxy, cx, cy, s.hi[2] + m, s.hi[2] + m, sc.points);
+                } else {
+                    gatherColumn(table, hxy, cx, cy, s.lo[2] - m, s.hi[2] + m, sc.points);
+                }
+            }
+        }
+        if (ring == 0) sc.ring0 = int(sc.points.size());
+    }
+    const int count = int(sc.points.size());
+    const int stride = (count + 7) & ~7;
+
+    // Per-axis key tables, exactly the search's rounding: fl(fl(double(C − c) − f) + o), with
+    // fl(double(C − c) − f) tabulated per cube coordinate and voxel.
+    double base[3][2 * kMaxSpan + 3][kLeafAxis];
+    for (int a = 0; a < 3; ++a)
+        for (int64_t u = 0; u <= s.hi[a] - s.lo[a] + 2 * m; ++u)
+            for (int t = 0; t < kLeafAxis; ++t)
+                base[a][u][t] = double(s.lo[a] - m + u - s.cube[a][t]) - s.frac[a][t];
+    sc.keys.resize(size_t(stride) * 16 + size_t(count) * 8);
+    double* xt = sc.keys.data();
+    double* yt = xt + size_t(stride) * 8;
+    double* zt = yt + size_t(stride) * 8;
+    for (int p = 0; p < count; ++p) {
+        const GatheredPoint& g = sc.points[size_t(p)];
+        const double* bx = base[0][g.cube[0] - (s.lo[0] - m)];
+        const double* by = base[1][g.cube[1] - (s.lo[1] - m)];
+        const double* bz = base[2][g.cube[2] - (s.lo[2] - m)];
+        for (int t = 0; t < kLeafAxis; ++t) {
+            xt[size_t(stride) * t + p] = axisKey<M>(bx[t] + g.offset[0]);
+            yt[size_t(stride) * t + p] = axisKey<M>(by[t] + g.offset[1]);
+            zt[8 * p + t] = axisKey<M>(bz[t] + g.offset[2]);
+        }
+    }
+    for (int t = 0; t < kLeafAxis; ++t)
+        for (int p = count; p < stride; ++p) xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
+    std::fill(best, best + size_t(k) * kVoxels, kInf);
+    const int first = std::min(count, 8);
+    leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, count, stride, first}, k,
+                             M == WorleyMetric::Chebyshev, best);
+
+    // Exactness per voxel for the box B_m (argument (1)): the least boundary gap per axis.
+    double gap[3][kLeafAxis];
+    const auto boundaryGaps = [&](int margin) {
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafAxis; ++t) {
+                const int64_t c = s.cube[a][t];
+                const double f = s.frac[a][t];
+                gap[a][t] = std::min(double(s.hi[a] + margin + 1 - c) - f,
+                                     -((double(s.lo[a] - margin - 1 - c) - f) + 1.0));
+            }
+    };
+    // key(L, 0, 0) of the least gap L ≥ 0: L² (Euclidean) or L.
+    const auto boundKey = [&](int n) {
+        const double g = std::min(std::min(gap[0][n >> 6], gap[1][(n >> 3) & 7]), gap[2][n & 7]);
+        return M == WorleyMetric::Euclidean ? g * g : g;
+    };
+    boundaryGaps(m);
+    const double* kth = best + size_t(k - 1) * kVoxels;
+    {
+        bool open[kVoxels];
+        for (int i = 0; i < kLeafAxis; ++i)
+            for (int j = 0; j < kLeafAxis; ++j) {
+                const double gij = std::min(gap[0][i], gap[1][j]);
+                for (int t = 0; t < kLeafAxis; ++t) {
+                    const int n = 64 * i + 8 * j + t;
+                    const double g = std::min(gij, gap[2][t]);
+                    open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
+                }
+            }
+        sc.pending.clear();
+        for (int w = 0; w < kVoxels; w += 8) {
+            uint64_t word;
+            std::memcpy(&word, open + w, 8);
+            if (!word) continue;
+            for (int n = w; n < w + 8; ++n)
+                if (open[n]) sc.pending.push_back(n);
+        }
+    }
+
+    // Shells for the pending voxels (argument (2)).
+    while (!sc.pending.empty() && m <= kMaxShells) {
+        ++m;
+        double maxKth = 0;
+        for (int n : sc.pending) maxKth = std::max(maxKth, best[(k - 1) * kVoxels + n]);
+        // Least per-axis gap from any pending voxel to each cube coordinate of B_m.
+        std::vector<double> minGap[3];
+        for (int a = 0; a < 3; ++a) {
+            minGap[a].assign(size_t(s.hi[a] - s.lo[a] + 2 * m + 1), kInf);
+            for (int64_t c = s.lo[a] - m; c <= s.hi[a] + m; ++c) {
+                double g = kInf;
+                for (int n : sc.pending) {
+                    const int t = a == 0 ? n >> 6 : a == 1 ? (n >> 3) & 7 : n & 7;
+                    g = std::min(g, axisGap(c - s.cube[a][t], s.frac[a][t]));
+                }
+                minGap[a][size_t(c - (s.lo[a] - m))] = g;
+            }
+        }
+        const auto inner = [&](int a, int64_t c) { return c >= s.lo[a] - (m - 1) && c <= s.hi[a] + (m - 1); };
+        for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
+            const double gx = minGap[0][size_t(cx - (s.lo[0] - m))];
+            if (!(distanceKey<M>(gx, 0.0, 0.0) < maxKth)) continue;
+            const uint64_t hx = worleyHashStep(seedKey, cx);
+            for (int64_t cy = s.lo[1] - m; cy <= s.hi[1] + m; ++cy) {
+                const double gy = minGap[1][size_t(cy - (s.lo[1] - m))];
+                if (!(distanceKey<M>(gx, gy, 0.0) < maxKth)) continue;
+                const uint64_t hxy = worleyHashStep(hx, cy);
+                const bool xyInner = inner(0, cx) && inner(1, cy);
+                for (int64_t cz = s.lo[2] - m; cz <= s.hi[2] + m; ++cz) {
+                    if (xyInner && inner(2, cz)) continue;  // in B_{m−1}: already tested
+                    const double gz = minGap[2][size_t(cz - (s.lo[2] - m))];
+                    if (!(distanceKey<M>(gx, gy, gz) < maxKth)) continue;
+                    const int64_t c[3] = {cx, cy, cz};
+                    sc.shell.clear();
+                    gatherCube(process, hxy, c, sc.shell);
+                    for (int n : sc.pending) {
+                        const int t[3] = {n >> 6, (n >> 3) & 7, n & 7};
+                        double base[3];
+                        for (int a = 0; a < 3; ++a) {
+                            base[a] = double(c[a] - s.cube[a][t[a]]) - s.frac[a][t[a]];
+                        }
+                        for (const GatheredPoint& g : sc.shell) {
+                            const double key = distanceKey<M>(base[0] + g.offset[0],
+                                                              base[1] + g.offset[1],
+                                                              base[2] + g.offset[2]);
+                            if (key < best[(k - 1) * kVoxels + n]) insertKey(best + n, kVoxels, k, key);
+                        }
+                    }
+                }
+            }
+        }
+        boundaryGaps(m);
+        size_t kept = 0;
+        for (int n : sc.pending)
+            if (boundKey(n) < kth[n]) sc.pending[kept++] = n;
+        sc.pending.resize(kept);
+    }
+
+    // Very sparse points around a few voxels: the per-voxel ring search (exact, same bits),
+    // whose distances replace the keys after the caller's conversion.
+    sc.resolved.clear();
+    for (int n : sc.pending) {
+        const int t[3] = {n >> 6, (n >> 3) & 7, n & 7};
+        const glm::i64vec3 cube(s.cube[0][t[0]], s.cube[1][t[1]], s.cube[2][t[2]]);
+        const glm::dvec3 frac(s.frac[0][t[0]], s.frac[1][t[1]], s.frac[2][t[2]]);
+        sc.resolved.push_back({n, worleyNearest(cube, frac, k, M, process)});
+    }
+}
+
+}  // namespace
+
+void worleyLeafNearest(const double qx[kLeafAxis], const double qy[kLeafAxis],
+                       const double qz[kLeafAxis], int k, WorleyMetric metric,
+                       const WorleyPointProcess& process, double* dist)
+{
+    const double* q[3] = {qx, qy, qz};
+    Split s;
+    if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {
+        for (int n = 0; n < kVoxels; ++n) {
+            const WorleyResult r =
+                worleyNearest(glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), k, metric, process);
+            for (int i = 0; i < k; ++i) dist[i * kVoxels + n] = r.distance[i];
+        }
+        return;
+    }
+    switch (metric) {
+    case WorleyMetric::Manhattan: searchLeaf<WorleyMetric::Manhattan>(s, k, process, dist); break;
+    case WorleyMetric::Chebyshev: searchLeaf<WorleyMetric::Chebyshev>(s, k, process, dist); break;
+    case WorleyMetric::Euclidean: searchLeaf<WorleyMetric::Euclidean>(s, k, process, dist); break;
+    }
+    if (metric == WorleyMetric::Euclidean) leafKernels().sqrtArray(dist, k * kVoxels, dist);
+    for (const auto& [n, r] : scratch().resolved) {
+        for (int i = 0; i < k; ++i) dist[i * kVoxels + n] = r.distance[i];
+    }
+}
+
+}  // namespace vdbnoise::detail

@@ -1,0 +1,296 @@
+#include "vdbnoise/vdb/Io.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/BlockStreamBuf.h"
+#include "vdbnoise/detail/Hash.h"
+
+#include "vdb/TempFile.h"
+
+#include <openvdb/io/Archive.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <vector>
+
+namespace vdbnoise {
+
+namespace {
+
+std::string directoryOf(const std::string& path)
+{
+    const size_t slash = path.find_last_of('/');
+    if (slash == std::string::npos) return ".";
+    if (slash == 0) return "/";
+    return path.substr(0, slash);
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string makeTemporaryBeside(const std::string& path)
+{
+    const std::string dir = directoryOf(path);
+    const size_t slash = path.find_last_of('/');
+    const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+    std::string tmpl = dir + "/." + base + ".tmp.XXXXXX";
+    const int fd = mkstemp(tmpl.data());
+    if (fd < 0) {
+        OPENVDB_THROW(openvdb::IoError,
+                      "cannot write to directory '" << dir << "': " << std::strerror(errno));
+    }
+    // mkstemp creates the file 0600; a finished output gets the usual 0666 & ~umask.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+    ::close(fd);
+    return tmpl;
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::makeTemporaryBeside;
+
+/// An archive writing to a stream the caller owns, so that the caller sees a failed write
+/// (io::File::write does not look at its stream's state after writing).
+class StreamArchive : public openvdb::io::Archive {
+public:
+    void writeTo(std::ostream& os, const openvdb::GridCPtrVec& grids,
+                 const openvdb::MetaMap& fileMetadata) const
+    {
+        Archive::write(os, grids, /*seekable=*/true, fileMetadata);
+    }
+};
+
+/// The header of a VDB file before its UUID: magic number (8 bytes), file format version (4),
+/// library version (4 + 4) and the has-grid-offsets flag (1); then the UUID that io::Archive
+/// draws at random, as 36 ASCII characters (8-4-4-4-12 hexadecimal digits).
+constexpr off_t kUuidOffset = 21;
+constexpr size_t kUuidLength = 36;
+
+bool isUuidText(const char* text)
+{
+    for (size_t i = 0; i < kUuidLength; ++i) {
+        const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+        if (dash ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i]))) return false;
+    }
+    return true;
+}
+
+/// A 128-bit hash of a byte stream: two SplitMix64 chains over its little-endian 64-bit words.
+class ContentHash {
+public:
+    void update(const unsigned char* data, size_t size)
+    {
+        mLength += size;
+        while (size > 0 && mPending > 0) {
+            mBytes[mPending++] = *data++, --size;
+            if (mPending == 8) word(load(mBytes)), mPending = 0;
+        }
+        for (; size >= 8; data += 8, size -= 8) word(load(data));
+        while (size > 0) mBytes[mPending++] = *data++, --size;
+    }
+
+    /// The hash as a UUID of version 8 (RFC 9562: custom) with the RFC 4122 variant.
+    std::string uuid()
+    {
+        for (size_t i = mPending; i < 8; ++i) mBytes[i] = 0;
+        word(load(mBytes));
+        word(mLength);
+        unsigned char b[16];
+        for (int i = 0; i < 8; ++i) b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
+        b[6] = uint8_t((b[6] & 0x0F) | 0x80);
+        b[8] = uint8_t((b[8] & 0x3F) | 0x80);
+        char text[kUuidLength + 1];
+        std::snprintf(text, sizeof(text),
+                      "%02x%02x%02x%02x-%02x%02x-%02x%02x-%02x%02x-%02x%02x%02x%02x%02x%02x", b[0], b[1],
+                      b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12], b[13], b[14], b[15]);
+        return text;
+    }
+
+private:
+    static uint64_t load(const unsigned char* p)
+    {
+        uint64_t w = 0;
+        for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
+        return w;
+    }
+    void word(uint64_t w)
+    {
+        mA = detail::mix64(mA ^ w);
+        mB = detail::mix64(mB + (w ^ 0xA4093822299F31D0ull));
+    }
+
+    uint64_t mA = 0x243F6A8885A308D3ull, mB = 0x13198A2E03707344ull, mLength = 0;
+    unsigned char mBytes[8] = {};
+    size_t mPending = 0;
+};
+
+/// Writes the grids into tmp; throws IoError naming the cause (a full disk, a file size limit)
+/// when any byte could not be written.
+void writeArchive(const std::string& tmp, const std::string& path, const openvdb::GridCPtrVec& grids,
+                  uint32_t codec, const openvdb::MetaMap& fileMetadata)
+{
+    std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
+    if (!out) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
+    }
+    // Stop at the first failed write instead of compressing the rest for nothing.
+    out.exceptions(std::ios::badbit);
+    int error = 0;
+    errno = 0;
+    // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h). A block
+    // that cannot be written fails the write, seek or flush that flushes it, and all after it.
+    detail::BlockStreamBuf blocks(out.rdbuf());
+    try {
+        std::ostream os(&blocks);
+        os.exceptions(std::ios::badbit | std::ios::failbit);
+        StreamArchive archive;
+        archive.setCompression(codec);
+        archive.writeTo(os, grids, fileMetadata);
+        os.flush();
+        out.flush();
+    } catch (const std::ios_base::failure&) {
+        error = errno != 0 ? errno : EIO;
+    }
+    // A failure inside tellp sets no stream state; the buffer remembers it.
+    if (error == 0 && blocks.failed()) error = errno != 0 ? errno : EIO;
+    if (error == 0) {
+        out.exceptions(std::ios::goodbit);
+        errno = 0;
+        out.close();
+        if (out.fail()) error = errno != 0 ? errno : EIO;
+    }
+    if (error != 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
+    }
+}
+
+/// Reads up to size bytes at offset (fewer only at the end of the file); -1 on error.
+ssize_t readAt(int fd, unsigned char* data, size_t size, off_t offset)
+{
+    size_t done = 0;
+    while (done < size) {
+        const ssize_t n = ::pread(fd, data + done, size - done, offset + off_t(done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) return -1;
+        if (n == 0) break;
+        done += size_t(n);
+    }
+    return ssize_t(done);
+}
+
+/// Replaces the random UUID of the file at tmp with one hashed from every other byte of the
+/// file, so that the same grids give the same file, byte for byte; then flushes it to disk.
+void finishFile(const std::string& tmp, const std::string& path)
+{
+    const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
+    }
+    int error = 0;
+    bool knownLayout = false;
+    unsigned char header[kUuidOffset + kUuidLength];
+    const ssize_t got = readAt(fd, header, sizeof(header), 0);
+    if (got < 0) {
+        error = errno;
+    } else if (size_t(got) == sizeof(header) &&
+               isUuidText(reinterpret_cast<const char*>(header) + kUuidOffset)) {
+        knownLayout = true;
+        ContentHash hash;
+        hash.update(header, size_t(kUuidOffset));
+        std::vector<unsigned char> buffer(size_t(1) << 20);
+        for (off_t offset = off_t(sizeof(header));;) {
+            const ssize_t n = readAt(fd, buffer.data(), buffer.size(), offset);
+            if (n < 0) error = errno;
+            if (n <= 0) break;
+            hash.update(buffer.data(), size_t(n));
+            offset += n;
+        }
+        const std::string uuid = hash.uuid();
+        if (error == 0 && ::pwrite(fd, uuid.data(), kUuidLength, kUuidOffset) != ssize_t(kUuidLength)) {
+            error = errno != 0 ? errno : EIO;
+        }
+    }
+    if (error == 0 && ::fsync(fd) != 0) error = errno;
+    if (::close(fd) != 0 && error == 0) error = errno;
+    if (error != 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
+    }
+    if (!knownLayout) {
+        OPENVDB_THROW(openvdb::IoError,
+                      "cannot write '" << path << "': OpenVDB wrote a header of unknown layout");
+    }
+}
+
+}  // namespace
+
+Compression parseCompression(const std::string& name)
+{
+    if (name == "none") return Compression::None;
+    if (name == "blosc") return Compression::Blosc;
+    if (name == "zip") return Compression::Zip;
+    throw ValueError("unknown compression '" + name + "' (valid: none, blosc, zip)");
+}
+
+const char* compressionName(Compression compression)
+{
+    switch (compression) {
+    case Compression::None: return "none";
+    case Compression::Blosc: return "blosc";
+    case Compression::Zip: return "zip";
+    }
+    return "none";
+}
+
+void checkWritable(const std::string& path)
+{
+    if (path.empty()) OPENVDB_THROW(openvdb::IoError, "no output file given");
+    if (path.back() == '/') OPENVDB_THROW(openvdb::IoError, "output '" << path << "' is a directory");
+    struct stat st;
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+        OPENVDB_THROW(openvdb::IoError, "output '" << path << "' is a directory");
+    }
+    const std::string tmp = makeTemporaryBeside(path);
+    std::remove(tmp.c_str());
+    if (::access(path.c_str(), F_OK) == 0 && ::access(path.c_str(), W_OK) != 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot overwrite '" << path << "': permission denied");
+    }
+}
+
+void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
+              const WriteOptions& options, const openvdb::MetaMap& fileMetadata)
+{
+    uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
+    if (options.compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
+    if (options.compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
+    if (options.halfFloat) {
+        for (const auto& grid : grids) std::const_pointer_cast<openvdb::GridBase>(grid)->setSaveFloatAsHalf(true);
+    }
+    const std::string tmp = makeTemporaryBeside(path);
+    try {
+        writeArchive(tmp, path, grids, codec, fileMetadata);
+        // A deterministic UUID, and the data on disk before the rename makes the file visible.
+        finishFile(tmp, path);
+        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+            OPENVDB_THROW(openvdb::IoError,
+                          "cannot rename into '" << path << "': " << std::strerror(errno));
+        }
+    } catch (const openvdb::Exception&) {
+        std::remove(tmp.c_str());
+        throw;
+    } catch (const std::exception& e) {
+        std::remove(tmp.c_str());
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << e.what());
+    }
+}
+
+}  // namespace vdbnoise

@@ -1,0 +1,413 @@
+#include "vdbnoise/vdb/Sampler.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include <openvdb/tools/Prune.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace vdbnoise {
+
+namespace {
+
+using openvdb::Coord;
+using openvdb::CoordBBox;
+using FloatTree = openvdb::FloatTree;
+using LeafT = FloatTree::LeafNodeType;
+using Internal1 = FloatTree::RootNodeType::ChildNodeType::ChildNodeType;  // 128³
+using Internal2 = FloatTree::RootNodeType::ChildNodeType;                 // 4096³
+
+constexpr int kDim[3] = {int(LeafT::DIM), int(Internal1::DIM), int(Internal2::DIM)};
+
+/// A region of the tree: an aligned node box at a level (0 leaf, 1 and 2 internal).
+struct Region {
+    Coord origin;
+    int level;
+};
+
+/// A constant region to write as a tile (level ≥ 1) or a filled leaf (level 0).
+struct Tile {
+    Region region;
+    float value;
+};
+
+/// The result of classifying one region by its bound.
+enum class Verdict { Empty, Constant, Descend };
+
+/// Runs f(i) for i in [0, n), on TBB threads when threaded; f must not depend on the order.
+template <typename F>
+void forEachIndex(size_t n, bool threaded, size_t grain, F&& f)
+{
+    const auto work = [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t i = range.begin(); i != range.end(); ++i) f(i);
+    };
+    if (threaded) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain), work);
+    } else {
+        work(tbb::blocked_range<size_t>(0, n));
+    }
+}
+
+class Walker {
+public:
+    Walker(const Field& field, const SamplerSettings& s) : mField(field), mS(s) {}
+
+    /// World position of the centre of voxel ijk.
+    glm::dvec3 world(const Coord& ijk) const
+    {
+        return mS.origin + (glm::dvec3(ijk.x(), ijk.y(), ijk.z()) + 0.5) * mS.voxelSize;
+    }
+
+    CoordBBox clip(const Region& r) const
+    {
+        CoordBBox box(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
+        box.intersect(mS.domain);
+        return box;
+    }
+
+    /// Leaf slots of the domain that a clipped box overlaps.
+    static uint64_t leafSlots(const CoordBBox& clipped)
+    {
+        const Coord lo = clipped.min() >> 3, hi = clipped.max() >> 3;
+        return uint64_t(hi.x() - lo.x() + 1) * uint64_t(hi.y() - lo.y() + 1) *
+               uint64_t(hi.z() - lo.z() + 1);
+    }
+
+    Verdict classify(const Region& r, float& value) const
+    {
+        const CoordBBox clipped = clip(r);
+        if (clipped.empty()) return Verdict::Empty;
+        const Box box{world(clipped.min()), world(clipped.max())};
+        const Interval b = mField.bound(box, mS.voxelSize);
+        if (b.hi <= double(mS.cutoff)) return Verdict::Empty;
+        const bool whole = clipped == CoordBBox(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
+        if (whole && b.lo == b.hi && std::isfinite(b.lo)) {
+            value = float(b.lo);
+            if (float(b.lo) == b.lo) return Verdict::Constant;
+        }
+        return Verdict::Descend;
+    }
+
+    /// Classifies the children of parents (level ≥ 1) in parallel; keeps the order.
+    std::vector<Region> descend(const std::vector<Region>& parents, std::vector<Tile>& tiles,
+                                uint64_t& skipped) const
+    {
+        std::vector<std::vector<Region>> kids(parents.size());
+        std::vector<std::vector<Tile>> kidTiles(parents.size());
+        std::vector<uint64_t> kidSkipped(parents.size(), 0);
+        forEachIndex(parents.size(), mS.threaded, 1, [&](size_t p) {
+                const Region& parent = parents[p];
+                const int child = parent.level - 1, step = kDim[child];
+                const CoordBBox clipped = clip(parent);
+                const Coord lo = clipped.min() & ~(step - 1), hi = clipped.max() & ~(step - 1);
+                for (int x = lo.x(); x <= hi.x(); x += step)
+                    for (int y = lo.y(); y <= hi.y(); y += step)
+                        for (int z = lo.z(); z <= hi.z(); z += step) {
+                            const Region r{Coord(x, y, z), child};
+                            float value = 0;
+                            switch (classify(r, value)) {
+                            case Verdict::Empty: kidSkipped[p] += leafSlots(clip(r)); break;
+                            case Verdict::Constant: kidTiles[p].push_back({r, value}); break;
+                            case Verdict::Descend: kids[p].push_back(r); break;
+                            }
+                        }
+        });
+        std::vector<Region> out;
+        for (size_t p = 0; p < parents.size(); ++p) {
+            out.insert(out.end(), kids[p].begin(), kids[p].end());
+            tiles.insert(tiles.end(), kidTiles[p].begin(), kidTiles[p].end());
+            skipped += kidSkipped[p];
+        }
+        return out;
+    }
+
+    /// Evaluates one leaf into a new LeafNode; nullptr when no voxel is active.
+    LeafT* evaluateLeaf(const Coord& origin) const
+    {
+        double values[kLeafVoxels];
+        // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
+        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff), values);
+        auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
+        float* buffer = leaf->buffer().data();
+        const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
+        const bool inside = mS.domain.isInside(leafBox);
+        if (inside) {
+            // Buffer and value mask in one vectorised pass (same test as the loop below).
+            uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
+            const int on = detail::leafKernels().packLeaf(values, mS.cutoff, buffer, words);
+            auto& mask = leaf->getValueMask();
+            for (openvdb::Index w = 0; w < LeafT::NodeMaskType::WORD_COUNT; ++w) {
+                mask.template getWord<openvdb::Index64>(w) = words[w];
+            }
+            return on > 0 ? leaf.release() : nullptr;
+        }
+        bool any = false;
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            const float v = float(values[n]);
+            if (!(v > mS.cutoff) || !std::isfinite(v)) continue;  // NaN and Inf stay background
+            if (!inside && !mS.domain.isInside(origin.offsetBy(n >> 6, (n >> 3) & 7, n & 7))) {
+                continue;
+            }
+            buffer[n] = v;
+            leaf->setValueOn(openvdb::Index(n));
+            any = true;
+        }
+        return any ? leaf.release() : nullptr;
+    }
+
+private:
+    const Field& mField;
+    const SamplerSettings& mS;
+};
+
+void validateSettings(const SamplerSettings& s)
+{
+    if (!(std::isfinite(s.voxelSize) && s.voxelSize > 0)) {
+        std::ostringstream m;
+        m << "voxel size must be finite and > 0, got " << s.voxelSize;
+        throw ValueError(m.str());
+    }
+    if (s.voxelSize < kMinVoxelSize) {
+        std::ostringstream m;
+        m << "voxel size " << s.voxelSize << " is below " << kMinVoxelSize
+          << ", the smallest an OpenVDB transform can represent";
+        throw ValueError(m.str());
+    }
+    if (!(std::isfinite(s.origin.x) && std::isfinite(s.origin.y) && std::isfinite(s.origin.z))) {
+        throw ValueError("grid origin must be finite");
+    }
+    if (s.domain.empty()) throw ValueError("the sampling domain is empty");
+    if (!std::isfinite(s.cutoff)) throw ValueError("cutoff must be finite");
+}
+
+std::string gib(uint64_t bytes)
+{
+    std::ostringstream m;
+    m.precision(3);
+    m << double(bytes) / double(1ull << 30) << " GiB";
+    return m.str();
+}
+
+/// Calls the interrupter from worker threads at most every few leaves; remembers a cancel.
+class Progress {
+public:
+    Progress(openvdb::util::NullInterrupter* i, uint64_t total) : mI(i), mTotal(total) {}
+
+    bool cancelled() const { return mCancelled.load(std::memory_order_relaxed); }
+
+    void step()
+    {
+        const uint64_t done = ++mDone;
+        if (mI && (done % 64 == 0 || done == mTotal)) {
+            if (mI->wasInterrupted(int(100 * done / std::max<uint64_t>(mTotal, 1)))) mCancelled = true;
+        }
+    }
+
+private:
+    openvdb::util::NullInterrupter* mI;
+    uint64_t mTotal;
+    std::atomic<uint64_t> mDone{0};
+    std::atomic<bool> mCancelled{false};
+};
+
+}  // namespace
+
+std::string SamplerStats::toJson() const
+{
+    std::ostringstream o;
+    o.precision(17);
+    o << "{\"voxels_in_domain\":" << voxelsInDomain << ",\"voxels_evaluated\":" << voxelsEvaluated
+      << ",\"voxels_active\":" << voxelsActive << ",\"leaves_evaluated\":" << leavesEvaluated
+      << ",\"leaves_skipped\":" << leavesSkipped << ",\"tiles\":" << tiles
+      << ",\"memory_estimate\":" << memoryEstimate << ",\"octaves\":" << octaves << "}";
+    return o.str();
+}
+
+void checkMemoryEstimate(uint64_t estimate, const SamplerSettings& s)
+{
+    const uint64_t limit = s.maxMemoryBytes ? s.maxMemoryBytes : defaultMemoryLimit();
+    if (estimate > limit) {
+        throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " + gib(limit) +
+                         " (lower --res or raise --max-memory)");
+    }
+}
+
+uint64_t defaultMemoryLimit()
+{
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page <= 0) return uint64_t(4) << 30;
+    return uint64_t(double(pages) * double(page) * 0.8);
+}
+
+openvdb::math::Transform::Ptr samplerTransform(const SamplerSettings& s)
+{
+    auto xform = openvdb::math::Transform::createLinearTransform(s.voxelSize);
+    const glm::dvec3 t = s.origin + 0.5 * s.voxelSize;
+    xform->postTranslate(openvdb::Vec3d(t.x, t.y, t.z));
+    return xform;
+}
+
+openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& settings,
+                                    SamplerStats* statsOut)
+{
+    validateSettings(settings);
+    const auto start = std::chrono::steady_clock::now();
+    SamplerStats stats;
+    const openvdb::Coord dim = settings.domain.dim();
+    stats.voxelsInDomain = uint64_t(dim.x()) * uint64_t(dim.y()) * uint64_t(dim.z());
+    stats.octaves = field.octavesUsed(settings.voxelSize);
+
+    Walker walker(field, settings);
+    std::vector<Tile> tiles;
+
+    // Level 2 (4096³ regions) covering the domain.
+    std::vector<Region> level2;
+    {
+        const int step = kDim[2];
+        const Coord lo = settings.domain.min() & ~(step - 1), hi = settings.domain.max() & ~(step - 1);
+        const uint64_t count = uint64_t((int64_t(hi.x()) - lo.x()) / step + 1) *
+                               uint64_t((int64_t(hi.y()) - lo.y()) / step + 1) *
+                               uint64_t((int64_t(hi.z()) - lo.z()) / step + 1);
+        if (count > (uint64_t(1) << 24)) {
+            throw ValueError("the sampling domain spans " + std::to_string(count) +
+                             " top-level nodes; it is too large to walk");
+        }
+        for (int64_t x = lo.x(); x <= hi.x(); x += step)
+            for (int64_t y = lo.y(); y <= hi.y(); y += step)
+                for (int64_t z = lo.z(); z <= hi.z(); z += step) {
+                    const Region r{Coord(int(x), int(y), int(z)), 2};
+                    float value = 0;
+                    switch (walker.classify(r, value)) {
+                    case Verdict::Empty: stats.leavesSkipped += Walker::leafSlots(walker.clip(r)); break;
+                    case Verdict::Constant: tiles.push_back({r, value}); break;
+                    case Verdict::Descend: level2.push_back(r); break;
+                    }
+                }
+    }
+    // Bound the memory of the nodes before enumerating their children.
+    checkMemoryEstimate(level2.size() * sizeof(Internal2), settings);
+    const std::vector<Region> level1 = walker.descend(level2, tiles, stats.leavesSkipped);
+    checkMemoryEstimate(level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1), settings);
+    const std::vector<Region> leaves = walker.descend(level1, tiles, stats.leavesSkipped);
+
+    stats.memoryEstimate = level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1) +
+                           leaves.size() * (sizeof(LeafT) + LeafT::SIZE * sizeof(float));
+    checkMemoryEstimate(stats.memoryEstimate, settings);
+
+    // Evaluate the leaves in parallel; each result depends only on its origin.
+    std::vector<LeafT*> built(leaves.size(), nullptr);
+    Progress progress(settings.interrupter, leaves.size());
+    if (settings.interrupter) settings.interrupter->start("sampling");
+    forEachIndex(leaves.size(), settings.threaded, 8, [&](size_t i) {
+        if (progress.cancelled()) return;
+        built[i] = walker.evaluateLeaf(leaves[i].origin);
+        progress.step();
+    });
+    if (settings.interrupter) settings.interrupter->end();
+    if (progress.cancelled()) {
+        for (LeafT* leaf : built) delete leaf;
+        throw Cancelled();
+    }
+
+    // Assemble the tree in a fixed order.
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setTransform(samplerTransform(settings));
+    FloatTree& tree = grid->tree();
+    // A region of level L is a tile stored in a node of level L + 1 (OpenVDB's tile levels).
+    for (const Tile& t : tiles) tree.addTile(t.region.level + 1, t.region.origin, t.value, true);
+    for (LeafT* leaf : built)
+        if (leaf) tree.addLeaf(leaf);
+    openvdb::tools::prune(tree);
+
+    stats.leavesEvaluated = leaves.size();
+    stats.voxelsEvaluated = leaves.size() * uint64_t(kLeafVoxels);
+    stats.tiles = tiles.size();
+    stats.voxelsActive = tree.activeVoxelCount();
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (statsOut) *statsOut = stats;
+    return grid;
+}
+
+namespace {
+
+glm::dvec3 leafOriginWorld(const openvdb::math::Transform& xform, const Coord& origin)
+{
+    const openvdb::Vec3d w = xform.indexToWorld(origin);
+    return {w.x(), w.y(), w.z()};
+}
+
+void checkUniform(const openvdb::math::Transform& xform)
+{
+    const auto& map = *xform.baseMap();
+    const bool axisAligned = map.isType<openvdb::math::UniformScaleTranslateMap>() ||
+                             map.isType<openvdb::math::UniformScaleMap>() ||
+                             map.isType<openvdb::math::ScaleTranslateMap>() ||
+                             map.isType<openvdb::math::ScaleMap>();
+    if (!xform.isLinear() || !xform.hasUniformScale() || !axisAligned) {
+        throw ValueError("sampling into a grid needs an axis-aligned transform with uniform voxels");
+    }
+}
+
+}  // namespace
+
+openvdb::Vec3SGrid::Ptr sampleVectorField(const VectorField& field,
+                                          const openvdb::FloatGrid& topology,
+                                          const SamplerSettings& settings)
+{
+    checkUniform(topology.transform());
+    const double h = topology.voxelSize()[0];
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setTransform(topology.transform().copy());
+    // The topology with its active tiles voxelized, so every active voxel gets its own value.
+    FloatTree dense(topology.tree(), 0.0f, openvdb::TopologyCopy());
+    dense.voxelizeActiveTiles(settings.threaded);
+    std::vector<const LeafT*> leaves;
+    dense.getNodes(leaves);
+    std::vector<openvdb::Vec3STree::LeafNodeType*> out(leaves.size(), nullptr);
+    forEachIndex(leaves.size(), settings.threaded, 8, [&](size_t i) {
+        const LeafT& leaf = *leaves[i];
+        glm::dvec3 values[kLeafVoxels];
+        field.evaluateLeaf(LeafPoints{leafOriginWorld(topology.transform(), leaf.origin()), h}, values);
+        auto* v = new openvdb::Vec3STree::LeafNodeType(leaf.origin(), openvdb::Vec3s(0.0f), false);
+        for (auto it = leaf.cbeginValueOn(); it; ++it) {
+            const glm::dvec3& c = values[it.pos()];
+            const openvdb::Vec3s s(float(c.x), float(c.y), float(c.z));
+            const bool finite = std::isfinite(s.x()) && std::isfinite(s.y()) && std::isfinite(s.z());
+            v->setValueOn(it.pos(), finite ? s : openvdb::Vec3s(0.0f));
+        }
+        out[i] = v;
+    });
+    for (auto* leaf : out)
+        if (leaf) grid->tree().addLeaf(leaf);
+    return grid;
+}
+
+void sampleIntoTopology(const Field& field, openvdb::FloatGrid& grid, const SamplerSettings& settings)
+{
+    checkUniform(grid.transform());
+    const double h = grid.voxelSize()[0];
+    grid.tree().voxelizeActiveTiles(settings.threaded);
+    std::vector<LeafT*> leaves;
+    grid.tree().getNodes(leaves);
+    forEachIndex(leaves.size(), settings.threaded, 8, [&](size_t i) {
+        double values[kLeafVoxels];
+        LeafT& leaf = *leaves[i];
+        field.evaluateLeaf(LeafPoints{leafOriginWorld(grid.transform(), leaf.origin()), h}, values);
+        float* buffer = leaf.buffer().data();
+        for (auto it = leaf.beginValueOn(); it; ++it) {
+            const float v = float(values[it.pos()]);
+            buffer[it.pos()] = std::isfinite(v) ? v : 0.0f;
+        }
+    });
+}
+
+}  // namespace vdbnoise
