@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file NoiseOptions.h
-/// @brief The noise options shared by `sample` and `field` (DESIGN §6).
+/// @brief The noise options shared by `sample` and `field` (docs/CLI.md, Commands).
 
 #include "vdbnoise/noise/Noise.h"
 

@@ -1,4 +1,5 @@
-// vdbnoise sample: evaluates a noise at the points of a CSV on standard input (DESIGN §6).
+// vdbnoise sample: evaluates a noise at the points of a CSV on standard input (docs/CLI.md,
+// Commands).
 
 #include "Commands.h"
 #include "Csv.h"

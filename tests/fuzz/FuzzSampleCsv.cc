@@ -1,8 +1,8 @@
 // libFuzzer target for the CSV reader of `vdbnoise sample` (cli/Csv.h) and the point evaluation
 // behind it: any input either reads or throws cli::UserError (anything else, a crash or a
 // sanitizer report is a finding); every row read has one value per header column, and every
-// noise evaluated at the row's point and footprint is finite (DESIGN §3: non-finite input never
-// yields NaN or Inf).
+// noise evaluated at the row's point and footprint is finite (docs/NOISE.md, Numerical stability:
+// non-finite input never yields NaN or Inf).
 
 #include "Commands.h"
 #include "Csv.h"
