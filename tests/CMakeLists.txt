@@ -62,6 +62,8 @@ foreach(header ${VDBNOISE_PUBLIC_HEADERS})
   list(APPEND header_units "${unit}")
 endforeach()
 vdbnoise_add_test(TestHeaders SOURCES TestHeaders.cc ${header_units})
+# The @code examples of the public headers, run as written (docs/ARCHITECTURE.md, Tests).
+vdbnoise_add_test(TestDocExamples SOURCES TestDocExamples.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliSample SOURCES TestCliSample.cc LABELS cli)
 endif()

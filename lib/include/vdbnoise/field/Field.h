@@ -5,8 +5,20 @@
 ///
 /// Every node gives (a) a batch evaluation over the 8×8×8 voxel centres of one leaf and (b) a
 /// conservative interval bound over a box, so the sampler can leave empty space unallocated and
-/// turn constant regions into tiles (DESIGN §4). The voxel size is passed along because it sets
-/// the octave count of fractal nodes (level-of-detail octave clamping). No OpenVDB here.
+/// turn constant regions into tiles (docs/NOISE.md, Sampling into sparse grids). The voxel size
+/// is passed along because it sets the octave count of fractal nodes (docs/NOISE.md, Octave
+/// clamping in grids). No OpenVDB here.
+///
+/// @code
+/// using namespace vdbnoise;
+/// NoiseSpec spec;                                          // FBm, ω 0.5, at most 8 octaves
+/// spec.fractal.octaveBias = kGridOctaveBias;
+/// FieldPtr noise = noiseField(spec, 4.0);                  // noise space = 4 × world
+/// FieldPtr ball = sphereField(glm::dvec3(0.5), 0.4, 0.1);  // 1 inside, 0.1 soft edge
+/// FieldPtr density = clampField(mulField(affineField(noise, 0.5, 0.5), ball), 0.0, 1.0);
+/// double v = density->evaluate(glm::dvec3(0.5), 1.0 / 128);  // octaves of a 128³ grid
+/// Interval b = density->bound(Box{glm::dvec3(0.9), glm::dvec3(1.0)}, 1.0 / 128);  // [0, 0]
+/// @endcode
 
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"

@@ -7,6 +7,14 @@
 /// Every output depends only on its own input point, and the work is split into blocks of
 /// kBatchGrainSize points, so results are bit-identical for any thread count and with
 /// `threaded = false`. Parameters are validated once per call (ValueError names the bad one).
+///
+/// @code
+/// vdbnoise::NoiseSpec spec;                         // FBm with pbrt's defaults
+/// const std::vector<glm::dvec3> points = {{0.1, 0.2, 0.3}, {4.5, 6.7, 8.9}};
+/// std::vector<double> values =
+///     vdbnoise::evaluateBatch(spec, points, vdbnoise::Precision::Double);
+/// // values[i] == vdbnoise::fbm(points[i], glm::dvec3(0), glm::dvec3(0), spec.fractal)
+/// @endcode
 
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/noise/Fractal.h"

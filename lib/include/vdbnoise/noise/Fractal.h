@@ -8,6 +8,16 @@
 /// n = clamp(−1 − log2(len) + bias, 0, maxOctaves) for a footprint of length len in noise space
 /// (the bias fades in over the first octave, see octaveCount);
 /// floor(n) octaves are summed in full and one more is faded in by smoothstep(0.3, 0.7, frac(n)).
+/// See docs/NOISE.md, FBm and turbulence, and docs/NOISE.md, Octave clamping in grids.
+///
+/// @code
+/// vdbnoise::FractalParams params;                   // ω 0.5, at most 8 octaves, bias 0 (pbrt)
+/// const glm::dvec3 p(0.5, 1.25, 2.0);
+/// const glm::dvec3 dpdx(1.0 / 64, 0, 0), dpdy(0, 1.0 / 64, 0);  // a footprint of 1/64
+/// double n = vdbnoise::octaveCount(dpdx, dpdy, params);  // −1 − log2(1/64) = 5 octaves
+/// double v = vdbnoise::fbm(p, dpdx, dpdy, params);       // == fbmOctaves(p, n, params)
+/// double t = vdbnoise::turbulence(p, dpdx, dpdy, params);
+/// @endcode
 
 #include "vdbnoise/noise/Perlin.h"
 

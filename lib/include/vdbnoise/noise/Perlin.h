@@ -5,7 +5,16 @@
 ///        (pbrt-v4 book, section 10.6.1), with an exact coordinate split that keeps float
 ///        kernels accurate at any magnitude, and seeds that shift the lattice.
 ///
-/// The math layer has no OpenVDB dependency: GLM vectors and plain functions.
+/// The math layer has no OpenVDB dependency: GLM vectors and plain functions. The definitions
+/// (lattice, gradients, fade, seeds, the coordinate split) are in docs/NOISE.md, Perlin, and
+/// docs/NOISE.md, Numerical stability.
+///
+/// @code
+/// double n = vdbnoise::perlin(3.14, 42, 7);     // 0.13691995878400012, as pbrt and Perlin's Java
+/// double s = vdbnoise::perlin(3.14, 42, 7, 5);  // seed 5: the lattice shifted by whole cells
+/// // The float kernel on the exactly split coordinate: within 1e-5 of the double one, even at 1e9.
+/// double f = vdbnoise::perlin(glm::dvec3(1e9 + 0.25, 42, 7), vdbnoise::Precision::Float);
+/// @endcode
 
 #include <glm/vec3.hpp>
 

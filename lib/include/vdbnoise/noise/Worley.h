@@ -11,7 +11,17 @@
 /// uniform in the cube (53 random bits per coordinate). Only integer hashing and IEEE + − × ÷
 /// enter the process (no libm, no std:: distributions), so every machine and build generates the
 /// same points. A query point is split into cube index and fraction before any distance is
-/// computed, so F1 at 10¹² + 0.3 is as accurate as at 0.3.
+/// computed, so F1 at 10¹² + 0.3 is as accurate as at 0.3. See docs/NOISE.md, Worley.
+///
+/// @code
+/// vdbnoise::WorleyParams params;                    // density 1, Euclidean, F1, seed 0
+/// params.feature = vdbnoise::WorleyFeature::F2MinusF1;
+/// const glm::dvec3 p(0.3, 1.7, -2.2);
+/// double v = vdbnoise::worley(p, params);           // F2 − F1 at p
+/// vdbnoise::WorleyResult r = vdbnoise::worleyNearest(p, 2, params);
+/// // v == r.distance[1] − r.distance[0]; r.nearestCube is the cell id of the nearest point.
+/// std::vector<glm::dvec3> pts = vdbnoise::worleyFeaturePoints(r.nearestCube, 1.0, 0);
+/// @endcode
 
 #include "vdbnoise/detail/Hash.h"
 

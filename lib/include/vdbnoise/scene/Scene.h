@@ -4,6 +4,17 @@
 /// @brief The volumes the CLI makes — a cloud, a marble block, a single noise field — as plain
 ///        parameter structs, their JSON form (`vdbnoise run SCENE.json`, and the metadata that
 ///        lets any output be regenerated), and the function that samples and writes them.
+///
+/// @code
+/// vdbnoise::Scene scene;                            // the default cloud (cumulus, 128³)
+/// scene.volume.output = "cloud.vdb";
+/// scene.volume.res = 64;
+/// scene.cloud.coverage = 0.7;
+/// vdbnoise::SceneResult r = vdbnoise::runScene(scene);  // as `vdbnoise cloud --res 64
+///                                                       //    --coverage 0.7 -o cloud.vdb`
+/// // Scene files: runScene(parseScene(json)) is `vdbnoise run`; sceneToJson(scene) is the JSON
+/// // stored in the file's vdbnoise_parameters metadata.
+/// @endcode
 
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/vdb/Settings.h"

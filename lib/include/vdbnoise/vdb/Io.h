@@ -4,6 +4,12 @@
 /// @brief Writing .vdb files: atomic writes (temporary file + rename) with the compression and
 ///        half-float options renderers expect, and the metadata every grid carries. Reading
 ///        that turns corrupt input into an error is in VdbFile.h.
+///
+/// @code
+/// vdbnoise::WriteOptions options;                   // Blosc, full floats
+/// options.compression = vdbnoise::Compression::Zip;
+/// vdbnoise::writeVdb("noise.vdb", {grid}, options);  // temporary file, then rename
+/// @endcode
 
 #include "vdbnoise/vdb/Settings.h"
 

@@ -4,7 +4,19 @@
 /// @brief Samples a Field into a sparse OpenVDB FloatGrid, top-down: boxes whose bound is at or
 ///        below the cutoff stay background and are never allocated, boxes whose bound is one
 ///        value become tiles, and the rest descends to 8³ leaves evaluated in batch straight
-///        into their buffers (DESIGN §4). Threaded with TBB; identical for any thread count.
+///        into their buffers (docs/NOISE.md, Sampling into sparse grids). Threaded with TBB;
+///        identical for any thread count.
+///
+/// @code
+/// vdbnoise::SamplerSettings settings;               // default: 128³ voxels over [0, 1]³
+/// settings.voxelSize = 1.0 / 64;                    // here 64³
+/// settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(63));
+/// vdbnoise::SamplerStats stats;
+/// openvdb::FloatGrid::Ptr grid = vdbnoise::sampleField(*density, settings, &stats);
+/// grid->setName("density");
+/// grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+/// // stats.leavesSkipped leaf regions were never allocated: their bound was <= settings.cutoff.
+/// @endcode
 
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/vdb/Settings.h"

@@ -13,6 +13,14 @@
 /// The window covers the union of the selected grids' active index boxes projected onto the
 /// plane, whether or not the plane itself holds active voxels; voxels outside the active set
 /// read as their stored (usually background) value.
+///
+/// @code
+/// vdbnoise::SliceOptions options;                   // grid "density", middle of its box
+/// options.axis = vdbnoise::SliceAxis::Y;
+/// options.png = true;                               // also noise.png
+/// vdbnoise::SliceResult r = vdbnoise::writeSlice("noise.vdb", "noise.exr", options);
+/// std::cout << vdbnoise::describeSlice(r) << "\n";   // r.channels == {"density"}
+/// @endcode
 
 #include <optional>
 #include <string>

@@ -9,6 +9,14 @@
 /// Limitation of the fork: the child has only the calling thread, so do not call these functions
 /// while other threads of the process are inside OpenVDB I/O or grid creation (a lock they hold
 /// at the moment of the fork would never be released in the child).
+///
+/// @code
+/// openvdb::initialize();
+/// openvdb::FloatGrid::Ptr density =
+///     openvdb::gridPtrCast<openvdb::FloatGrid>(vdbnoise::readVdbGrid("noise.vdb", "density"));
+/// std::vector<vdbnoise::GridInfo> info = vdbnoise::inspectVdb("noise.vdb");
+/// std::cout << vdbnoise::gridInfoText("noise.vdb", info);  // what `vdbnoise info` prints
+/// @endcode
 
 #include <openvdb/openvdb.h>
 
