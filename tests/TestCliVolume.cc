@@ -239,9 +239,13 @@ TEST_F(CliVolume, InterruptedRunExits130AndLeavesNoFile)
 {
     const std::string out = path("big.vdb");
     // SIGINT a run that takes a few seconds (res 512: ~3 s with the leaf kernels); the sampler
-    // checks the interrupter per 64 leaves.
-    const auto r = runShell("'" + std::string(VDBNOISE_CLI) + "' cloud --res 512 --quiet -o '" + out +
-                            "' & pid=$!; sleep 0.5; kill -INT $pid; wait $pid");
+    // checks the interrupter per 64 leaves. The signal is sent once the CLI catches SIGINT (bit 2
+    // of SigCgt in /proc/PID/status), so a slow start on a loaded machine cannot race it.
+    const auto r = runShell(
+        "'" + std::string(VDBNOISE_CLI) + "' cloud --res 512 --quiet -o '" + out +
+        "' & pid=$!; for i in $(seq 1 400); do m=$(awk '/^SigCgt/{print $2}' /proc/$pid/status "
+        "2>/dev/null); if [ -n \"$m\" ] && [ $(( 0x$m & 2 )) -ne 0 ]; then break; fi; sleep 0.05; "
+        "done; sleep 0.3; kill -INT $pid; wait $pid");
     EXPECT_EQ(r.exitCode, 130) << r.err;
     EXPECT_TRUE(files().empty()) << "left behind: " << (files().empty() ? "" : files()[0]);
 }
