@@ -238,6 +238,60 @@ private:
     FieldPtr mIn[5];
 };
 
+/// Erosion of a density: v for v ≤ 0 (as 0) and v ≥ 1, max(0, (v − a)/(1 − a)) in between (0 for
+/// a ≥ 1). Continuous in v at 1, non-decreasing in v and non-increasing in a.
+class ErodeField final : public Field {
+public:
+    ErodeField(FieldPtr v, FieldPtr a) : mV(std::move(v)), mA(std::move(a))
+    {
+        if (!mV || !mA) throw ValueError("erode has a missing input");
+    }
+
+    /// Whether v needs the erosion amount at all.
+    static bool partial(double v) { return v > 0.0 && v < 1.0; }
+
+    static double erode(double v, double a)
+    {
+        if (!partial(v)) return v >= 1.0 ? v : 0.0;
+        if (!(a < 1.0)) return 0.0;
+        return std::max(0.0, (v - a) / (1.0 - a));
+    }
+
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        const double v = mV->evaluate(p, h);
+        return erode(v, partial(v) ? mA->evaluate(p, h) : 0.0);
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mV->evaluateLeaf(leaf, out);
+        bool any = false;
+        for (int n = 0; n < kLeafVoxels; ++n) any |= partial(out[n]);
+        double a[kLeafVoxels];
+        if (any) mA->evaluateLeaf(leaf, a);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = erode(out[n], any ? a[n] : 0.0);
+    }
+
+    Interval bound(const Box& box, double h) const override
+    {
+        const Interval v = mV->bound(box, h);
+        if (!partial(v.lo) && !partial(v.hi) && (v.hi <= 0.0 || v.lo >= 1.0)) {
+            return {erode(v.lo, 0.0), erode(v.hi, 0.0)};
+        }
+        const Interval a = mA->bound(box, h);
+        return {erode(v.lo, a.hi), erode(v.hi, a.lo)};
+    }
+
+    double octavesUsed(double h) const override
+    {
+        return std::max(mV->octavesUsed(h), mA->octavesUsed(h));
+    }
+
+private:
+    FieldPtr mV, mA;
+};
+
 class ClampField final : public Field {
 public:
     ClampField(FieldPtr v, double lo, double hi) : mV(std::move(v)), mLo(lo), mHi(hi)
@@ -364,6 +418,8 @@ FieldPtr remapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d)
 {
     return std::make_shared<RemapField>(v, a, b, c, d);
 }
+
+FieldPtr erodeField(FieldPtr v, FieldPtr a) { return std::make_shared<ErodeField>(v, a); }
 
 FieldPtr clampField(FieldPtr v, double lo, double hi)
 {

@@ -124,6 +124,43 @@ private:
     double mEdge;
 };
 
+/// |p − c| − r with the exact range over a box (nearest and farthest point per axis).
+class SphereDistanceField final : public Field {
+public:
+    SphereDistanceField(const glm::dvec3& c, double r) : mCenter(c), mRadius(r) {}
+
+    double evaluate(const glm::dvec3& p, double) const override
+    {
+        const glm::dvec3 d = p - mCenter;
+        return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) - mRadius;
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        double d2[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t) {
+                const double d = leafCoordinate(leaf, a, t) - mCenter[a];
+                d2[a][t] = d * d;
+            }
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            // The same sum, in the same order, as evaluate() at the voxel's centre.
+            out[n] = std::sqrt(d2[0][n >> 6] + d2[1][(n >> 3) & 7] + d2[2][n & 7]) - mRadius;
+        }
+    }
+
+    Interval bound(const Box& box, double) const override
+    {
+        glm::dvec3 nearest, farthest;
+        axisDistanceRange(box, mCenter, glm::dvec3(1.0), nearest, farthest);
+        return {glm::length(nearest) - mRadius, glm::length(farthest) - mRadius};
+    }
+
+private:
+    glm::dvec3 mCenter;
+    double mRadius;
+};
+
 class HeightGradientField final : public Field {
 public:
     HeightGradientField(double z0, double z1, double rise, double fall)
@@ -191,6 +228,15 @@ FieldPtr boxField(const glm::dvec3& min, const glm::dvec3& max, double edge)
 FieldPtr heightGradientField(double z0, double z1, double rise, double fall)
 {
     return std::make_shared<HeightGradientField>(z0, z1, rise, fall);
+}
+
+FieldPtr sphereDistanceField(const glm::dvec3& center, double radius)
+{
+    if (!(radius >= 0) || !std::isfinite(radius) || !std::isfinite(center.x) ||
+        !std::isfinite(center.y) || !std::isfinite(center.z)) {
+        throw ValueError("sphere distance needs a finite centre and a radius >= 0");
+    }
+    return std::make_shared<SphereDistanceField>(center, radius);
 }
 
 }  // namespace vdbnoise

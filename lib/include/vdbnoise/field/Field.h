@@ -133,6 +133,10 @@ FieldPtr boxField(const glm::dvec3& min, const glm::dvec3& max, double edge);
 /// z0 + fall·(z1 − z0), back to 0 at z1 (smoothstep ramps). A flat, dense base and thin top.
 FieldPtr heightGradientField(double z0, double z1, double rise, double fall);
 
+/// Signed distance to a sphere: |p − center| − radius (negative inside), with an exact bound over
+/// any box. Union of such fields is minField, intersection maxField (the cloud's puffs).
+FieldPtr sphereDistanceField(const glm::dvec3& center, double radius);
+
 /// Binary arithmetic nodes.
 FieldPtr addField(FieldPtr a, FieldPtr b);
 FieldPtr subField(FieldPtr a, FieldPtr b);
@@ -145,6 +149,13 @@ FieldPtr unionField(const std::vector<FieldPtr>& fields);
 
 /// remap(v, a, b, c, d) = c + (v − a)(d − c)/(b − a), each argument a field.
 FieldPtr remapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d);
+
+/// Erosion (Schneider & Vos 2015): max(0, (v − a)/(1 − a)) for a density v in [0, 1] and an
+/// erosion amount a in [0, 1] (a ≥ 1 gives 0): thin density vanishes, a saturated interior
+/// (v = 1) stays 1. a is only evaluated over leaves where some v lies strictly between 0 and 1, and
+/// the bound is exact in v (monotone in both arguments), so eroding a dense cloud keeps its
+/// interior as tiles.
+FieldPtr erodeField(FieldPtr v, FieldPtr a);
 
 /// clamp(v, lo, hi).
 FieldPtr clampField(FieldPtr v, double lo, double hi);

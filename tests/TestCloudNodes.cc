@@ -1,0 +1,89 @@
+// The field nodes of the cumulus recipe: sphere distance and erosion. Values against direct
+// formulas, leaf evaluation bit-identical to point evaluation, bounds conservative over random
+// boxes (dense sampling), and the exact bounds that let a saturated interior become tiles.
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/field/Field.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+using namespace vdbnoise;
+
+namespace {
+
+void expectLeafEqualsPoints(const Field& f, const LeafPoints& leaf)
+{
+    double out[kLeafVoxels];
+    f.evaluateLeaf(leaf, out);
+    for (int n = 0; n < kLeafVoxels; ++n) {
+        const double v = f.evaluate(leaf.point(n), leaf.voxelSize);
+        ASSERT_EQ(std::memcmp(&v, &out[n], sizeof v), 0) << "voxel " << n << ": " << v << " vs " << out[n];
+    }
+}
+
+void expectBoundsConservative(const Field& f, uint32_t seed)
+{
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-0.2, 1.2), w(0.001, 0.4);
+    for (int trial = 0; trial < 200; ++trial) {
+        Box box;
+        for (int a = 0; a < 3; ++a) {
+            box.min[a] = u(rng);
+            box.max[a] = box.min[a] + w(rng);
+        }
+        const Interval b = f.bound(box, 1.0 / 64);
+        for (int i = 0; i <= 8; ++i)
+            for (int j = 0; j <= 8; ++j)
+                for (int k = 0; k <= 8; ++k) {
+                    const glm::dvec3 p = box.min + (box.max - box.min) * glm::dvec3(i, j, k) / 8.0;
+                    const double v = f.evaluate(p, 1.0 / 64);
+                    ASSERT_GE(v, b.lo) << "trial " << trial;
+                    ASSERT_LE(v, b.hi) << "trial " << trial;
+                }
+    }
+}
+
+}  // namespace
+
+TEST(CloudNodes, SphereDistanceIsTheEuclideanDistanceMinusTheRadius)
+{
+    const glm::dvec3 c(0.4, 0.5, 0.45);
+    const FieldPtr f = sphereDistanceField(c, 0.3);
+    EXPECT_DOUBLE_EQ(f->evaluate(c, 0.01), -0.3);
+    EXPECT_DOUBLE_EQ(f->evaluate(glm::dvec3(0.4, 0.5, 1.05), 0.01), 0.3);
+    EXPECT_NEAR(f->evaluate(glm::dvec3(0.0), 0.01), std::sqrt(0.16 + 0.25 + 0.2025) - 0.3, 1e-15);
+    expectLeafEqualsPoints(*f, LeafPoints{glm::dvec3(0.1, 0.2, 0.3), 1.0 / 64});
+    expectBoundsConservative(*f, 1);
+    EXPECT_THROW(sphereDistanceField(c, -1.0), ValueError);
+    EXPECT_THROW(sphereDistanceField(glm::dvec3(NAN, 0, 0), 1.0), ValueError);
+}
+
+TEST(CloudNodes, ErodeRemovesThinDensityAndKeepsTheSaturatedInterior)
+{
+    const FieldPtr a = constantField(0.4);
+    EXPECT_DOUBLE_EQ(erodeField(constantField(0.7), a)->evaluate(glm::dvec3(0.0), 0.01), 0.5);
+    EXPECT_DOUBLE_EQ(erodeField(constantField(0.3), a)->evaluate(glm::dvec3(0.0), 0.01), 0.0);
+    EXPECT_DOUBLE_EQ(erodeField(constantField(1.0), a)->evaluate(glm::dvec3(0.0), 0.01), 1.0);
+    EXPECT_DOUBLE_EQ(erodeField(constantField(0.0), a)->evaluate(glm::dvec3(0.0), 0.01), 0.0);
+    EXPECT_DOUBLE_EQ(erodeField(constantField(0.7), constantField(1.0))->evaluate(glm::dvec3(0.0), 0.01), 0.0);
+
+    // A density that saturates inside a sphere, eroded by noise: interior bound exactly [1, 1].
+    const FieldPtr density =
+        clampField(affineField(sphereDistanceField(glm::dvec3(0.5), 0.35), -20.0, 0.0), 0.0, 1.0);
+    WorleyParams w;
+    const FieldPtr detail = affineField(worleyField(w, 8.0), 0.5, 0.0);
+    const FieldPtr eroded = erodeField(density, clampField(detail, 0.0, 0.9));
+    const Interval inside = eroded->bound(Box{glm::dvec3(0.45), glm::dvec3(0.55)}, 1.0 / 64);
+    EXPECT_EQ(inside.lo, 1.0);
+    EXPECT_EQ(inside.hi, 1.0);
+    const Interval outside = eroded->bound(Box{glm::dvec3(0.95), glm::dvec3(1.0)}, 1.0 / 64);
+    EXPECT_EQ(outside.lo, 0.0);
+    EXPECT_EQ(outside.hi, 0.0);
+    expectLeafEqualsPoints(*eroded, LeafPoints{glm::dvec3(0.1, 0.2, 0.3), 1.0 / 32});
+    expectLeafEqualsPoints(*eroded, LeafPoints{glm::dvec3(0.45), 1.0 / 128});
+    expectBoundsConservative(*eroded, 2);
+}
