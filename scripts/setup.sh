@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
   python3-numpy python3-matplotlib
+  pybind11-dev python3-pytest  # the Python module and its tests
 )
 if [[ "${1:-}" == "--with-blender" ]]; then
   packages+=(blender)

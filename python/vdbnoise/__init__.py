@@ -1,0 +1,200 @@
+"""vdbnoise: procedural noise (Perlin, FBm, turbulence, Worley, pbrt textures, curl) at points
+and as OpenVDB volumes.
+
+Point functions take an array-like of shape (N, 3) (float64, float32 or integers; nested lists;
+a single point of shape (3,), or any shape (..., 3)) and return float64 numpy arrays with the
+values of the C++ API and of ``vdbnoise sample``, bit for bit in double precision. The work is
+threaded and runs without the GIL.
+
+Volume functions (``cloud``, ``field``, ``marble`` without points, ``run``) take the parameters
+of the matching CLI command (and the keys of a scene file) as keyword arguments. With
+``output="x.vdb"`` they write that file and return its path; without, they return the grids as a
+dict of ``pyopenvdb`` grids by name.
+
+Bad input raises ``ValueError`` with the library's message (``TypeError`` for an array that is not
+real numbers, ``OSError`` for files), never crashes. NaN coordinates give finite values.
+"""
+
+import json as _json
+import os as _os
+import tempfile as _tempfile
+
+from . import _vdbnoise
+
+__version__ = _vdbnoise.__version__
+
+__all__ = [
+    "perlin", "fbm", "turbulence", "worley", "marble", "sample", "curl", "gradient",
+    "cloud", "field", "run",
+]
+
+#: Scene keys that belong to the volume (grid and file settings), not to the command.
+_VOLUME_KEYS = ("output", "res", "voxel_size", "threads", "max_memory_gib", "compression", "half")
+
+
+def _single(points, values):
+    """Values for one point of shape (3,) as a scalar (or a (channels,) array)."""
+    return values[()] if values.ndim == 0 else values
+
+
+def sample(points, noise="fbm", *, octaves=8, omega=0.5, octave_bias=0.0, seed=0,
+           compat="default", scale=1.0, variation=0.2, feature="F1", metric="euclidean",
+           density=1.0, precision="double", dpdx=None, dpdy=None):
+    """Any noise at points, as ``vdbnoise sample --noise NOISE``.
+
+    noise: "perlin", "fbm", "turbulence", "windy", "wrinkled", "dots", "dots3d", "marble" or
+    "worley". points: (..., 3); dots use x and y as pbrt's (s, t). dpdx, dpdy: optional footprint
+    differentials shaped as points (both or neither; absent: point samples, so ``octaves``
+    octaves). Returns float64 values of shape (...), marble (..., 3).
+    """
+    return _single(points, _vdbnoise.sample(
+        points, noise, octaves, omega, octave_bias, seed, compat, scale, variation, feature,
+        metric, density, precision, dpdx, dpdy))
+
+
+def perlin(points, *, seed=0, precision="double"):
+    """Perlin noise (pbrt's; seed 0 is pbrt's lattice) at points (..., 3): values (...).
+
+    ``vdbnoise.perlin([[3.14, 42, 7]])`` is ``array([0.13691995878400012])``.
+    precision: "double" or "float" (the float kernel's result, widened).
+    """
+    return sample(points, "perlin", seed=seed, precision=precision)
+
+
+def fbm(points, *, octaves=8, omega=0.5, octave_bias=0.0, seed=0, compat="default",
+        precision="double", dpdx=None, dpdy=None):
+    """Fractional Brownian motion (pbrt's FBm) at points (..., 3): values (...).
+
+    octaves: most octaves, 0..64 (a footprint may allow fewer); omega: weight ratio in [0, 1];
+    octave_bias: octaves added to pbrt's count -1 - log2(footprint); compat: "default" or "pbrt"
+    (pbrt-v3's arithmetic to the bit); dpdx, dpdy: optional footprints shaped as points.
+    """
+    return sample(points, "fbm", octaves=octaves, omega=omega, octave_bias=octave_bias,
+                  seed=seed, compat=compat, precision=precision, dpdx=dpdx, dpdy=dpdy)
+
+
+def turbulence(points, *, octaves=8, omega=0.5, octave_bias=0.0, seed=0, compat="default",
+               precision="double", dpdx=None, dpdy=None):
+    """Turbulence (sum of |noise| octaves, pbrt's) at points (..., 3): values (...).
+
+    Parameters as for ``fbm``.
+    """
+    return sample(points, "turbulence", octaves=octaves, omega=omega, octave_bias=octave_bias,
+                  seed=seed, compat=compat, precision=precision, dpdx=dpdx, dpdy=dpdy)
+
+
+def worley(points, *, feature="F1", metric="euclidean", density=1.0, seed=0):
+    """Worley cellular noise at points (..., 3): values (...).
+
+    feature: "F1", "F2", "F3", "F4" or "F2-F1"; metric: "euclidean", "manhattan" or
+    "chebyshev"; density: mean feature points per unit cube, in [0.01, 64]. Exact in double.
+    """
+    return sample(points, "worley", feature=feature, metric=metric, density=density, seed=seed)
+
+
+def marble(points=None, **kwargs):
+    """pbrt's marble: RGB at points, or a marble volume without points.
+
+    ``marble(points, *, scale=1.0, variation=0.2, octaves=8, omega=0.5, octave_bias=0.0, seed=0,
+    compat="default", precision="double", dpdx=None, dpdy=None)`` returns colours (..., 3).
+
+    ``marble(**kw)`` makes the volume of ``vdbnoise marble`` (a density block and a Vec3 ``color``
+    grid): keywords scale, variation, octaves, omega, frequency, seed and the volume keys
+    output, res, voxel_size, threads, max_memory_gib, compression, half. See ``cloud`` for what
+    it returns.
+    """
+    if points is None:
+        return _volume("marble", kwargs)
+    allowed = {"scale", "variation", "octaves", "omega", "octave_bias", "seed", "compat",
+               "precision", "dpdx", "dpdy"}
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise TypeError("marble() got unexpected keyword arguments: " + ", ".join(unknown))
+    return sample(points, "marble", **kwargs)
+
+
+def curl(points, *, octaves=8.0, omega=0.5, seed=0, compat="default", precision="double"):
+    """Curl-noise velocity (Bridson et al. 2007) at points (..., 3): velocities (..., 3).
+
+    The curl of a potential of three FBm fields with ``octaves`` (continuous, 0..64) octaves and
+    weight ratio ``omega`` (the C++ API's default 0.5; curl grids use 0.4). Divergence-free.
+    """
+    return _vdbnoise.curl(points, octaves, omega, seed, compat, precision)
+
+
+def gradient(points, *, octaves=8.0, omega=0.5, seed=0, compat="default", precision="double"):
+    """FBm value and analytic gradient at points (..., 3): a tuple (values (...), grads (..., 3)).
+
+    octaves: continuous octave count, 0..64; the value equals ``fbm`` with the same octaves.
+    """
+    value, grad = _vdbnoise.gradient(points, octaves, omega, seed, compat, precision)
+    return (value[()] if value.ndim == 0 else value), grad
+
+
+def _json_value(value):
+    """JSON form of numpy scalars (json.dumps knows only Python numbers)."""
+    if hasattr(value, "item"):
+        return value.item()
+    raise TypeError("%r is not a JSON value" % (value,))
+
+
+def _read_grids(path):
+    """The grids of a .vdb file as a dict name -> pyopenvdb grid."""
+    import pyopenvdb  # Debian's python3-openvdb (OpenVDB 10, the library's own)
+    grids, _ = pyopenvdb.readAll(path)
+    return {grid.name: grid for grid in grids}
+
+
+def run(scene, output=None):
+    """Writes the volume a scene describes and returns it.
+
+    scene: a dict (or JSON text) with the keys ``vdbnoise run`` reads: command ("cloud", "marble"
+    or "field"), the volume keys (output, res, voxel_size, threads, max_memory_gib, compression,
+    half) and an object named after the command with its parameters (as stored in a file's
+    ``vdbnoise_parameters`` metadata). output overrides the scene's. With an output the file is
+    written and its path returned; without, the grids are returned as a dict of pyopenvdb grids
+    by name (a temporary file is written and removed).
+    """
+    text = scene if isinstance(scene, str) else _json.dumps(scene, default=_json_value)
+    if output is None:
+        parsed = _json.loads(text)
+        output = parsed.get("output") if isinstance(parsed, dict) else None
+    if output:
+        return _vdbnoise.run_scene_json(text, _os.fspath(output))
+    with _tempfile.TemporaryDirectory(prefix="vdbnoise-") as folder:
+        path = _vdbnoise.run_scene_json(text, _os.path.join(folder, "volume.vdb"))
+        return _read_grids(path)
+
+
+def _volume(command, kwargs):
+    """The scene of one command from flat keywords, run."""
+    scene = {"command": command}
+    params = {}
+    for key, value in kwargs.items():
+        (scene if key in _VOLUME_KEYS else params)[key] = value
+    scene[command] = params
+    output = scene.pop("output", None)
+    return run(scene, output)
+
+
+def cloud(**kwargs):
+    """A cloud density volume, as ``vdbnoise cloud``.
+
+    Keywords: shape ("cumulus", "sphere", "box"), seed, octaves, frequency, omega, octave_bias,
+    coverage, erosion, detail_frequency, density; and the volume keys output (a .vdb path), res
+    (voxels per axis over the unit cube, default 128), voxel_size, threads, max_memory_gib,
+    compression ("blosc", "zip", "none"), half. With output: writes it and returns the path;
+    without: returns {"density": pyopenvdb.FloatGrid}.
+    """
+    return _volume("cloud", kwargs)
+
+
+def field(noise="fbm", **kwargs):
+    """One noise over the unit cube mapped to density [0, 1], as ``vdbnoise field``.
+
+    noise: any noise of ``sample`` or "curl" (a ``velocity`` Vec3 grid and density |v|/max|v|).
+    Keywords: octaves, omega, octave_bias (default: the grid bias of the noise), seed, compat,
+    scale, variation, feature, metric, density (Worley's), frequency, low, high, amplitude (curl)
+    and the volume keys of ``cloud``. Returns the path written or a dict of pyopenvdb grids.
+    """
+    return _volume("field", dict(kwargs, noise=noise))
