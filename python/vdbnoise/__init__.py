@@ -16,6 +16,7 @@ real numbers, ``OSError`` for files), never crashes. NaN coordinates give finite
 """
 
 import json as _json
+import math as _math
 import os as _os
 import tempfile as _tempfile
 
@@ -157,7 +158,10 @@ def run(scene, output=None):
     """
     text = scene if isinstance(scene, str) else _json.dumps(scene, default=_json_value)
     if output is None:
-        parsed = _json.loads(text)
+        try:
+            parsed = _json.loads(text)
+        except ValueError:
+            parsed = None  # the library's parser reports it
         output = parsed.get("output") if isinstance(parsed, dict) else None
     if output:
         return _vdbnoise.run_scene_json(text, _os.fspath(output))
@@ -171,7 +175,13 @@ def _volume(command, kwargs):
     scene = {"command": command}
     params = {}
     for key, value in kwargs.items():
-        (scene if key in _VOLUME_KEYS else params)[key] = value
+        inside = scene if key in _VOLUME_KEYS else params
+        if isinstance(value, float) and not _math.isfinite(value):
+            if key in ("low", "high") and _math.isnan(value):
+                continue  # NaN: the noise's natural end, as when not given
+            where = key if inside is scene else command + "." + key
+            raise ValueError("scene: '%s' must be finite, got %r" % (where, value))
+        inside[key] = value
     scene[command] = params
     output = scene.pop("output", None)
     return run(scene, output)
