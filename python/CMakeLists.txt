@@ -58,3 +58,33 @@ if(VDBNOISE_BUILD_TESTS AND TARGET vdbnoise_cli)
   set_tests_properties(PythonModule PROPERTIES LABELS python
     ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};VDBNOISE_CLI=$<TARGET_FILE:vdbnoise_cli>;VDBNOISE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
 endif()
+
+# The Blender add-on vdbnoise_blender (python/blender/): build/blender/vdbnoise_blender.zip holds
+# it with the module and the libraries inside (the module's build run path includes $ORIGIN).
+set_property(TARGET vdbnoise_python APPEND PROPERTY BUILD_RPATH "$ORIGIN")
+set(vdbnoise_blender_zip "${PROJECT_BINARY_DIR}/blender/vdbnoise_blender.zip")
+file(GLOB vdbnoise_blender_sources CONFIGURE_DEPENDS
+     "${CMAKE_CURRENT_SOURCE_DIR}/blender/vdbnoise_blender/*.py")
+add_custom_command(
+  OUTPUT "${vdbnoise_blender_zip}"
+  COMMAND "${CMAKE_COMMAND}" -E make_directory "${PROJECT_BINARY_DIR}/blender"
+  COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/blender/make_zip.py"
+          "${vdbnoise_blender_zip}" "${CMAKE_CURRENT_SOURCE_DIR}/blender/vdbnoise_blender"
+          "${CMAKE_CURRENT_BINARY_DIR}/vdbnoise" "$<TARGET_FILE:vdbnoise>"
+          "$<TARGET_FILE:vdbnoise_core>"
+  DEPENDS vdbnoise_python vdbnoise vdbnoise_core ${vdbnoise_blender_sources}
+          "${CMAKE_CURRENT_SOURCE_DIR}/blender/make_zip.py"
+  COMMENT "Packing ${vdbnoise_blender_zip}")
+add_custom_target(vdbnoise_blender_zip ALL DEPENDS "${vdbnoise_blender_zip}")
+
+# Headless Blender: installs the zip into a fresh user scripts folder, enables it, runs the
+# operator, checks object, grids, material and a render (label blender, as tests/ Blender tests).
+if(VDBNOISE_BUILD_TESTS)
+  find_program(BLENDER_EXECUTABLE blender)
+  if(BLENDER_EXECUTABLE)
+    set(addon_home "${PROJECT_BINARY_DIR}/blender/addon-test")
+    add_test(NAME Blender.Addon
+             COMMAND sh -c "rm -rf '${addon_home}' && mkdir -p '${addon_home}/scripts' '${addon_home}/config' && BLENDER_USER_SCRIPTS='${addon_home}/scripts' BLENDER_USER_CONFIG='${addon_home}/config' '${BLENDER_EXECUTABLE}' -b --factory-startup --python-exit-code 1 -P '${CMAKE_CURRENT_SOURCE_DIR}/blender/test_addon.py' -- '${vdbnoise_blender_zip}'")
+    set_tests_properties(Blender.Addon PROPERTIES LABELS "blender;python" TIMEOUT 600)
+  endif()
+endif()
