@@ -55,8 +55,10 @@ if(VDBNOISE_BUILD_TESTS AND TARGET vdbnoise_cli)
   add_test(NAME PythonModule
            COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                    "${CMAKE_CURRENT_SOURCE_DIR}/tests")
-  set_tests_properties(PythonModule PROPERTIES LABELS python
-    ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};VDBNOISE_CLI=$<TARGET_FILE:vdbnoise_cli>;VDBNOISE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
+  set(environment "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}"
+                  "VDBNOISE_CLI=$<TARGET_FILE:vdbnoise_cli>"
+                  "VDBNOISE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
+  set_tests_properties(PythonModule PROPERTIES LABELS python ENVIRONMENT "${environment}")
 endif()
 
 # The Blender add-on vdbnoise_blender (python/blender/): build/blender/vdbnoise_blender.zip holds
@@ -83,8 +85,19 @@ if(VDBNOISE_BUILD_TESTS)
   find_program(BLENDER_EXECUTABLE blender)
   if(BLENDER_EXECUTABLE)
     set(addon_home "${PROJECT_BINARY_DIR}/blender/addon-test")
+    set(addon_env "BLENDER_USER_SCRIPTS='${addon_home}/scripts'"
+                  "BLENDER_USER_CONFIG='${addon_home}/config'")
+    set(addon_blender "'${BLENDER_EXECUTABLE}' -b --factory-startup --python-exit-code 1"
+                      "-P '${CMAKE_CURRENT_SOURCE_DIR}/blender/test_addon.py'"
+                      "-- '${vdbnoise_blender_zip}'")
+    list(JOIN addon_env " " addon_env)
+    list(JOIN addon_blender " " addon_blender)
     add_test(NAME Blender.Addon
-             COMMAND sh -c "rm -rf '${addon_home}' && mkdir -p '${addon_home}/scripts' '${addon_home}/config' && BLENDER_USER_SCRIPTS='${addon_home}/scripts' BLENDER_USER_CONFIG='${addon_home}/config' '${BLENDER_EXECUTABLE}' -b --factory-startup --python-exit-code 1 -P '${CMAKE_CURRENT_SOURCE_DIR}/blender/test_addon.py' -- '${vdbnoise_blender_zip}'")
-    set_tests_properties(Blender.Addon PROPERTIES LABELS "blender;python" TIMEOUT 600)
+             COMMAND sh -c "rm -rf '${addon_home}' && mkdir -p '${addon_home}/scripts' \
+'${addon_home}/config' && ${addon_env} ${addon_blender}")
+  else()
+    add_test(NAME Blender.Addon
+             COMMAND sh -c "echo 'blender not found: run scripts/setup.sh --with-blender' >&2; exit 1")
   endif()
+  set_tests_properties(Blender.Addon PROPERTIES LABELS blender TIMEOUT 600)
 endif()
