@@ -250,29 +250,24 @@ public:
         for (int a = 0; a < 3; ++a)
             for (int t = 0; t < kLeafDim; ++t)
                 q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
-        const int maxOct = std::clamp(mFractal.maxOctaves, 0, kMaxOctaveLimit);
         double sum[kLeafVoxels], f1[kLeafVoxels];
         std::fill(sum, sum + kLeafVoxels, 0.0);
-        double total = 0, lambda = 1, o = 1;
-        for (int i = 0; i < maxOct; ++i) {
-            const double w = i < int(std::floor(n)) ? 1.0
-                             : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
-                                                        : 0.0;
-            if (w > 0) {
+        double total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            if (o.blend > 0) {
                 double s[3][kLeafDim];
                 for (int a = 0; a < 3; ++a)
-                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * lambda;
-                const WorleyPointProcess process(mParams.density, octaveSeed(i));
+                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * o.frequency;
+                const WorleyPointProcess process(mParams.density, octaveSeed(o.index));
                 detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
             }
             for (int v = 0; v < kLeafVoxels; ++v) {
-                const double value = w > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
-                sum[v] += o * (w * value + (1 - w) * mMean);
+                const double value = o.blend > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
+                sum[v] += o.weight * (o.blend * value + (1 - o.blend) * mMean);
             }
-            total += o;
-            lambda *= 2;
-            o *= mFractal.omega;
-        }
+            total += o.weight;
+        });
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
@@ -286,6 +281,16 @@ private:
         return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
     }
 
+    /// The library's schedule at lacunarity 2 (exact coordinate scaling), with the default blend
+    /// edges 0.3, 0.7 whatever the compat.
+    OctaveSchedule schedule(double n) const
+    {
+        OctaveRule rule;
+        rule.lacunarity = 2.0;
+        return OctaveSchedule(n, mFractal.maxOctaves, mFractal.omega, rule);
+    }
+
+    /// Octave i's point process seed (each octave its own process).
     uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
 
     double octaveValue(const glm::dvec3& q, int octave) const
@@ -297,19 +302,14 @@ private:
 
     double evaluateAt(const glm::dvec3& q, double n) const
     {
-        const int maxOct = std::clamp(mFractal.maxOctaves, 0, kMaxOctaveLimit);
-        double sum = 0, total = 0, lambda = 1, o = 1;
-        for (int i = 0; i < maxOct; ++i) {
-            // Full octaves below floor(n), a smoothstep-faded one, then the clamped mean.
-            const double w = i < int(std::floor(n)) ? 1.0
-                             : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
-                                                        : 0.0;
-            const double v = w > 0 ? octaveValue(q * lambda, i) : 0.0;
-            sum += o * (w * v + (1 - w) * mMean);
-            total += o;
-            lambda *= 2;
-            o *= mFractal.omega;
-        }
+        // Full octaves below floor(n), a smoothstep-faded one, then the clamped mean.
+        double sum = 0, total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            const double v = o.blend > 0 ? octaveValue(q * o.frequency, o.index) : 0.0;
+            sum += o.weight * (o.blend * v + (1 - o.blend) * mMean);
+            total += o.weight;
+        });
         return total > 0 ? sum / total : mMean;
     }
 

@@ -207,70 +207,46 @@ void addConstant(FractalPlan& plan, float c) { plan.constants[plan.constantCount
 FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& params)
 {
     FractalPlan plan;
-    const FractalConstants k = fractalConstants(params.compat);
-    const int maxOctaves = std::clamp(params.maxOctaves, 0, kMaxOctaveLimit);
     if (type == NoiseType::Perlin) {
         plan.single = true;
         addTerm(plan, octaveTerm(OctaveOp::Store, 0, 1.0, params.seed, 1.0f));
         return plan;
     }
+    const OctaveSchedule schedule = octaveSchedule(n, params);
     if (type == NoiseType::FBm) {
         // fbmOctaves<float>
-        if (!(n > 0)) return plan;
-        n = std::min(n, double(maxOctaves));
-        const int nInt = int(std::floor(n));
-        double lambda = 1, o = 1;
-        for (int i = 0; i < nInt; ++i) {
-            addTerm(plan, octaveTerm(OctaveOp::Add, i, lambda, params.seed, float(o)));
-            lambda *= k.lacunarity;
-            o *= params.omega;
-        }
-        const double partial = smoothStep(k.blendLow, k.blendHigh, n - nInt);
-        if (partial > 0) {
-            addTerm(plan, octaveTerm(OctaveOp::Add, nInt, lambda, params.seed, float(o * partial)));
-        }
+        schedule.forEachFbmOctave([&](const Octave& o) {
+            addTerm(plan, octaveTerm(OctaveOp::Add, o.index, o.frequency, params.seed,
+                                     float(o.weight * o.blend)));
+        });
         return plan;
     }
     // turbulenceOctaves<float> (Turbulence, Wrinkled)
-    n = n > 0 ? std::min(n, double(maxOctaves)) : 0.0;
-    const int nInt = int(std::floor(n));
-    double lambda = 1, o = 1;
-    for (int i = 0; i < nInt; ++i) {
-        addTerm(plan, octaveTerm(OctaveOp::AddAbs, i, lambda, params.seed, float(o)));
-        lambda *= k.lacunarity;
-        o *= params.omega;
-    }
-    const double partial = smoothStep(k.blendLow, k.blendHigh, n - nInt);
-    // Real(o) * lerp(Real(partial), a, absN) = w·(c + t·|N|) with c = (1 − t)·a in float.
-    const auto lerpTerm = [&](float a) {
-        const float t = float(partial);
-        OctaveTerm term = octaveTerm(OctaveOp::AddLerpAbs, nInt, lambda, params.seed, float(o));
-        term.t = t;
-        term.c = (1.0f - t) * a;
-        return term;
-    };
-    if (params.compat == Compat::Pbrt) {
-        addTerm(plan, lerpTerm(float(0.2)));
-        for (int i = nInt; i < maxOctaves; ++i) {
-            addConstant(plan, float(o * k.clampedMean));
-            o *= params.omega;
+    const OctaveRule& rule = schedule.rule();
+    schedule.forEachTurbulenceTerm([&](const Octave& o, TurbulenceTerm kind) {
+        switch (kind) {
+        case TurbulenceTerm::Abs:
+            addTerm(plan, octaveTerm(OctaveOp::AddAbs, o.index, o.frequency, params.seed,
+                                     float(o.weight)));
+            return;
+        case TurbulenceTerm::Lerp: {
+            // Real(o) * lerp(Real(blend), a, absN) = w·(c + t·|N|) with c = (1 − t)·a in float.
+            const float t = float(o.blend), a = float(rule.partialMean);
+            if (!schedule.lerpUsesNoise()) {
+                // absN = 0: Real(o) * lerp(t, a, 0), a constant.
+                addConstant(plan, float(o.weight) * ((1.0f - t) * a + t * 0.0f));
+                return;
+            }
+            OctaveTerm term = octaveTerm(OctaveOp::AddLerpAbs, o.index, o.frequency, params.seed,
+                                         float(o.weight));
+            term.t = t;
+            term.c = (1.0f - t) * a;
+            addTerm(plan, term);
+            return;
         }
-        return plan;
-    }
-    if (nInt < maxOctaves) {
-        if (partial > 0) {
-            addTerm(plan, lerpTerm(float(k.clampedMean)));
-        } else {
-            // absN = 0: Real(o) * lerp(0, mean, 0), a constant.
-            const float t = float(partial);
-            addConstant(plan, float(o) * ((1.0f - t) * float(k.clampedMean) + t * 0.0f));
+        case TurbulenceTerm::Mean: addConstant(plan, float(o.weight * rule.clampedMean)); return;
         }
-        o *= params.omega;
-        for (int i = nInt + 1; i < maxOctaves; ++i) {
-            addConstant(plan, float(o * k.clampedMean));
-            o *= params.omega;
-        }
-    }
+    });
     return plan;
 }
 

@@ -44,12 +44,10 @@ double octaveCount(const glm::dvec3& dpdx, const glm::dvec3& dpdy, const Fractal
 
 double fractalWeightSum(double n, double omega)
 {
-    double sum = 0, o = 1;
-    const int count = int(std::ceil(std::clamp(n, 0.0, double(kMaxOctaveLimit))));
-    for (int i = 0; i < count; ++i) {
-        sum += o;
-        o *= omega;
-    }
+    double sum = 0;
+    OctaveSchedule(n, kMaxOctaveLimit, omega).forEachTouchedOctave([&](const Octave& o) {
+        sum += o.weight;
+    });
     return sum;
 }
 

@@ -4,11 +4,18 @@
 /// @brief Fractional Brownian motion and turbulence over Perlin noise with pbrt's
 ///        footprint-driven octave count (pbrt-v4 book, section 10.6.2–10.6.3).
 ///
-/// Octave i has frequency 1.99ⁱ and weight ωⁱ. The continuous octave count
-/// n = clamp(−1 − log2(len) + bias, 0, maxOctaves) for a footprint of length len in noise space
-/// (the bias fades in over the first octave, see octaveCount);
-/// floor(n) octaves are summed in full and one more is faded in by smoothstep(0.3, 0.7, frac(n)).
+/// The continuous octave count n = clamp(−1 − log2(len) + bias, 0, maxOctaves) for a footprint of
+/// length len in noise space (the bias fades in over the first octave, see octaveCount); the
+/// octaves themselves (frequency 1.99ⁱ, weight ωⁱ, floor(n) in full and one more faded in by
+/// smoothstep(0.3, 0.7, frac(n))) come from OctaveSchedule.
+///
+/// @code
+/// FractalParams params;  // ω 0.5, 8 octaves, pbrt's count
+/// const glm::dvec3 dpdx(0.01, 0, 0), dpdy(0, 0.01, 0);  // the footprint of one sample
+/// const double v = fbm(glm::dvec3(0.5, 1.25, 2.0), dpdx, dpdy, params);
+/// @endcode
 
+#include "vdbnoise/noise/OctaveSchedule.h"
 #include "vdbnoise/noise/Perlin.h"
 
 #include <glm/geometric.hpp>
@@ -19,26 +26,9 @@
 
 namespace vdbnoise {
 
-/// Which definitions a fractal follows.
-enum class Compat {
-    /// The library's: std::log2, double constants, continuous turbulence whose unused octaves
-    /// contribute the measured mean of |N|.
-    Default,
-    /// pbrt-v3 to the bit: its Log2 (ln·1.4426950408889634), float literals 1.99f, 0.3f, 0.7f,
-    /// 0.2f, and its turbulence that counts the partial octave's weight twice.
-    Pbrt,
-};
-
-/// Mean of |N| over space for Perlin noise N: 0.217921 from 2·10⁸ uniform samples of one period
-/// (standard error ~2e-5); TestFractal measures it again.
-inline constexpr double kPerlinMeanAbs = 0.21792;
-
-/// Largest octave count a fractal accepts; larger requests are clamped to it. Past ~40 octaves the
-/// frequency 1.99ⁱ exceeds 2⁴⁰ and the octaves are far below any double's resolution.
-inline constexpr int kMaxOctaveLimit = 64;
-
 /// Octave bias the grid commands use by default: pbrt's count is 1–1.5 octaves too
-/// conservative for point-sampled voxels (DESIGN §3; bench/ measures the alias error per bias).
+/// conservative for point-sampled voxels (docs/NOISE.md §"Octave clamping in grids"; bench/
+/// measures the alias error per bias).
 inline constexpr double kGridOctaveBias = 1.5;
 
 /// Octave bias for turbulence in grids: |N| folds each octave to about twice its frequency, and
@@ -74,26 +64,13 @@ double octaveCountPbrt(const glm::dvec3& dpdx, const glm::dvec3& dpdy, int maxOc
 /// Compat::Pbrt, otherwise octaveCount of the longer differential with the parameters' bias).
 double octaveCount(const glm::dvec3& dpdx, const glm::dvec3& dpdy, const FractalParams& params);
 
+/// The octave schedule of FBm and turbulence for a continuous octave count n and parameters.
+inline OctaveSchedule octaveSchedule(double n, const FractalParams& params)
+{
+    return OctaveSchedule(n, params.maxOctaves, params.omega, OctaveRule::of(params.compat));
+}
+
 namespace detail {
-
-/// pbrt's SmoothStep: 0 below a, 1 above b, Hermite in between.
-inline double smoothStep(double a, double b, double x)
-{
-    if (a == b) return x < a ? 0.0 : 1.0;
-    const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
-    return t * t * (3 - 2 * t);
-}
-
-/// Lacunarity and partial-octave blend edges for a compatibility mode.
-struct FractalConstants {
-    double lacunarity, blendLow, blendHigh, clampedMean;
-};
-
-inline FractalConstants fractalConstants(Compat compat)
-{
-    if (compat == Compat::Pbrt) return {double(1.99f), double(.3f), double(.7f), double(.2f)};
-    return {1.99, 0.3, 0.7, kPerlinMeanAbs};
-}
 
 /// Octave i of a fractal: noise at lambda·p on the lattice of (seed, i).
 template <typename Real>
@@ -109,21 +86,11 @@ inline Real octaveNoise(const glm::dvec3& p, double lambda, uint32_t seed, int o
 template <typename Real = double>
 Real fbmOctaves(const glm::dvec3& p, double n, const FractalParams& params)
 {
-    const auto k = detail::fractalConstants(params.compat);
-    if (!(n > 0)) return Real(0);
-    n = std::min(n, double(std::clamp(params.maxOctaves, 0, kMaxOctaveLimit)));
-    const int nInt = int(std::floor(n));
     Real sum = 0;
-    double lambda = 1, o = 1;
-    for (int i = 0; i < nInt; ++i) {
-        sum += Real(o) * detail::octaveNoise<Real>(p, lambda, params.seed, i);
-        lambda *= k.lacunarity;
-        o *= params.omega;
-    }
-    const double partial = detail::smoothStep(k.blendLow, k.blendHigh, n - nInt);
-    if (partial > 0) {
-        sum += Real(o * partial) * detail::octaveNoise<Real>(p, lambda, params.seed, nInt);
-    }
+    octaveSchedule(n, params).forEachFbmOctave([&](const Octave& o) {
+        sum += Real(o.weight * o.blend) *
+               detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index);
+    });
     return sum;
 }
 
@@ -133,39 +100,23 @@ Real fbmOctaves(const glm::dvec3& p, double n, const FractalParams& params)
 template <typename Real = double>
 Real turbulenceOctaves(const glm::dvec3& p, double n, const FractalParams& params)
 {
-    const auto k = detail::fractalConstants(params.compat);
-    const int maxOctaves = std::clamp(params.maxOctaves, 0, kMaxOctaveLimit);
-    n = n > 0 ? std::min(n, double(maxOctaves)) : 0.0;
-    const int nInt = int(std::floor(n));
+    const OctaveSchedule schedule = octaveSchedule(n, params);
+    const OctaveRule& rule = schedule.rule();
     Real sum = 0;
-    double lambda = 1, o = 1;
-    for (int i = 0; i < nInt; ++i) {
-        sum += Real(o) * std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, i));
-        lambda *= k.lacunarity;
-        o *= params.omega;
-    }
-    const double partial = detail::smoothStep(k.blendLow, k.blendHigh, n - nInt);
-    if (params.compat == Compat::Pbrt) {
-        // pbrt-v3: Lerp(partial, 0.2, |N|) at weight o, then 0.2f for octaves nInt..max−1.
-        const Real absN = std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt));
-        sum += Real(o) * detail::lerp<Real>(Real(partial), Real(0.2), absN);
-        for (int i = nInt; i < maxOctaves; ++i) {
-            sum += Real(o * k.clampedMean);
-            o *= params.omega;
+    schedule.forEachTurbulenceTerm([&](const Octave& o, TurbulenceTerm term) {
+        const auto absNoise = [&] {
+            return std::abs(detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index));
+        };
+        switch (term) {
+        case TurbulenceTerm::Abs: sum += Real(o.weight) * absNoise(); break;
+        case TurbulenceTerm::Lerp: {
+            const Real absN = schedule.lerpUsesNoise() ? absNoise() : Real(0);
+            sum += Real(o.weight) * detail::lerp<Real>(Real(o.blend), Real(rule.partialMean), absN);
+            break;
         }
-        return sum;
-    }
-    if (nInt < maxOctaves) {
-        const Real absN = partial > 0
-                              ? std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt))
-                              : Real(0);
-        sum += Real(o) * detail::lerp<Real>(Real(partial), Real(k.clampedMean), absN);
-        o *= params.omega;
-        for (int i = nInt + 1; i < maxOctaves; ++i) {
-            sum += Real(o * k.clampedMean);
-            o *= params.omega;
+        case TurbulenceTerm::Mean: sum += Real(o.weight * rule.clampedMean); break;
         }
-    }
+    });
     return sum;
 }
 

@@ -128,27 +128,14 @@ inline ValueGradient<Real> perlinWithGradient(const glm::dvec3& p,
 template <typename Real = double>
 ValueGradient<Real> fbmWithGradient(const glm::dvec3& p, double n, const FractalParams& params)
 {
-    const auto k = detail::fractalConstants(params.compat);
     ValueGradient<Real> sum;
-    if (!(n > 0)) return sum;
-    n = std::min(n, double(std::clamp(params.maxOctaves, 0, kMaxOctaveLimit)));
-    const int nInt = int(std::floor(n));
-    double lambda = 1, o = 1;
-    for (int i = 0; i < nInt; ++i) {
+    octaveSchedule(n, params).forEachFbmOctave([&](const Octave& o) {
         const auto octave =
-            perlinWithGradient<Real>(lambda * p, detail::seedOffset(params.seed, i));
-        sum.value += Real(o) * octave.value;
-        sum.gradient += Real(o * lambda) * octave.gradient;
-        lambda *= k.lacunarity;
-        o *= params.omega;
-    }
-    const double partial = detail::smoothStep(k.blendLow, k.blendHigh, n - nInt);
-    if (partial > 0) {
-        const auto octave =
-            perlinWithGradient<Real>(lambda * p, detail::seedOffset(params.seed, nInt));
-        sum.value += Real(o * partial) * octave.value;
-        sum.gradient += Real(o * partial * lambda) * octave.gradient;
-    }
+            perlinWithGradient<Real>(o.frequency * p, detail::seedOffset(params.seed, o.index));
+        const double weight = o.weight * o.blend;
+        sum.value += Real(weight) * octave.value;
+        sum.gradient += Real(weight * o.frequency) * octave.gradient;
+    });
     return sum;
 }
 
