@@ -271,11 +271,11 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
     return sum;
 }
 
-void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafAxis],
-                             const double qy[kLeafAxis], const double qz[kLeafAxis], double* out,
+void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
+                             const double qy[kLeafDim], const double qz[kLeafDim], double* out,
                              double threshold)
 {
-    constexpr int kVoxels = kLeafAxis * kLeafAxis * kLeafAxis;
+    constexpr int kVoxels = kLeafVoxels;
     const LeafKernelTable& kernels = leafKernels();
     alignas(64) float sum[kVoxels];
     std::fill(sum, sum + kVoxels, 0.0f);

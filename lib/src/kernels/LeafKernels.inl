@@ -7,6 +7,7 @@
 // AVX-512 code can leak into the baseline paths through the linker.
 
 #include "vdbnoise/detail/KernelAbi.h"
+#include "vdbnoise/detail/PerlinPerm.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -28,7 +29,6 @@
 
 namespace vdbnoise::detail {
 
-extern const uint8_t kPerlinPerm[512];
 
 namespace VDBNOISE_KERNEL_NS {
 
@@ -178,7 +178,7 @@ inline void zContract(const PerlinAxisTable& Z, const uint8_t* codes, float* __r
     _mm256_storeu_ps(q + 16, _mm256_add_ps(_mm256_mul_ps(a0, grad(kGradZ, h0)),
                                            _mm256_mul_ps(a1, grad(kGradZ, h1))));
 #else
-    for (int k = 0; k < kLeafAxis; ++k) {
+    for (int k = 0; k < kLeafDim; ++k) {
         const int h0 = codes[Z.corner0[k]], h1 = codes[Z.corner1[k]];
         q[k] = Z.w0[k] * kGradX[h0] + Z.w1[k] * kGradX[h1];
         q[8 + k] = Z.w0[k] * kGradY[h0] + Z.w1[k] * kGradY[h1];
@@ -192,7 +192,7 @@ inline void zContractOneCell(const PerlinAxisTable& Z, int h0, int h1, float* __
 {
     const float g0x = kGradX[h0], g0y = kGradY[h0], g0z = kGradZ[h0];
     const float g1x = kGradX[h1], g1y = kGradY[h1], g1z = kGradZ[h1];
-    for (int k = 0; k < kLeafAxis; ++k) {
+    for (int k = 0; k < kLeafDim; ++k) {
         q[k] = Z.w0[k] * g0x + Z.w1[k] * g1x;
         q[8 + k] = Z.w0[k] * g0y + Z.w1[k] * g1y;
         q[16 + k] = Z.a0[k] * g0z + Z.a1[k] * g1z;
@@ -261,7 +261,7 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
             // One y cell: every row reads the same two columns.
             const F16 qx0 = pair16(q[0], q[0]), qy0 = pair16(q[0] + 8, q[0] + 8), qz0 = pair16(q[0] + 16, q[0] + 16);
             const F16 qx1 = pair16(q[1], q[1]), qy1 = pair16(q[1] + 8, q[1] + 8), qz1 = pair16(q[1] + 16, q[1] + 16);
-            for (int j = 0; j < kLeafAxis; j += 2) {
+            for (int j = 0; j < kLeafDim; j += 2) {
                 const F16 wy0 = pairSplat16(Y.w0[j], Y.w0[j + 1]), wy1 = pairSplat16(Y.w1[j], Y.w1[j + 1]);
                 const F16 ay0 = pairSplat16(Y.a0[j], Y.a0[j + 1]), ay1 = pairSplat16(Y.a1[j], Y.a1[j + 1]);
                 store16(rx + 8 * j, wy0 * qx0 + wy1 * qx1);
@@ -269,7 +269,7 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
             }
             continue;
         }
-        for (int j = 0; j < kLeafAxis; j += 2) {
+        for (int j = 0; j < kLeafDim; j += 2) {
             const float* a0 = q[Y.corner0[j]];
             const float* a1 = q[Y.corner1[j]];
             const float* b0 = q[Y.corner0[j + 1]];
@@ -284,10 +284,10 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
     // Stage 3: the x contraction for each x voxel i, combined into the sum. Consecutive voxels of
     // one x cell share R and S, which stay in registers across them.
     const F16 wv = splat16(w), tv = splat16(t), cv = splat16(c);
-    for (int i0 = 0; i0 < kLeafAxis;) {
+    for (int i0 = 0; i0 < kLeafDim;) {
         const int x0 = X.corner0[i0], x1 = X.corner1[i0];
         int i1 = i0 + 1;
-        while (i1 < kLeafAxis && X.corner0[i1] == x0) ++i1;
+        while (i1 < kLeafDim && X.corner0[i1] == x0) ++i1;
         F16 r0[4], s0[4], r1[4], s1[4];
         for (int c4 = 0; c4 < 4; ++c4) {
             r0[c4] = load16(r[x0] + 16 * c4), s0[c4] = load16(s[x0] + 16 * c4);
@@ -323,7 +323,7 @@ void perlinOctave(const PerlinAxisTable* axes, OctaveOp op, float w, float t, fl
 /// coordinate or more than kMaxLeafLattice lattice coordinates.
 inline bool axisTable(const double* __restrict q, double lambda, int32_t offset, PerlinAxisTable& T)
 {
-    alignas(32) int32_t cell[kLeafAxis];
+    alignas(32) int32_t cell[kLeafDim];
 #if defined(__AVX512F__)
     const __m512d sv = _mm512_mul_pd(_mm512_set1_pd(lambda), _mm512_loadu_pd(q));
     if (_mm512_cmp_pd_mask(_mm512_sub_pd(sv, sv), _mm512_setzero_pd(), _CMP_EQ_OQ) != 0xFF) return false;
@@ -351,8 +351,8 @@ inline bool axisTable(const double* __restrict q, double lambda, int32_t offset,
                        _mm256_and_si256(_mm256_add_epi32(ci, _mm256_set1_epi32(offset)), _mm256_set1_epi32(255)));
     const __m256 f = _mm256_setr_m128(_mm256_cvtpd_ps(_mm256_sub_pd(s0, fl0)), _mm256_cvtpd_ps(_mm256_sub_pd(s1, fl1)));
 #else
-    alignas(32) float fs[kLeafAxis];
-    for (int t = 0; t < kLeafAxis; ++t) {
+    alignas(32) float fs[kLeafDim];
+    for (int t = 0; t < kLeafDim; ++t) {
         const double s = lambda * q[t];
         if (!(s - s == 0.0)) return false;
         const double fl = __builtin_floor(s);
@@ -374,7 +374,7 @@ inline bool axisTable(const double* __restrict q, double lambda, int32_t offset,
     _mm256_storeu_ps(T.a0, _mm256_mul_ps(w0, f));
     _mm256_storeu_ps(T.a1, _mm256_mul_ps(w1, _mm256_sub_ps(f, _mm256_set1_ps(1.0f))));
 #else
-    for (int t = 0; t < kLeafAxis; ++t) {
+    for (int t = 0; t < kLeafDim; ++t) {
         const float ft = fs[t];
         const float t3 = ft * ft * ft;
         const float t4 = t3 * ft;
@@ -388,9 +388,9 @@ inline bool axisTable(const double* __restrict q, double lambda, int32_t offset,
 #endif
     // All eight voxels in one cell (the common case at low frequencies).
     bool oneCell = true;
-    for (int t = 1; t < kLeafAxis; ++t) oneCell = oneCell && cell[t] == cell[0];
+    for (int t = 1; t < kLeafDim; ++t) oneCell = oneCell && cell[t] == cell[0];
     if (oneCell) {
-        for (int t = 0; t < kLeafAxis; ++t) T.corner0[t] = 0, T.corner1[t] = 1;
+        for (int t = 0; t < kLeafDim; ++t) T.corner0[t] = 0, T.corner1[t] = 1;
         T.lattice[0] = cell[0];
         T.lattice[1] = (cell[0] + 1) & 255;
         for (int i = 2; i < kMaxLeafLattice; ++i) T.lattice[i] = 0;
@@ -398,7 +398,7 @@ inline bool axisTable(const double* __restrict q, double lambda, int32_t offset,
         return true;
     }
     int count = 0;
-    for (int t = 0; t < kLeafAxis; ++t) {
+    for (int t = 0; t < kLeafDim; ++t) {
         if (t > 0 && cell[t] == cell[t - 1]) {
             T.corner0[t] = T.corner0[t - 1];
             T.corner1[t] = T.corner1[t - 1];
@@ -632,9 +632,9 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
     constexpr int kMaxSurvivors = 1024;
     alignas(64) int32_t idx[kMaxSurvivors + 16];
     alignas(64) double xyList[kMaxSurvivors + 16];
-    for (int i = 0; i < kLeafAxis; ++i) {
+    for (int i = 0; i < kLeafDim; ++i) {
         const double* __restrict xi = pts.x + std::size_t(pts.stride) * i;
-        for (int j = 0; j < kLeafAxis; ++j) {
+        for (int j = 0; j < kLeafDim; ++j) {
             const double* __restrict yj = pts.y + std::size_t(pts.stride) * j;
             const int row = 64 * i + 8 * j;
             D8 b[K];

@@ -33,7 +33,7 @@ namespace vdbnoise::detail {
 
 namespace {
 
-constexpr int kVoxels = kLeafAxis * kLeafAxis * kLeafAxis;
+constexpr int kVoxels = kLeafVoxels;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Leaves spanning more cubes than this per axis (voxels more than ~half a cube apart) take the
@@ -62,8 +62,8 @@ inline double axisGap(int64_t d, double f)
 }
 
 struct Split {
-    int64_t cube[3][kLeafAxis];
-    double frac[3][kLeafAxis];
+    int64_t cube[3][kLeafDim];
+    double frac[3][kLeafDim];
     int64_t lo[3], hi[3];
 };
 
@@ -73,7 +73,7 @@ bool splitAxes(const double* const q[3], Split& s)
     for (int a = 0; a < 3; ++a) {
         s.lo[a] = std::numeric_limits<int64_t>::max();
         s.hi[a] = std::numeric_limits<int64_t>::min();
-        for (int t = 0; t < kLeafAxis; ++t) {
+        for (int t = 0; t < kLeafDim; ++t) {
             if (!std::isfinite(q[a][t])) return false;
             const double x = std::clamp(q[a][t], -kWorleyCoordinateLimit, kWorleyCoordinateLimit);
             const double fl = std::floor(x);
@@ -227,10 +227,10 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
 
     // Per-axis key tables, exactly the search's rounding: fl(fl(double(C − c) − f) + o), with
     // fl(double(C − c) − f) tabulated per cube coordinate and voxel.
-    double base[3][2 * kMaxSpan + 3][kLeafAxis];
+    double base[3][2 * kMaxSpan + 3][kLeafDim];
     for (int a = 0; a < 3; ++a)
         for (int64_t u = 0; u <= s.hi[a] - s.lo[a] + 2 * m; ++u)
-            for (int t = 0; t < kLeafAxis; ++t)
+            for (int t = 0; t < kLeafDim; ++t)
                 base[a][u][t] = double(s.lo[a] - m + u - s.cube[a][t]) - s.frac[a][t];
     sc.keys.resize(size_t(stride) * 16 + size_t(count) * 8);
     double* xt = sc.keys.data();
@@ -241,13 +241,13 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
         const double* bx = base[0][g.cube[0] - (s.lo[0] - m)];
         const double* by = base[1][g.cube[1] - (s.lo[1] - m)];
         const double* bz = base[2][g.cube[2] - (s.lo[2] - m)];
-        for (int t = 0; t < kLeafAxis; ++t) {
+        for (int t = 0; t < kLeafDim; ++t) {
             xt[size_t(stride) * t + p] = axisKey<M>(bx[t] + g.offset[0]);
             yt[size_t(stride) * t + p] = axisKey<M>(by[t] + g.offset[1]);
             zt[8 * p + t] = axisKey<M>(bz[t] + g.offset[2]);
         }
     }
-    for (int t = 0; t < kLeafAxis; ++t)
+    for (int t = 0; t < kLeafDim; ++t)
         for (int p = count; p < stride; ++p) xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
     std::fill(best, best + size_t(k) * kVoxels, kInf);
     const int first = std::min(count, 8);
@@ -255,10 +255,10 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
                              M == WorleyMetric::Chebyshev, best);
 
     // Exactness per voxel for the box B_m (argument (1)): the least boundary gap per axis.
-    double gap[3][kLeafAxis];
+    double gap[3][kLeafDim];
     const auto boundaryGaps = [&](int margin) {
         for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafAxis; ++t) {
+            for (int t = 0; t < kLeafDim; ++t) {
                 const int64_t c = s.cube[a][t];
                 const double f = s.frac[a][t];
                 gap[a][t] = std::min(double(s.hi[a] + margin + 1 - c) - f,
@@ -274,10 +274,10 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
     const double* kth = best + size_t(k - 1) * kVoxels;
     {
         bool open[kVoxels];
-        for (int i = 0; i < kLeafAxis; ++i)
-            for (int j = 0; j < kLeafAxis; ++j) {
+        for (int i = 0; i < kLeafDim; ++i)
+            for (int j = 0; j < kLeafDim; ++j) {
                 const double gij = std::min(gap[0][i], gap[1][j]);
-                for (int t = 0; t < kLeafAxis; ++t) {
+                for (int t = 0; t < kLeafDim; ++t) {
                     const int n = 64 * i + 8 * j + t;
                     const double g = std::min(gij, gap[2][t]);
                     open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
@@ -364,8 +364,8 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
 
 }  // namespace
 
-void worleyLeafNearest(const double qx[kLeafAxis], const double qy[kLeafAxis],
-                       const double qz[kLeafAxis], int k, WorleyMetric metric,
+void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
+                       const double qz[kLeafDim], int k, WorleyMetric metric,
                        const WorleyPointProcess& process, double* dist)
 {
     const double* q[3] = {qx, qy, qz};

@@ -2,16 +2,15 @@
 
 /// @file detail/KernelAbi.h
 /// @brief Plain data shared by the per-instruction-set leaf kernels and their callers (not API).
-///        No GLM, no inline functions with external linkage: lib/src/LeafKernels.inl is compiled
+///        No GLM, no inline functions with external linkage: lib/src/kernels/LeafKernels.inl is compiled
 ///        once per instruction set, and anything inline it shared with the rest of the library
 ///        could be linked in its AVX-512 copy and run on a CPU without AVX-512.
+
+#include "vdbnoise/detail/LeafSize.h"
 
 #include <cstdint>
 
 namespace vdbnoise::detail {
-
-/// Voxels per leaf axis.
-inline constexpr int kLeafAxis = 8;
 
 /// Most distinct lattice coordinates a leaf axis may touch for the leaf kernel (beyond, when the
 /// voxels are more than about two lattice cells apart, the per-voxel path runs the same math).
@@ -25,9 +24,9 @@ alignas(64) inline constexpr float kGridGradZ[16] = {0, 0, 0, 0, 1, 1, -1, -1, 1
 
 /// One axis of a leaf for one octave.
 struct PerlinAxisTable {
-    float w0[kLeafAxis], w1[kLeafAxis], a0[kLeafAxis], a1[kLeafAxis];
-    int32_t corner0[kLeafAxis];        ///< index into lattice of voxel t's lower corner
-    int32_t corner1[kLeafAxis];        ///< index into lattice of voxel t's upper corner
+    float w0[kLeafDim], w1[kLeafDim], a0[kLeafDim], a1[kLeafDim];
+    int32_t corner0[kLeafDim];        ///< index into lattice of voxel t's lower corner
+    int32_t corner1[kLeafDim];        ///< index into lattice of voxel t's upper corner
     int32_t lattice[kMaxLeafLattice];  ///< distinct lattice coordinates (mod 256), in order
     int count;                         ///< entries of lattice (no initialiser: a trivial type,
                                        ///< so no inline constructor is shared between the ISA builds)

@@ -3,7 +3,7 @@
 /// @file detail/LeafKernels.h
 /// @brief Grid-coherent kernels over one 8×8×8 leaf (not API): the float grid Perlin kernel and
 ///        its fractal sums, the leaf-coherent exact Worley search, and packing values into leaf
-///        buffers. Compiled once per instruction set (lib/src/LeafKernels.inl) and chosen at run
+///        buffers. Compiled once per instruction set (lib/src/kernels/LeafKernels.inl) and chosen at run
 ///        time; every path gives the same bits.
 ///
 /// **The float grid kernel.** Along each axis the voxel centres of a leaf are an arithmetic
@@ -30,6 +30,7 @@
 
 #include "vdbnoise/noise/Worley.h"
 #include "vdbnoise/detail/KernelAbi.h"
+#include "vdbnoise/detail/PerlinPerm.h"
 
 #include <glm/vec3.hpp>
 
@@ -43,9 +44,6 @@ enum class NoiseType;
 struct FractalParams;
 
 namespace detail {
-
-/// Ken Perlin's permutation, twice (defined in Perlin.cc; declared again here for the kernels).
-extern const uint8_t kPerlinPerm[512];
 
 // ---------------------------------------------------------------------------------------------
 // Instruction sets
@@ -82,7 +80,8 @@ struct GridAxisValue {
     float a0, a1;    ///< w0·f, w1·(f − 1)
 };
 
-/// Splits q exactly (DESIGN §3: cell residue via int64, fraction in double, then float) and
+/// Splits q exactly (docs/NOISE.md §"Numerical stability": cell residue via int64, fraction in
+/// double, then float) and
 /// computes the fade tables. q must be finite.
 GridAxisValue gridAxisValue(double q, int latticeOffset);
 
@@ -101,8 +100,8 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q);
 /// threshold the octaves stop once the partial sums plus a bound of everything still to come
 /// (1.04 per unit of octave weight, the constants, a rounding margin) are at most threshold over
 /// the whole leaf, and out holds the partial sums, all at most threshold (Field::evaluateLeafAbove).
-void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafAxis],
-                             const double qy[kLeafAxis], const double qz[kLeafAxis], double* out,
+void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
+                             const double qy[kLeafDim], const double qz[kLeafDim], double* out,
                              double threshold = -std::numeric_limits<double>::infinity());
 
 // ---------------------------------------------------------------------------------------------
@@ -113,12 +112,12 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafAxis]
 /// worleyNearest returns it. Gathers the feature points of the cubes around the leaf once, tests
 /// every voxel against that list, then extends ring by ring only for the voxels whose k-th
 /// distance the gathered cubes cannot yet prove (the exactness argument is in WorleyLeaf.cc).
-void worleyLeafNearest(const double qx[kLeafAxis], const double qy[kLeafAxis],
-                       const double qz[kLeafAxis], int k, WorleyMetric metric,
+void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
+                       const double qz[kLeafDim], int k, WorleyMetric metric,
                        const WorleyPointProcess& process, double* dist);
 
 // ---------------------------------------------------------------------------------------------
-// Per-ISA entry points (lib/src/LeafKernels.inl)
+// Per-ISA entry points (lib/src/kernels/LeafKernels.inl)
 
 /// The table of the active instruction set.
 const LeafKernelTable& leafKernels();

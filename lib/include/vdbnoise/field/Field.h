@@ -8,6 +8,7 @@
 /// turn constant regions into tiles (DESIGN §4). The voxel size is passed along because it sets
 /// the octave count of fractal nodes (level-of-detail octave clamping). No OpenVDB here.
 
+#include "vdbnoise/detail/LeafSize.h"
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
 
@@ -19,9 +20,7 @@
 
 namespace vdbnoise {
 
-/// Voxels per leaf axis and per leaf (OpenVDB's LeafNode<T, 3>).
-inline constexpr int kLeafDim = 8;
-inline constexpr int kLeafVoxels = kLeafDim * kLeafDim * kLeafDim;
+// kLeafDim and kLeafVoxels, the voxels per leaf axis and per leaf, are in detail/LeafSize.h.
 
 /// The voxel centres of one leaf: origin + (i, j, k)·voxelSize for i, j, k in [0, 8), stored
 /// with k (z) fastest, as OpenVDB's leaf buffers are.

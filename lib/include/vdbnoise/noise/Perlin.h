@@ -7,6 +7,8 @@
 ///
 /// The math layer has no OpenVDB dependency: GLM vectors and plain functions.
 
+#include "vdbnoise/detail/PerlinPerm.h"
+
 #include <glm/vec3.hpp>
 
 #include <cmath>
@@ -26,8 +28,7 @@ inline constexpr double kPerlinBound = 1.04;
 
 namespace detail {
 
-/// Ken Perlin's permutation, repeated twice (512 entries), as pbrt's NoisePerm.
-extern const uint8_t kPerlinPerm[2 * kPerlinPeriod];
+static_assert(kPerlinPermSize == 2 * kPerlinPeriod, "the permutation is the period, twice");
 
 /// One coordinate split into a lattice cell residue in [0, 256) and a fraction in [0, 1).
 struct LatticeSplit {
