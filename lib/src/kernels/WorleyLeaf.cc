@@ -33,7 +33,6 @@ namespace vdbnoise::detail {
 
 namespace {
 
-constexpr int kVoxels = kLeafVoxels;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Leaves spanning more cubes than this per axis (voxels more than ~half a cube apart) take the
@@ -190,15 +189,12 @@ Scratch& scratch()
     return s;
 }
 
-template <WorleyMetric M>
-void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double* best)
+/// Gathers the core box B_1: the leaf's own cubes first (sc.ring0 points, the nearest, tested
+/// against every voxel), then the ring around them.
+void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 {
-    Scratch& sc = scratch();
+    constexpr int m = 1;
     const uint64_t seedKey = process.seedKey();
-
-    // Gather the core box B_1: the leaf's own cubes first (the nearest points, tested against
-    // every voxel), then the ring around them.
-    int m = 1;
     sc.points.clear();
     const CountTable& table = countTable(process.density());
     for (int ring = 0; ring < 2; ++ring) {
@@ -222,6 +218,13 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
         }
         if (ring == 0) sc.ring0 = int(sc.points.size());
     }
+}
+
+/// Tests every voxel against the gathered core points: best = the k smallest keys per voxel.
+template <WorleyMetric M>
+void testCore(const Split& s, int k, Scratch& sc, double* best)
+{
+    constexpr int m = 1;
     const int count = int(sc.points.size());
     const int stride = (count + 7) & ~7;
 
@@ -249,106 +252,141 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
     }
     for (int t = 0; t < kLeafDim; ++t)
         for (int p = count; p < stride; ++p) xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
-    std::fill(best, best + size_t(k) * kVoxels, kInf);
+    std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
     const int first = std::min(count, 8);
     leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, count, stride, first}, k,
                              M == WorleyMetric::Chebyshev, best);
+}
 
-    // Exactness per voxel for the box B_m (argument (1)): the least boundary gap per axis.
-    double gap[3][kLeafDim];
-    const auto boundaryGaps = [&](int margin) {
-        for (int a = 0; a < 3; ++a)
+/// The least boundary gap per axis and voxel of the box B_margin (argument (1)).
+using BoundaryGaps = double[3][kLeafDim];
+
+void boundaryGaps(const Split& s, int margin, BoundaryGaps& gap)
+{
+    for (int a = 0; a < 3; ++a)
+        for (int t = 0; t < kLeafDim; ++t) {
+            const int64_t c = s.cube[a][t];
+            const double f = s.frac[a][t];
+            gap[a][t] = std::min(double(s.hi[a] + margin + 1 - c) - f,
+                                 -((double(s.lo[a] - margin - 1 - c) - f) + 1.0));
+        }
+}
+
+/// key(L, 0, 0) of voxel n's least gap L ≥ 0: L² (Euclidean) or L.
+template <WorleyMetric M>
+double boundKey(const BoundaryGaps& gap, int n)
+{
+    const double g = std::min(std::min(gap[0][n >> 6], gap[1][(n >> 3) & 7]), gap[2][n & 7]);
+    return M == WorleyMetric::Euclidean ? g * g : g;
+}
+
+/// sc.pending = the voxels whose k-th key B_1 does not prove (argument (1) with m = 1).
+template <WorleyMetric M>
+void pendingAfterCore(const Split& s, const double* kth, Scratch& sc)
+{
+    BoundaryGaps gap;
+    boundaryGaps(s, 1, gap);
+    bool open[kLeafVoxels];
+    for (int i = 0; i < kLeafDim; ++i)
+        for (int j = 0; j < kLeafDim; ++j) {
+            const double gij = std::min(gap[0][i], gap[1][j]);
             for (int t = 0; t < kLeafDim; ++t) {
-                const int64_t c = s.cube[a][t];
-                const double f = s.frac[a][t];
-                gap[a][t] = std::min(double(s.hi[a] + margin + 1 - c) - f,
-                                     -((double(s.lo[a] - margin - 1 - c) - f) + 1.0));
+                const int n = 64 * i + 8 * j + t;
+                const double g = std::min(gij, gap[2][t]);
+                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
             }
-    };
-    // key(L, 0, 0) of the least gap L ≥ 0: L² (Euclidean) or L.
-    const auto boundKey = [&](int n) {
-        const double g = std::min(std::min(gap[0][n >> 6], gap[1][(n >> 3) & 7]), gap[2][n & 7]);
-        return M == WorleyMetric::Euclidean ? g * g : g;
-    };
-    boundaryGaps(m);
-    const double* kth = best + size_t(k - 1) * kVoxels;
-    {
-        bool open[kVoxels];
-        for (int i = 0; i < kLeafDim; ++i)
-            for (int j = 0; j < kLeafDim; ++j) {
-                const double gij = std::min(gap[0][i], gap[1][j]);
-                for (int t = 0; t < kLeafDim; ++t) {
-                    const int n = 64 * i + 8 * j + t;
-                    const double g = std::min(gij, gap[2][t]);
-                    open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
-                }
-            }
-        sc.pending.clear();
-        for (int w = 0; w < kVoxels; w += 8) {
-            uint64_t word;
-            std::memcpy(&word, open + w, 8);
-            if (!word) continue;
-            for (int n = w; n < w + 8; ++n)
-                if (open[n]) sc.pending.push_back(n);
+        }
+    sc.pending.clear();
+    for (int w = 0; w < kLeafVoxels; w += 8) {
+        uint64_t word;
+        std::memcpy(&word, open + w, 8);
+        if (!word) continue;
+        for (int n = w; n < w + 8; ++n)
+            if (open[n]) sc.pending.push_back(n);
+    }
+}
+
+/// Tests the pending voxels against the points of one shell cube c.
+template <WorleyMetric M>
+void testShellCube(const Split& s, int k, const WorleyPointProcess& process, uint64_t hxy,
+                   const int64_t c[3], Scratch& sc, double* best)
+{
+    sc.shell.clear();
+    gatherCube(process, hxy, c, sc.shell);
+    for (int n : sc.pending) {
+        const int t[3] = {n >> 6, (n >> 3) & 7, n & 7};
+        double base[3];
+        for (int a = 0; a < 3; ++a) {
+            base[a] = double(c[a] - s.cube[a][t[a]]) - s.frac[a][t[a]];
+        }
+        for (const GatheredPoint& g : sc.shell) {
+            const double key = distanceKey<M>(base[0] + g.offset[0], base[1] + g.offset[1],
+                                              base[2] + g.offset[2]);
+            if (key < best[(k - 1) * kLeafVoxels + n]) insertKey(best + n, kLeafVoxels, k, key);
         }
     }
+}
+
+/// The shell B_m \ B_{m−1} for the pending voxels (argument (2)), then argument (1) for B_m.
+template <WorleyMetric M>
+void searchShell(const Split& s, int m, int k, const WorleyPointProcess& process, Scratch& sc,
+                 double* best)
+{
+    double maxKth = 0;
+    for (int n : sc.pending) maxKth = std::max(maxKth, best[(k - 1) * kLeafVoxels + n]);
+    // Least per-axis gap from any pending voxel to each cube coordinate of B_m.
+    std::vector<double> minGap[3];
+    for (int a = 0; a < 3; ++a) {
+        minGap[a].assign(size_t(s.hi[a] - s.lo[a] + 2 * m + 1), kInf);
+        for (int64_t c = s.lo[a] - m; c <= s.hi[a] + m; ++c) {
+            double g = kInf;
+            for (int n : sc.pending) {
+                const int t = a == 0 ? n >> 6 : a == 1 ? (n >> 3) & 7 : n & 7;
+                g = std::min(g, axisGap(c - s.cube[a][t], s.frac[a][t]));
+            }
+            minGap[a][size_t(c - (s.lo[a] - m))] = g;
+        }
+    }
+    const auto inner = [&](int a, int64_t c) { return c >= s.lo[a] - (m - 1) && c <= s.hi[a] + (m - 1); };
+    const uint64_t seedKey = process.seedKey();
+    for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
+        const double gx = minGap[0][size_t(cx - (s.lo[0] - m))];
+        if (!(distanceKey<M>(gx, 0.0, 0.0) < maxKth)) continue;
+        const uint64_t hx = worleyHashStep(seedKey, cx);
+        for (int64_t cy = s.lo[1] - m; cy <= s.hi[1] + m; ++cy) {
+            const double gy = minGap[1][size_t(cy - (s.lo[1] - m))];
+            if (!(distanceKey<M>(gx, gy, 0.0) < maxKth)) continue;
+            const uint64_t hxy = worleyHashStep(hx, cy);
+            const bool xyInner = inner(0, cx) && inner(1, cy);
+            for (int64_t cz = s.lo[2] - m; cz <= s.hi[2] + m; ++cz) {
+                if (xyInner && inner(2, cz)) continue;  // in B_{m−1}: already tested
+                const double gz = minGap[2][size_t(cz - (s.lo[2] - m))];
+                if (!(distanceKey<M>(gx, gy, gz) < maxKth)) continue;
+                const int64_t c[3] = {cx, cy, cz};
+                testShellCube<M>(s, k, process, hxy, c, sc, best);
+            }
+        }
+    }
+    BoundaryGaps gap;
+    boundaryGaps(s, m, gap);
+    const double* kth = best + size_t(k - 1) * kLeafVoxels;
+    size_t kept = 0;
+    for (int n : sc.pending)
+        if (boundKey<M>(gap, n) < kth[n]) sc.pending[kept++] = n;
+    sc.pending.resize(kept);
+}
+
+template <WorleyMetric M>
+void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double* best)
+{
+    Scratch& sc = scratch();
+    gatherCore(s, process, sc);
+    testCore<M>(s, k, sc, best);
+    pendingAfterCore<M>(s, best + size_t(k - 1) * kLeafVoxels, sc);
 
     // Shells for the pending voxels (argument (2)).
-    while (!sc.pending.empty() && m <= kMaxShells) {
-        ++m;
-        double maxKth = 0;
-        for (int n : sc.pending) maxKth = std::max(maxKth, best[(k - 1) * kVoxels + n]);
-        // Least per-axis gap from any pending voxel to each cube coordinate of B_m.
-        std::vector<double> minGap[3];
-        for (int a = 0; a < 3; ++a) {
-            minGap[a].assign(size_t(s.hi[a] - s.lo[a] + 2 * m + 1), kInf);
-            for (int64_t c = s.lo[a] - m; c <= s.hi[a] + m; ++c) {
-                double g = kInf;
-                for (int n : sc.pending) {
-                    const int t = a == 0 ? n >> 6 : a == 1 ? (n >> 3) & 7 : n & 7;
-                    g = std::min(g, axisGap(c - s.cube[a][t], s.frac[a][t]));
-                }
-                minGap[a][size_t(c - (s.lo[a] - m))] = g;
-            }
-        }
-        const auto inner = [&](int a, int64_t c) { return c >= s.lo[a] - (m - 1) && c <= s.hi[a] + (m - 1); };
-        for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
-            const double gx = minGap[0][size_t(cx - (s.lo[0] - m))];
-            if (!(distanceKey<M>(gx, 0.0, 0.0) < maxKth)) continue;
-            const uint64_t hx = worleyHashStep(seedKey, cx);
-            for (int64_t cy = s.lo[1] - m; cy <= s.hi[1] + m; ++cy) {
-                const double gy = minGap[1][size_t(cy - (s.lo[1] - m))];
-                if (!(distanceKey<M>(gx, gy, 0.0) < maxKth)) continue;
-                const uint64_t hxy = worleyHashStep(hx, cy);
-                const bool xyInner = inner(0, cx) && inner(1, cy);
-                for (int64_t cz = s.lo[2] - m; cz <= s.hi[2] + m; ++cz) {
-                    if (xyInner && inner(2, cz)) continue;  // in B_{m−1}: already tested
-                    const double gz = minGap[2][size_t(cz - (s.lo[2] - m))];
-                    if (!(distanceKey<M>(gx, gy, gz) < maxKth)) continue;
-                    const int64_t c[3] = {cx, cy, cz};
-                    sc.shell.clear();
-                    gatherCube(process, hxy, c, sc.shell);
-                    for (int n : sc.pending) {
-                        const int t[3] = {n >> 6, (n >> 3) & 7, n & 7};
-                        double base[3];
-                        for (int a = 0; a < 3; ++a) {
-                            base[a] = double(c[a] - s.cube[a][t[a]]) - s.frac[a][t[a]];
-                        }
-                        for (const GatheredPoint& g : sc.shell) {
-                            const double key = distanceKey<M>(base[0] + g.offset[0],
-                                                              base[1] + g.offset[1],
-                                                              base[2] + g.offset[2]);
-                            if (key < best[(k - 1) * kVoxels + n]) insertKey(best + n, kVoxels, k, key);
-                        }
-                    }
-                }
-            }
-        }
-        boundaryGaps(m);
-        size_t kept = 0;
-        for (int n : sc.pending)
-            if (boundKey(n) < kth[n]) sc.pending[kept++] = n;
-        sc.pending.resize(kept);
+    for (int m = 2; !sc.pending.empty() && m <= kMaxShells + 1; ++m) {
+        searchShell<M>(s, m, k, process, sc, best);
     }
 
     // Very sparse points around a few voxels: the per-voxel ring search (exact, same bits),
@@ -371,10 +409,10 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
     const double* q[3] = {qx, qy, qz};
     Split s;
     if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {
-        for (int n = 0; n < kVoxels; ++n) {
+        for (int n = 0; n < kLeafVoxels; ++n) {
             const WorleyResult r =
                 worleyNearest(glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), k, metric, process);
-            for (int i = 0; i < k; ++i) dist[i * kVoxels + n] = r.distance[i];
+            for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = r.distance[i];
         }
         return;
     }
@@ -383,9 +421,9 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
     case WorleyMetric::Chebyshev: searchLeaf<WorleyMetric::Chebyshev>(s, k, process, dist); break;
     case WorleyMetric::Euclidean: searchLeaf<WorleyMetric::Euclidean>(s, k, process, dist); break;
     }
-    if (metric == WorleyMetric::Euclidean) leafKernels().sqrtArray(dist, k * kVoxels, dist);
+    if (metric == WorleyMetric::Euclidean) leafKernels().sqrtArray(dist, k * kLeafVoxels, dist);
     for (const auto& [n, r] : scratch().resolved) {
-        for (int i = 0; i < k; ++i) dist[i * kVoxels + n] = r.distance[i];
+        for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = r.distance[i];
     }
 }
 
