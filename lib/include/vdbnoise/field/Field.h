@@ -20,6 +20,7 @@
 /// Interval b = density->bound(Box{glm::dvec3(0.9), glm::dvec3(1.0)}, 1.0 / 128);  // [0, 0]
 /// @endcode
 
+#include "vdbnoise/detail/LeafSize.h"
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
 
@@ -31,9 +32,7 @@
 
 namespace vdbnoise {
 
-/// Voxels per leaf axis and per leaf (OpenVDB's LeafNode<T, 3>).
-inline constexpr int kLeafDim = 8;
-inline constexpr int kLeafVoxels = kLeafDim * kLeafDim * kLeafDim;
+// kLeafDim and kLeafVoxels, the voxels per leaf axis and per leaf, are in detail/LeafSize.h.
 
 /// The voxel centres of one leaf: origin + (i, j, k)·voxelSize for i, j, k in [0, 8), stored
 /// with k (z) fastest, as OpenVDB's leaf buffers are.

@@ -16,6 +16,8 @@
 /// double f = vdbnoise::perlin(glm::dvec3(1e9 + 0.25, 42, 7), vdbnoise::Precision::Float);
 /// @endcode
 
+#include "vdbnoise/detail/PerlinPerm.h"
+
 #include <glm/vec3.hpp>
 
 #include <cmath>
@@ -35,8 +37,7 @@ inline constexpr double kPerlinBound = 1.04;
 
 namespace detail {
 
-/// Ken Perlin's permutation, repeated twice (512 entries), as pbrt's NoisePerm.
-extern const uint8_t kPerlinPerm[2 * kPerlinPeriod];
+static_assert(kPerlinPermSize == 2 * kPerlinPeriod, "the permutation is the period, twice");
 
 /// One coordinate split into a lattice cell residue in [0, 256) and a fraction in [0, 1).
 struct LatticeSplit {
