@@ -43,6 +43,7 @@ add_library(vdbnoise
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
   src/scene/Scene.cc
+  src/scene/CloudRecipe.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)
 target_include_directories(vdbnoise PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

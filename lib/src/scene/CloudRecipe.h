@@ -1,0 +1,54 @@
+#pragma once
+
+// The cumulus recipe (private to lib/src/scene): a signed-distance shape displaced by billows at
+// several scales, a sharp boundary around a saturated interior, and erosion at the edges. The
+// scene's cloud parameters map onto it (docs/NOISE.md, Clouds).
+
+#include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Fractal.h"
+
+#include <cstdint>
+
+namespace vdbnoise::recipe {
+
+/// Everything the cumulus needs, in the unit space the cloud is built in (the grid transform
+/// scales it to the world size afterwards).
+struct Cumulus {
+    /// Signed distance of the shape (negative inside), e.g. a union of sphereDistanceField.
+    FieldPtr shapeDistance;
+    /// Height range of the shape: the flat base and the top.
+    double zBase = 0.0, zTop = 1.0;
+    /// Seed of every noise.
+    uint32_t seed = 0;
+    /// Large-scale FBm displacement: its octaves, ω and bias (seed is `seed`).
+    FractalParams warpFractal{0.5, 4, kGridOctaveBias, 0, Compat::Default};
+    /// Cells per unit and amplitude (unit lengths) of the FBm displacement.
+    double warpFrequency = 3.0, warp = 0.03;
+    /// Billows: inverted Worley F1 FBm pushing the surface out; amplitude in unit lengths,
+    /// cells per unit of the largest billows, octaves and ω of their scales.
+    double billow = 0.24, billowFrequency = 3.0, billowOmega = 0.65;
+    int billowOctaves = 5;
+    /// Billows are weakest on the base and full from this fraction of the height up.
+    double billowRise = 0.25;
+    /// Width of the boundary over which density rises from 0 to full (unit lengths).
+    double edge = 0.006;
+    /// Erosion strength in [0, 1) and cells per unit of the erosion detail.
+    double erosion = 0.15, detailFrequency = 30.0;
+    /// Density inside (the value of saturated voxels).
+    double density = 1.0;
+};
+
+/// The cloud's density field.
+FieldPtr makeCumulusField(const Cumulus& c);
+
+/// Signed distances of the built-in shapes over the unit cube, with their height ranges; `scale`
+/// grows or shrinks every part about its own centre (the cloud's coverage).
+struct ShapeDistance {
+    FieldPtr distance;
+    double zBase, zTop;
+};
+ShapeDistance cumulusShape(double scale);
+ShapeDistance sphereShape(double scale);
+ShapeDistance boxShape(double scale);
+
+}  // namespace vdbnoise::recipe
