@@ -18,15 +18,22 @@ namespace {
 
 using namespace fieldmath;
 
+/// Throws ValueError unless spec is valid and frequency finite and > 0 (noiseField's checks).
+void validateNoiseField(const NoiseSpec& spec, double frequency)
+{
+    validate(spec);
+    if (!(std::isfinite(frequency) && frequency > 0)) {
+        throw ValueError("noise frequency must be finite and > 0, got " + std::to_string(frequency));
+    }
+}
+
+/// The noises of NoiseSpec other than Worley (noiseField gives Worley to WorleyField).
 class NoiseField final : public Field {
 public:
     NoiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset, Precision precision)
         : mSpec(spec), mFrequency(frequency), mOffset(offset), mPrecision(precision)
     {
-        validate(spec);
-        if (!(std::isfinite(frequency) && frequency > 0)) {
-            throw ValueError("noise frequency must be finite and > 0, got " + std::to_string(frequency));
-        }
+        validateNoiseField(spec, frequency);
     }
 
     double evaluate(const glm::dvec3& p, double voxelSize) const override
@@ -345,6 +352,11 @@ private:
 FieldPtr noiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset,
                     Precision precision)
 {
+    if (spec.type == NoiseType::Worley) {
+        // The leaf-coherent search, worley() at every voxel (exact in double at any precision).
+        validateNoiseField(spec, frequency);
+        return worleyField(spec.worley, frequency, offset);
+    }
     return std::make_shared<NoiseField>(spec, frequency, offset, precision);
 }
 

@@ -95,8 +95,10 @@ FieldPtr constantField(double value);
 FieldPtr coordinateField(int axis);
 
 /// A noise from Noise.h at noise-space position p·frequency + offset. Fractal octave counts
-/// follow the voxel footprint voxelSize·frequency (octaveCount with the spec's bias). Marble
-/// gives its spline parameter t in [0, 1]; dots give 0/1.
+/// follow the voxel footprint voxelSize·frequency (octaveCount with the spec's bias).
+/// Marble gives its spline parameter t in [0, 1]; dots give 0/1. Worley is worleyField(
+/// spec.worley, frequency, offset): the leaf-coherent search, equal to worley() at each voxel.
+/// Throws ValueError for an invalid spec or a frequency not finite and > 0.
 FieldPtr noiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset = {},
                     Precision precision = Precision::Float);
 
