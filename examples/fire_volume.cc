@@ -70,7 +70,6 @@ int main(int argc, char** argv) {
         NoiseSpec turbulence;
         turbulence.type = NoiseType::Turbulence;
         turbulence.fractal.maxOctaves = 5;
-        turbulence.fractal.octaveBias = kGridOctaveBias;
         turbulence.fractal.seed = seed;
         const FieldPtr detail = noiseField(turbulence, 5.0);
         // Smoke: plume eroded by the detail. Heat: the same, times 1 at the base falling to 0

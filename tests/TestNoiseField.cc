@@ -1,5 +1,6 @@
 // noiseField does what it says: Worley through it is worleyField's leaf-coherent search (worley()
-// at every voxel, bit for bit).
+// at every voxel, bit for bit), and a NoiseSpec's automatic octave bias is the grid default in
+// grids and pbrt's 0 at points, while an explicit bias stays as given.
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/field/Field.h"
@@ -78,4 +79,75 @@ TEST(NoiseField, WorleyIsValidatedLikeEveryNoise)
     EXPECT_THROW(noiseField(spec, std::numeric_limits<double>::quiet_NaN()), ValueError);
     spec.worley.density = 0.0;
     EXPECT_THROW(noiseField(spec, 2.0), ValueError);
+}
+
+TEST(NoiseField, DefaultOctaveBiasIsTheGridDefaultInGridsAndZeroAtPoints)
+{
+    // Footprint 1/64 · 4 = 1/16: pbrt's count is 3, so biases 0, 0.5 and 1.5 give 3, 3.5, 4.5.
+    const double frequency = 4.0, h = 1.0 / 64;
+    const LeafPoints leaf{glm::dvec3(0.1, -0.2, 0.3), h};
+    const glm::dvec3 footprint(h * frequency, 0.0, 0.0), zero(0.0);
+    struct Case {
+        NoiseType type;
+        double gridBias;
+    };
+    for (const Case& c : {Case{NoiseType::FBm, 1.5}, Case{NoiseType::Turbulence, 0.5},
+                          Case{NoiseType::Wrinkled, 0.5}}) {
+        NoiseSpec automatic;
+        automatic.type = c.type;
+        ASSERT_TRUE(isAutoOctaveBias(automatic.fractal.octaveBias));
+        EXPECT_NO_THROW(validate(automatic));
+        EXPECT_EQ(gridOctaveBias(c.type), c.gridBias);
+        EXPECT_EQ(resolvedOctaveBias(automatic, /*inGrid=*/true), c.gridBias);
+        EXPECT_EQ(resolvedOctaveBias(automatic, /*inGrid=*/false), 0.0);
+        NoiseSpec grid = automatic, zeroBias = automatic;
+        grid.fractal.octaveBias = c.gridBias;
+        zeroBias.fractal.octaveBias = 0.0;
+        const int octaves = automatic.fractal.maxOctaves;
+        for (Precision precision : {Precision::Float, Precision::Double}) {
+            const FieldPtr fAuto = noiseField(automatic, frequency, {}, precision);
+            const FieldPtr fGrid = noiseField(grid, frequency, {}, precision);
+            const FieldPtr fZero = noiseField(zeroBias, frequency, {}, precision);
+            EXPECT_EQ(fAuto->octavesUsed(h), octaveCount(h * frequency, octaves, c.gridBias));
+            EXPECT_EQ(fZero->octavesUsed(h), octaveCount(h * frequency, octaves, 0.0));
+            EXPECT_EQ(fZero->octavesUsed(h), 3.0);
+            EXPECT_EQ(fAuto->octavesUsed(h), 3.0 + c.gridBias);
+            double a[kLeafVoxels], g[kLeafVoxels], z[kLeafVoxels];
+            fAuto->evaluateLeaf(leaf, a);
+            fGrid->evaluateLeaf(leaf, g);
+            fZero->evaluateLeaf(leaf, z);
+            int differ = 0;
+            for (int n = 0; n < kLeafVoxels; ++n) {
+                ASSERT_TRUE(sameBits(a[n], g[n])) << n;
+                ASSERT_TRUE(sameBits(fAuto->evaluate(leaf.point(n), h), g[n])) << n;
+                differ += !sameBits(a[n], z[n]);
+            }
+            EXPECT_GT(differ, kLeafVoxels / 2) << noiseTypeName(c.type);
+        }
+        // At points the automatic bias is pbrt's 0; an explicit 0 stays 0 in grids too.
+        for (int n = 0; n < kLeafVoxels; n += 37) {
+            const glm::dvec3 q = leaf.point(n) * frequency;
+            double atAuto = -1, atZero = -2;
+            evaluate(automatic, q, footprint, zero, Precision::Double, &atAuto);
+            evaluate(zeroBias, q, footprint, zero, Precision::Double, &atZero);
+            EXPECT_TRUE(sameBits(atAuto, atZero)) << n;
+            const FieldPtr exactZero = noiseField(zeroBias, frequency, {}, Precision::Double);
+            EXPECT_TRUE(sameBits(exactZero->evaluate(leaf.point(n), h), atZero)) << n;
+        }
+    }
+}
+
+TEST(NoiseField, ExplicitOctaveBiasIsKept)
+{
+    NoiseSpec spec;
+    spec.type = NoiseType::Turbulence;
+    for (double bias : {0.0, -0.5, 1.5, 2.25}) {
+        spec.fractal.octaveBias = bias;
+        EXPECT_EQ(resolvedOctaveBias(spec, true), bias);
+        EXPECT_EQ(resolvedOctaveBias(spec, false), bias);
+        EXPECT_EQ(noiseField(spec, 4.0)->octavesUsed(1.0 / 64), octaveCount(1.0 / 16, 8, bias));
+    }
+    spec.fractal.octaveBias = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(validate(spec), ValueError);
+    EXPECT_THROW(noiseField(spec, 4.0), ValueError);
 }

@@ -27,13 +27,15 @@ void validateNoiseField(const NoiseSpec& spec, double frequency)
     }
 }
 
-/// The noises of NoiseSpec other than Worley (noiseField gives Worley to WorleyField).
+/// The noises of NoiseSpec other than Worley (noiseField gives Worley to WorleyField), with the
+/// octave bias resolved for grids.
 class NoiseField final : public Field {
 public:
     NoiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset, Precision precision)
         : mSpec(spec), mFrequency(frequency), mOffset(offset), mPrecision(precision)
     {
         validateNoiseField(spec, frequency);
+        mSpec.fractal.octaveBias = resolvedOctaveBias(spec, /*inGrid=*/true);
     }
 
     double evaluate(const glm::dvec3& p, double voxelSize) const override

@@ -53,6 +53,13 @@ double gridOctaveBias(NoiseType type)
                                                                          : kGridOctaveBias;
 }
 
+double resolvedOctaveBias(const NoiseSpec& spec, bool inGrid)
+{
+    const double bias = spec.fractal.octaveBias;
+    if (!isAutoOctaveBias(bias)) return bias;
+    return inGrid ? gridOctaveBias(spec.type) : 0.0;
+}
+
 const char* noiseTypeName(NoiseType type) { return detail::nameOf(kNoiseNames, type); }
 
 NoiseType parseNoiseType(const std::string& name)
@@ -81,7 +88,7 @@ void validate(const NoiseSpec& spec)
     if (f.maxOctaves < 0) {
         throw ValueError("octaves must be >= 0, got " + std::to_string(f.maxOctaves));
     }
-    if (!std::isfinite(f.octaveBias)) throw ValueError("octave bias must be finite");
+    if (std::isinf(f.octaveBias)) throw ValueError("octave bias must be finite");
     if (!std::isfinite(spec.scale) || spec.scale <= 0.0) {
         std::ostringstream msg;
         msg << "scale must be finite and > 0, got " << spec.scale;
@@ -98,6 +105,12 @@ void validate(const NoiseSpec& spec)
 void evaluate(const NoiseSpec& spec, const glm::dvec3& p, const glm::dvec3& dpdx,
               const glm::dvec3& dpdy, Precision precision, double* out)
 {
+    if (isAutoOctaveBias(spec.fractal.octaveBias)) {
+        NoiseSpec atPoints = spec;
+        atPoints.fractal.octaveBias = resolvedOctaveBias(spec, /*inGrid=*/false);
+        evaluate(atPoints, p, dpdx, dpdy, precision, out);
+        return;
+    }
     if (precision == Precision::Double) {
         evaluateAs<double>(spec, p, dpdx, dpdy, out);
     } else {

@@ -95,7 +95,8 @@ FieldPtr constantField(double value);
 FieldPtr coordinateField(int axis);
 
 /// A noise from Noise.h at noise-space position p·frequency + offset. Fractal octave counts
-/// follow the voxel footprint voxelSize·frequency (octaveCount with the spec's bias).
+/// follow the voxel footprint voxelSize·frequency (octaveCount with the spec's bias; the
+/// automatic bias kAutoOctaveBias, NoiseSpec's default, is gridOctaveBias(spec.type) here).
 /// Marble gives its spline parameter t in [0, 1]; dots give 0/1. Worley is worleyField(
 /// spec.worley, frequency, offset): the leaf-coherent search, equal to worley() at each voxel.
 /// Throws ValueError for an invalid spec or a frequency not finite and > 0.

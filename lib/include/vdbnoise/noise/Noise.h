@@ -10,6 +10,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,12 +20,31 @@ namespace vdbnoise {
 /// The noises and textures that can be evaluated at points.
 enum class NoiseType { Perlin, FBm, Turbulence, Windy, Wrinkled, Dots, Dots3D, Marble, Worley };
 
+/// The "automatic" octave bias, NoiseSpec's default for `fractal.octaveBias` (a NaN, so test it
+/// with isAutoOctaveBias, never ==): 0, pbrt's rule, where the spec is evaluated at points
+/// (evaluate, evaluateBatch), and gridOctaveBias(type) where it is sampled into a grid
+/// (noiseField). Any finite bias is used as given everywhere (Compat::Pbrt ignores the bias).
+/// Scenes store the resolved number.
+inline constexpr double kAutoOctaveBias = std::numeric_limits<double>::quiet_NaN();
+
+/// True for kAutoOctaveBias (any NaN).
+inline bool isAutoOctaveBias(double bias) { return std::isnan(bias); }
+
+/// FractalParams' defaults with the automatic octave bias: NoiseSpec's fractal.
+inline FractalParams autoBiasFractalParams()
+{
+    FractalParams params;
+    params.octaveBias = kAutoOctaveBias;
+    return params;
+}
+
 /// Everything that defines a noise at a point, with pbrt's defaults.
 struct NoiseSpec {
     /// Which noise.
     NoiseType type = NoiseType::FBm;
-    /// Octaves, omega, bias, seed and compatibility (fractals, wrinkled, marble's FBm).
-    FractalParams fractal{};
+    /// Octaves, omega, bias, seed and compatibility (fractals, wrinkled, marble's FBm). The bias
+    /// defaults to kAutoOctaveBias: 0 at points, gridOctaveBias(type) in grids.
+    FractalParams fractal = autoBiasFractalParams();
     /// Marble's scale (its FBm parameters are `fractal`).
     double scale = 1.0;
     /// Marble's variation.
@@ -42,14 +63,20 @@ NoiseType parseNoiseType(const std::string& name);
 /// and wrinkled, kGridOctaveBias otherwise (the best found by bench/vdbnoise_bench's search).
 double gridOctaveBias(NoiseType type);
 
+/// The octave bias spec uses: spec.fractal.octaveBias if it is set, otherwise (kAutoOctaveBias)
+/// gridOctaveBias(spec.type) in a grid (inGrid) and 0 at points.
+double resolvedOctaveBias(const NoiseSpec& spec, bool inGrid);
+
 /// Names of the output channels of a noise ("value"; marble "r,g,b"; dots "inside").
 std::vector<std::string> channelNames(NoiseType type);
 
-/// Checks every parameter of spec; throws ValueError naming the first bad one.
+/// Checks every parameter of spec; throws ValueError naming the first bad one (the octave bias
+/// must be finite or kAutoOctaveBias).
 void validate(const NoiseSpec& spec);
 
 /// Evaluates spec at p with footprint differentials dpdx, dpdy (zero: a point sample, so the
-/// maximum octave count), writing channelNames(spec.type).size() values to out.
+/// maximum octave count; an automatic octave bias is 0 here), writing
+/// channelNames(spec.type).size() values to out.
 void evaluate(const NoiseSpec& spec, const glm::dvec3& p, const glm::dvec3& dpdx,
               const glm::dvec3& dpdy, Precision precision, double* out);
 

@@ -76,7 +76,9 @@ struct MarbleVolumeParams {
 /// One noise sampled over the unit cube and mapped linearly from [low, high] to density [0, 1].
 struct FieldVolumeParams {
     /// The noise (type, octaves, omega, bias, seed, Worley settings, marble scale/variation).
-    NoiseSpec noise{};
+    /// Its octave bias is a number, never kAutoOctaveBias: 0 until parseScene or
+    /// applyFieldDefaults give the grid default.
+    NoiseSpec noise = [] { NoiseSpec n; n.fractal.octaveBias = 0.0; return n; }();
     /// Noise cells per world unit.
     double frequency = 4.0;
     /// Noise value mapped to density 0 (NaN: the noise's natural lower end).
