@@ -259,7 +259,10 @@ std::string slicePngPath(const std::string& exrPath, const std::string& grid) {
     return stem + (grid.empty() ? "" : "." + grid) + ".png";
 }
 
-SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
+namespace {
+
+/// Throws for contradictory options, an unwritable output or an output that is the input.
+void checkSliceRequest(const std::string& vdbPath, const std::string& exrPath,
                        const SliceOptions& options) {
     if (options.index && options.world) {
         throw ValueError("give either a voxel index or a world coordinate for the slice, not both");
@@ -274,8 +277,10 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         in.st_dev == out.st_dev && in.st_ino == out.st_ino) {
         OPENVDB_THROW(openvdb::IoError, "output '" << exrPath << "' is the input file");
     }
+}
 
-    // 1. The grids.
+/// The grids to slice (options.grid, or every sliceable grid for "all"), sharing one transform.
+openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& options) {
     openvdb::GridPtrVec grids;
     if (options.grid == "all") {
         const openvdb::GridPtrVecPtr all = readVdb(vdbPath);
@@ -300,17 +305,15 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
                              "' have different transforms; slice them one at a time with --grid");
         }
     }
-    const std::string whose = grids.size() == 1 ? "the grid's" : "the grids'";
+    return grids;
+}
 
-    // 2. Bounds: the union of the active index boxes.
-    openvdb::CoordBBox bounds;
-    for (const auto& grid : grids) bounds.expand(grid->evalActiveVoxelBoundingBox());
+/// The index of the plane along the slice axis: options.world or options.index if given, else
+/// the middle of bounds (0 if bounds is empty).
+int64_t requestedIndex(const SliceOptions& options, const openvdb::math::Transform& transform,
+                       const openvdb::CoordBBox& bounds, const std::string& whose) {
     const int a = axisIndex(options.axis);
     const char* axisName = sliceAxisName(options.axis);
-    const bool empty = bounds.empty();
-
-    // 3. The plane.
-    int64_t k = 0;
     if (options.world) {
         if (!transform.isLinear() ||
             !openvdb::math::isDiagonal(transform.baseMap()->getAffineMap()->getMat4().getMat3())) {
@@ -324,13 +327,20 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
             throw ValueError("world " + std::string(axisName) + " = " + number(*options.world) +
                              " is far outside " + whose + " " + axisName + " range");
         }
-        k = int64_t(std::floor(ik + 0.5));
-    } else if (options.index) {
-        k = *options.index;
-    } else if (!empty) {
-        k = int64_t(std::floor((double(bounds.min()[a]) + double(bounds.max()[a])) / 2.0));
+        return int64_t(std::floor(ik + 0.5));
     }
-    if (!empty && (k < bounds.min()[a] || k > bounds.max()[a])) {
+    if (options.index) return *options.index;
+    if (bounds.empty()) return 0;
+    return int64_t(std::floor((double(bounds.min()[a]) + double(bounds.max()[a])) / 2.0));
+}
+
+/// The plane's index along the slice axis (requestedIndex); throws if it misses non-empty bounds.
+int64_t sliceIndex(const SliceOptions& options, const openvdb::math::Transform& transform,
+                   const openvdb::CoordBBox& bounds, const std::string& whose) {
+    const int64_t k = requestedIndex(options, transform, bounds, whose);
+    const int a = axisIndex(options.axis);
+    const char* axisName = sliceAxisName(options.axis);
+    if (!bounds.empty() && (k < bounds.min()[a] || k > bounds.max()[a])) {
         std::string message = "index " + std::to_string(k);
         if (options.world) {
             message = "world " + std::string(axisName) + " = " + number(*options.world) +
@@ -345,21 +355,25 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         message += " (world [" + number(std::min(w0, w1)) + ", " + number(std::max(w0, w1)) + "])";
         throw ValueError(message);
     }
+    return k;
+}
 
-    // 4. The window, in EXR pixels: px = u, py = -v.
+/// Sets result's plane (axis, index, world) and window in EXR pixels (px = u, py = -v) from the
+/// bounds; throws if the image would be too large.
+void setSliceWindow(const SliceOptions& options, int64_t k,
+                    const openvdb::math::Transform& transform, const openvdb::CoordBBox& bounds,
+                    SliceResult& result) {
     int ua, va;
     planeAxes(options.axis, ua, va);
-    SliceResult result;
-    result.exrPath = exrPath;
     result.axis = options.axis;
     result.index = int(k);
     {
         openvdb::Vec3d centre(0.0);
-        centre[a] = double(k);
-        result.world = transform.indexToWorld(centre)[a];
+        centre[axisIndex(options.axis)] = double(k);
+        result.world = transform.indexToWorld(centre)[axisIndex(options.axis)];
     }
-    result.emptyGrids = empty;
-    if (empty) {
+    result.emptyGrids = bounds.empty();
+    if (bounds.empty()) {
         result.window[0] = result.window[1] = result.window[2] = result.window[3] = 0;
     } else {
         result.window[0] = bounds.min()[ua];
@@ -373,22 +387,16 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         throw ValueError("the slice would be " + std::to_string(width) + " x " +
                          std::to_string(height) + " pixels, too large for an image");
     }
+}
 
-    // 5. Sample.
-    std::vector<GridPlane> planes(grids.size());
-    for (size_t g = 0; g < grids.size(); ++g) {
-        planes[g].name = grids[g]->getName();
-        grids[g]->apply<SliceableGridTypes>(SamplePlane{
-            options.axis, int(k), result.window[0], result.window[1], width, height, &planes[g]});
-        result.grids.push_back(planes[g].name);
-    }
-
-    // 6. The EXR header: channels and attributes.
+/// The EXR header of a slice (channels and attributes) and the frame buffer of its planes.
+void makeExrHeader(const std::string& vdbPath, const openvdb::GridPtrVec& grids,
+                   const std::vector<GridPlane>& planes, SliceResult& result,
+                   Imf::Header& header, Imf::FrameBuffer& frameBuffer) {
     const Imath::Box2i window(Imath::V2i(result.window[0], result.window[1]),
                               Imath::V2i(result.window[2], result.window[3]));
-    Imf::Header header(window, window);
+    header = Imf::Header(window, window);
     header.compression() = Imf::ZIP_COMPRESSION;
-    Imf::FrameBuffer frameBuffer;
     for (const GridPlane& plane : planes) {
         for (size_t c = 0; c < plane.channels.size(); ++c) {
             const std::string name = plane.isVector ? plane.name + "." + "RGB"[c] : plane.name;
@@ -402,13 +410,15 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         }
     }
     for (const auto& grid : grids) addGridAttributes(header, *grid);
-    const openvdb::Vec3d h = transform.voxelSize();
+    const openvdb::Vec3d h = grids.front()->transform().voxelSize();
+    int ua, va;
+    planeAxes(result.axis, ua, va);
     header.insert("vdbnoise_generator",
                   Imf::StringAttribute(std::string("vdbnoise ") + kVersionString));
     header.insert("vdbnoise_source", Imf::StringAttribute(vdbPath));
     header.insert("vdbnoise_voxel_size", Imf::V3dAttribute(Imath::V3d(h[0], h[1], h[2])));
-    header.insert("vdbnoise_slice_axis", Imf::StringAttribute(axisName));
-    header.insert("vdbnoise_slice_index", Imf::IntAttribute(int(k)));
+    header.insert("vdbnoise_slice_axis", Imf::StringAttribute(sliceAxisName(result.axis)));
+    header.insert("vdbnoise_slice_index", Imf::IntAttribute(result.index));
     header.insert("vdbnoise_slice_world", Imf::DoubleAttribute(result.world));
     const char* names = "xyz";
     header.insert(
@@ -416,8 +426,14 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         Imf::StringAttribute(std::string("image x = index ") + names[ua] + ", image y = index " +
                              names[va] + " (up); pixel (px, py) is voxel " + names[ua] + " = px, " +
                              names[va] + " = -py"));
+}
 
-    // 7. Write everything to temporary files, then rename them into place.
+/// Writes the EXR (and with png the PNGs) to temporary files, then renames them into place.
+void writeSliceFiles(const std::string& exrPath, const Imf::Header& header,
+                     const Imf::FrameBuffer& frameBuffer, const std::vector<GridPlane>& planes,
+                     bool png, SliceResult& result) {
+    const int width = result.window[2] - result.window[0] + 1;
+    const int height = result.window[3] - result.window[1] + 1;
     TempFiles temps;
     const std::string exrTemp = temps.create(exrPath);
     try {
@@ -427,7 +443,7 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
     } catch (const std::exception& e) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << exrPath << "': " << e.what());
     }
-    if (options.png) {
+    if (png) {
         for (const GridPlane& plane : planes) {
             PngMapping mapping;
             mapping.grid = plane.name;
@@ -440,6 +456,42 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
         }
     }
     temps.commit();
+}
+
+}  // namespace
+
+SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
+                       const SliceOptions& options) {
+    checkSliceRequest(vdbPath, exrPath, options);
+    // 1. The grids.
+    const openvdb::GridPtrVec grids = sliceGrids(vdbPath, options);
+    const openvdb::math::Transform& transform = grids.front()->transform();
+    const std::string whose = grids.size() == 1 ? "the grid's" : "the grids'";
+    // 2. Bounds: the union of the active index boxes.
+    openvdb::CoordBBox bounds;
+    for (const auto& grid : grids) bounds.expand(grid->evalActiveVoxelBoundingBox());
+    // 3. The plane.
+    const int64_t k = sliceIndex(options, transform, bounds, whose);
+    // 4. The window, in EXR pixels: px = u, py = -v.
+    SliceResult result;
+    result.exrPath = exrPath;
+    setSliceWindow(options, k, transform, bounds, result);
+    const int width = result.window[2] - result.window[0] + 1;
+    const int height = result.window[3] - result.window[1] + 1;
+    // 5. Sample.
+    std::vector<GridPlane> planes(grids.size());
+    for (size_t g = 0; g < grids.size(); ++g) {
+        planes[g].name = grids[g]->getName();
+        grids[g]->apply<SliceableGridTypes>(SamplePlane{
+            options.axis, int(k), result.window[0], result.window[1], width, height, &planes[g]});
+        result.grids.push_back(planes[g].name);
+    }
+    // 6. The EXR header: channels and attributes.
+    Imf::Header header;
+    Imf::FrameBuffer frameBuffer;
+    makeExrHeader(vdbPath, grids, planes, result, header, frameBuffer);
+    // 7. Write everything to temporary files, then rename them into place.
+    writeSliceFiles(exrPath, header, frameBuffer, planes, options.png, result);
     return result;
 }
 

@@ -172,9 +172,9 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
     return n == 1 ? size_t(pages) * size_t(::sysconf(_SC_PAGESIZE)) : 0;
 }
 
-/// Body of the validating child: reads the file and reports through fd; never returns.
-[[noreturn]] void runChild(const std::string& path, const std::string& gridName, off_t fileSize,
-                           int reportFd) {
+/// Quiets the validating child: OpenVDB's and Blosc's printing off the caller's terminal, no core
+/// file on a crash, sanitizer reports into their own files.
+void quietChild() {
     // Keep OpenVDB's and Blosc's own printing off the caller's terminal.
     const int devNull = ::open("/dev/null", O_WRONLY);
     if (devNull >= 0) {
@@ -200,6 +200,10 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
 #endif
     struct rlimit noCore = {0, 0};
     ::setrlimit(RLIMIT_CORE, &noCore);
+}
+
+/// Limits the validating child's address space to what a valid file of fileSize could need.
+void limitChildMemory(off_t fileSize) {
     // A corrupt size field must fail as bad_alloc, not exhaust the machine: allow what a valid
     // file of this size could need (in-memory grids are at most a few ten times the file size).
 #if defined(__SANITIZE_ADDRESS__) || VDBNOISE_HAS_ASAN
@@ -221,8 +225,12 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
             }
         }
     }
+}
+
+/// Reads the file (and checks for gridName) in the validating child; returns its exit code
+/// (kChildOk, kChildNoSuchGrid, kChildCorrupt) and sets message.
+int readInChild(const std::string& path, const std::string& gridName, std::string& message) {
     int code = kChildOk;
-    std::string message;
     try {
         const openvdb::GridPtrVecPtr grids = readGridsUnchecked(path);
         // Never destroy the grids in the child: freeing them can wait forever on TBB state
@@ -253,6 +261,16 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
         code = kChildCorrupt;
         message = "unknown exception while reading";
     }
+    return code;
+}
+
+/// Body of the validating child: reads the file and reports through fd; never returns.
+[[noreturn]] void runChild(const std::string& path, const std::string& gridName, off_t fileSize,
+                           int reportFd) {
+    quietChild();
+    limitChildMemory(fileSize);
+    std::string message;
+    const int code = readInChild(path, gridName, message);
     message = clipMessage(message);
     size_t written = 0;
     while (written < message.size()) {
