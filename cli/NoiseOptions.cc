@@ -63,6 +63,8 @@ NoiseSpec toNoiseSpec(const NoiseOptions& options)
             throw ValueError("--octaves must be at most " + std::to_string(kMaxOctaveLimit) +
                              ", got " + std::to_string(options.octaves));
         }
+        // validate() takes a NaN bias for kAutoOctaveBias; a bias the user gives is a number.
+        if (std::isnan(options.bias)) throw ValueError("octave bias must be finite");
         validate(spec);
     } catch (const ValueError& e) {
         throw UserError(e.what());
