@@ -5,11 +5,14 @@ add_executable(vdbnoise_bench_worley BenchWorley.cc)
 target_link_libraries(vdbnoise_bench_worley PRIVATE vdbnoise::vdbnoise benchmark::benchmark
                                                     vdbnoise_options)
 
-# Run time against error (bench/BenchPareto.cc): kernel speeds, the CLI's breakdown, the Pareto
-# front and the octave-bias search, written to bench/results/*.csv; plot with
-# `/usr/bin/python3 bench/plot_pareto.py`. Run from the source directory:
+# Run time against error (bench/BenchMain.cc lists the sections, one file each): kernel speeds,
+# the CLI's breakdown, the Pareto front and the octave-bias search, sparse savings, written to
+# bench/results/*.csv; plot with `/usr/bin/python3 bench/plot_pareto.py`. Run from the source
+# directory:
 #   build/bench/vdbnoise_bench --out bench/results
-add_executable(vdbnoise_bench BenchPareto.cc ${PROJECT_SOURCE_DIR}/cli/HeapTuning.cc)
+add_executable(vdbnoise_bench BenchMain.cc BenchUtil.cc BenchKernels.cc BenchCli.cc
+                              BenchPareto.cc AliasError.cc BenchSparse.cc
+                              ${PROJECT_SOURCE_DIR}/cli/HeapTuning.cc)
 target_include_directories(vdbnoise_bench PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_link_libraries(vdbnoise_bench PRIVATE vdbnoise::vdbnoise vdbnoise_options)
 if(TARGET vdbnoise_cli)
