@@ -5,8 +5,9 @@
 ///
 /// Every node gives (a) a batch evaluation over the 8×8×8 voxel centres of one leaf and (b) a
 /// conservative interval bound over a box, so the sampler can leave empty space unallocated and
-/// turn constant regions into tiles (DESIGN §4). The voxel size is passed along because it sets
-/// the octave count of fractal nodes (level-of-detail octave clamping). No OpenVDB here.
+/// turn constant regions into tiles (docs/NOISE.md, "Sampling into sparse grids"). The voxel
+/// size is passed along because it sets the octave count of fractal nodes (level-of-detail octave
+/// clamping). No OpenVDB here.
 
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
