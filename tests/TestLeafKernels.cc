@@ -323,6 +323,7 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
     // Monotone nodes with constant operands carry the threshold down too.
     NoiseSpec fbm;
     fbm.type = NoiseType::FBm;
+    fbm.fractal.octaveBias = 0.0;  // pbrt's rule (the default would be the grid's)
     const FieldPtr n = noiseField(fbm, 5.0);
     fields.push_back(clampField(mulField(addField(n, constantField(-0.2)), constantField(3.0)), 0.0, 1.0));
     fields.push_back(maxField(subField(n, constantField(0.3)), constantField(-1.0)));
@@ -361,6 +362,7 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
     // Below a clamp both paths give 0; the affine map underneath shows the octaves that stopped.
     NoiseSpec turb;
     turb.type = NoiseType::Turbulence;
+    turb.fractal.octaveBias = 0.0;
     for (const FieldPtr& field : {affineField(noiseField(fbm, 3.0), 2.5, -0.625),
                                   affineField(noiseField(turb, 3.0), 2.5, -1.375)}) {
         int stopped = 0;
