@@ -33,7 +33,11 @@ py::tuple gradient(const py::handle& points, double octaves, double omega, long 
                    const std::string& compat, const std::string& precision);
 
 /// Parses a scene (JSON text, the keys `vdbnoise run` reads), replaces its output when output is
-/// not empty, and writes the file with the GIL released; returns the path written.
-std::string runSceneJson(const std::string& json, const std::string& output);
+/// not empty, and writes the file with the GIL released; returns the path written. progress: None
+/// or a callable progress(percent) called from the worker threads with the GIL held; a false
+/// result other than None cancels (vdbnoise::Cancelled), an exception it raises cancels and is
+/// raised again.
+std::string runSceneJson(const std::string& json, const std::string& output,
+                         const py::object& progress);
 
 }  // namespace vdbnoise::python

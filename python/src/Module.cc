@@ -14,8 +14,18 @@ namespace {
 
 /// Translates the library's non-standard exceptions (ValueError is a std::invalid_argument, which
 /// pybind11 already turns into Python's ValueError).
-void registerExceptions()
+void registerExceptions(py::module_& m)
 {
+    // vdbnoise.Cancelled: a KeyboardInterrupt, as a cancelled run is to the CLI (Ctrl-C). The
+    // module keeps the type alive for the translator.
+    static PyObject* cancelled = nullptr;
+    cancelled = PyErr_NewExceptionWithDoc(
+        "vdbnoise._vdbnoise.Cancelled",
+        "A volume run stopped by its progress callback (a KeyboardInterrupt).",
+        PyExc_KeyboardInterrupt, nullptr);
+    if (!cancelled) throw py::error_already_set();
+    m.add_object("Cancelled", py::handle(cancelled));
+
     py::register_exception_translator([](std::exception_ptr error) {
         try {
             if (error) std::rethrow_exception(error);
@@ -26,7 +36,7 @@ void registerExceptions()
         } catch (const openvdb::Exception& e) {
             PyErr_SetString(PyExc_RuntimeError, e.what());
         } catch (const Cancelled& e) {
-            PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+            PyErr_SetString(cancelled, e.what());
         }
     });
 }
@@ -40,7 +50,7 @@ PYBIND11_MODULE(_vdbnoise, m)
     using namespace vdbnoise::python;
     using py::arg;
     m.doc() = "vdbnoise's compiled core; use the functions of the vdbnoise package.";
-    registerExceptions();
+    registerExceptions(m);
     m.attr("__version__") = vdbnoise::kVersionString;
     m.def("sample", &sample, arg("points"), arg("noise"), arg("octaves"), arg("omega"),
           arg("octave_bias"), arg("seed"), arg("compat"), arg("scale"), arg("variation"),
@@ -54,5 +64,7 @@ PYBIND11_MODULE(_vdbnoise, m)
           arg("compat"), arg("precision"),
           "FBm value (...) and analytic gradient (..., 3) at points (..., 3).");
     m.def("run_scene_json", &runSceneJson, arg("json"), arg("output"),
-          "Writes the volume a scene (JSON text) describes; returns the path written.");
+          arg("progress") = py::none(),
+          "Writes the volume a scene (JSON text) describes; returns the path written. "
+          "progress(percent), if given, is called while it runs; a false result cancels.");
 }

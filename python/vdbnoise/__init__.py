@@ -9,7 +9,9 @@ threaded and runs without the GIL.
 Volume functions (``cloud``, ``field``, ``marble`` without points, ``run``) take the parameters
 of the matching CLI command (and the keys of a scene file) as keyword arguments. With
 ``output="x.vdb"`` they write that file and return its path; without, they return the grids as a
-dict of ``pyopenvdb`` grids by name.
+dict of ``pyopenvdb`` grids by name. ``progress=callable`` is called as ``progress(percent)``
+while they run (from worker threads, with the GIL held, at most once per percent and once at the
+end); returning False cancels the run: it raises ``Cancelled`` and writes no file.
 
 Bad input raises ``ValueError`` with the library's message (``TypeError`` for an array that is not
 real numbers, ``OSError`` for files), never crashes. NaN coordinates give finite values.
@@ -24,9 +26,12 @@ from . import _vdbnoise
 
 __version__ = _vdbnoise.__version__
 
+#: Raised when a progress callback stops a volume run (a KeyboardInterrupt); no file is left.
+Cancelled = _vdbnoise.Cancelled
+
 __all__ = [
     "perlin", "fbm", "turbulence", "worley", "marble", "sample", "curl", "gradient",
-    "cloud", "field", "run",
+    "cloud", "field", "run", "Cancelled",
 ]
 
 #: Scene keys that belong to the volume (grid and file settings), not to the command.
@@ -146,7 +151,7 @@ def _read_grids(path):
     return {grid.name: grid for grid in grids}
 
 
-def run(scene, output=None):
+def run(scene, output=None, progress=None):
     """Writes the volume a scene describes and returns it.
 
     scene: a dict (or JSON text) with the keys ``vdbnoise run`` reads: command ("cloud", "marble"
@@ -154,7 +159,9 @@ def run(scene, output=None):
     half) and an object named after the command with its parameters (as stored in a file's
     ``vdbnoise_parameters`` metadata). output overrides the scene's. With an output the file is
     written and its path returned; without, the grids are returned as a dict of pyopenvdb grids
-    by name (a temporary file is written and removed).
+    by name (a temporary file is written and removed). progress: None or a callable
+    progress(percent) -> bool; a false result other than None cancels (``Cancelled``), an
+    exception it raises stops the run and propagates.
     """
     text = scene if isinstance(scene, str) else _json.dumps(scene, default=_json_value)
     if output is None:
@@ -164,9 +171,9 @@ def run(scene, output=None):
             parsed = None  # the library's parser reports it
         output = parsed.get("output") if isinstance(parsed, dict) else None
     if output:
-        return _vdbnoise.run_scene_json(text, _os.fspath(output))
+        return _vdbnoise.run_scene_json(text, _os.fspath(output), progress)
     with _tempfile.TemporaryDirectory(prefix="vdbnoise-") as folder:
-        path = _vdbnoise.run_scene_json(text, _os.path.join(folder, "volume.vdb"))
+        path = _vdbnoise.run_scene_json(text, _os.path.join(folder, "volume.vdb"), progress)
         return _read_grids(path)
 
 
@@ -174,6 +181,7 @@ def _volume(command, kwargs):
     """The scene of one command from flat keywords, run."""
     scene = {"command": command}
     params = {}
+    progress = kwargs.pop("progress", None)
     for key, value in kwargs.items():
         inside = scene if key in _VOLUME_KEYS else params
         if isinstance(value, float) and not _math.isfinite(value):
@@ -184,7 +192,7 @@ def _volume(command, kwargs):
         inside[key] = value
     scene[command] = params
     output = scene.pop("output", None)
-    return run(scene, output)
+    return run(scene, output, progress)
 
 
 def cloud(**kwargs):
@@ -193,7 +201,7 @@ def cloud(**kwargs):
     Keywords: shape ("cumulus", "sphere", "box"), seed, octaves, frequency, omega, octave_bias,
     coverage, erosion, detail_frequency, density; and the volume keys output (a .vdb path), res
     (voxels per axis over the unit cube, default 128), voxel_size, threads, max_memory_gib,
-    compression ("blosc", "zip", "none"), half. With output: writes it and returns the path;
+    compression ("blosc", "zip", "none"), half; progress (a callable, see ``run``). With output: writes it and returns the path;
     without: returns {"density": pyopenvdb.FloatGrid}.
     """
     return _volume("cloud", kwargs)

@@ -1,6 +1,6 @@
 # Type stubs of the vdbnoise package (python/vdbnoise/__init__.py).
 from os import PathLike
-from typing import Any, Dict, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Callable, Dict, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,9 @@ Feature = Literal["F1", "F2", "F3", "F4", "F2-F1"]
 Metric = Literal["euclidean", "manhattan", "chebyshev"]
 Output = Union[str, "PathLike[str]"]
 Grids = Dict[str, Any]  # name -> pyopenvdb grid
+Progress = Optional[Callable[[int], Optional[bool]]]  # progress(percent); False cancels
+
+class Cancelled(KeyboardInterrupt): ...
 
 def sample(points: Points, noise: NoiseName = ..., *, octaves: int = ..., omega: float = ...,
            octave_bias: float = ..., seed: int = ..., compat: CompatName = ...,
@@ -48,9 +51,11 @@ def curl(points: Points, *, octaves: float = ..., omega: float = ..., seed: int 
 def gradient(points: Points, *, octaves: float = ..., omega: float = ..., seed: int = ...,
              compat: CompatName = ..., precision: Precision = ...) -> Tuple[Values, FloatArray]: ...
 @overload
-def run(scene: Union[Mapping[str, Any], str], output: Output) -> str: ...
+def run(scene: Union[Mapping[str, Any], str], output: Output,
+        progress: Progress = ...) -> str: ...
 @overload
-def run(scene: Union[Mapping[str, Any], str], output: None = ...) -> Union[str, Grids]: ...
+def run(scene: Union[Mapping[str, Any], str], output: None = ...,
+        progress: Progress = ...) -> Union[str, Grids]: ...
 @overload
 def cloud(*, output: Output, **kwargs: Any) -> str: ...
 @overload
