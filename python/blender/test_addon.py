@@ -3,7 +3,8 @@
 (Cloud, Marble, Noise Field fbm and curl, Cloud from Selected Mesh), checking object, grids,
 material and a small Cycles render of each (visible alpha); a redo with other parameters (the
 redo panel's path: ed.undo_redo) replaces the file; failing calls and a cancel through the
-progress callback leave the scene and the output folder unchanged.
+progress callback leave the scene and the output folder unchanged; a saved .blend gets its
+files in //vdbnoise/.
 
 blender -b --factory-startup --python-exit-code 1 -P test_addon.py -- vdbnoise_blender.zip
 """
@@ -233,6 +234,18 @@ def test_redo():
     check(principled.inputs["Density"].default_value == 3.0, "density scale not applied")
 
 
+def test_saved_blend():
+    """A saved .blend keeps its files in //vdbnoise/ beside it, as relative paths."""
+    folder = tempfile.mkdtemp(prefix="vdbnoise-addon-blend-")
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(folder, "scene.blend"))
+    check(bpy.ops.object.vdbnoise_marble_add(res=8) == {"FINISHED"}, "marble in saved file")
+    volume = bpy.context.active_object.data
+    check(volume.filepath.startswith("//vdbnoise/"), "path " + volume.filepath)
+    path = bpy.path.abspath(volume.filepath)
+    check(os.path.dirname(path) == os.path.join(folder, "vdbnoise") and os.path.isfile(path),
+          "file " + path)
+
+
 def main():
     zip_path = sys.argv[sys.argv.index("--") + 1]
     tempfile.tempdir = tempfile.mkdtemp(prefix="vdbnoise-addon-tmp-")  # files of unsaved .blend
@@ -242,6 +255,7 @@ def main():
     test_mesh_cloud()
     test_cancel()
     test_redo()
+    test_saved_blend()
     print("test_addon: OK", flush=True)
 
 
