@@ -201,8 +201,8 @@ def cloud(**kwargs):
     Keywords: shape ("cumulus", "sphere", "box"), seed, octaves, frequency, omega, octave_bias,
     coverage, erosion, detail_frequency, density; and the volume keys output (a .vdb path), res
     (voxels per axis over the unit cube, default 128), voxel_size, threads, max_memory_gib,
-    compression ("blosc", "zip", "none"), half; progress (a callable, see ``run``). With output: writes it and returns the path;
-    without: returns {"density": pyopenvdb.FloatGrid}.
+    compression ("blosc", "zip", "none"), half; progress (a callable, see ``run``). With
+    output: writes it and returns the path; without: returns {"density": pyopenvdb.FloatGrid}.
     """
     return _volume("cloud", kwargs)
 

@@ -92,7 +92,8 @@ class VolumeOperator:
             self.cleanup()
             self.report({"ERROR"}, self.error_message(error))
             return None
-        if os.path.isfile(self._path):
+        self._reused = os.path.isfile(self._path)
+        if self._reused:
             function = lambda progress, **kw: self._path  # noqa: E731 (nothing to write)
         return Generation(function, dict(kwargs, output=self._path)).start()
 
@@ -105,12 +106,14 @@ class VolumeOperator:
         if job.error is not None:
             self.report({"ERROR"}, self.error_message(job.error))
             return {"CANCELLED"}
-        files.remove_others(self._path)
         try:
             self.add_object(context, self._path)
         except Exception as error:
+            if not self._reused:
+                os.remove(self._path)
             self.report({"ERROR"}, self.error_message(error))
             return {"CANCELLED"}
+        files.remove_others(self._path)
         return {"FINISHED"}
 
     def add_object(self, context, path):
