@@ -174,8 +174,42 @@ def test_mesh_cloud():
     else:
         check(result == {"FINISHED"}, "mesh cloud: %s" % result)
         check_volume(["density"], {"Density Attribute": "density"})
+    test_mesh_export(shape)
     bpy.data.objects.remove(shape)
     bpy.data.meshes.remove(mesh)
+
+
+def test_mesh_export(shape):
+    """What the mesh cloud hands the module, whether or not it knows mesh shapes: the module's
+    cloud() stands in a wrapper that reads the shape file and calls the real one without it."""
+    from vdbnoise_blender import operators, vdbnoise
+    real, seen = vdbnoise.cloud, {}
+
+    def cloud(**kwargs):
+        with open(kwargs.pop(operators.SHAPE_FILE_KEY)) as f:
+            seen["lines"] = f.read().splitlines()
+        return real(**kwargs)
+
+    bpy.context.view_layer.objects.active = shape
+    vdbnoise.cloud = cloud
+    try:
+        result = bpy.ops.object.vdbnoise_mesh_cloud_add(res=16, seed=5)
+    finally:
+        vdbnoise.cloud = real
+    check(result == {"FINISHED"}, "mesh cloud with the wrapper: %s" % result)
+    obj = check_volume(["density"], {"Density Attribute": "density"})
+    check(tuple(obj.location) == (0, 0, 0) and tuple(obj.scale) == (1, 1, 1),
+          "a mesh cloud is placed by its grids' world transform")
+    points = [tuple(float(x) for x in line.split()[1:]) for line in seen["lines"]
+              if line.startswith("v ")]
+    faces = [line for line in seen["lines"] if line.startswith("f ")]
+    check(len(points) == 8 and len(faces) == 12, "obj: %d vertices, %d triangles"
+          % (len(points), len(faces)))
+    check(min(points) == (0.5, 0.5, 0.5) and max(points) == (1.5, 1.5, 1.5),
+          "obj not in world space: %s" % (points,))
+    leftovers = [n for n in os.listdir(tempfile.gettempdir()) if n.startswith("vdbnoise-mesh")]
+    check(not leftovers, "temporary mesh files left: %s" % leftovers)
+    bpy.data.objects.remove(obj)
 
 
 def test_cancel():
