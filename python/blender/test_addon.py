@@ -134,6 +134,13 @@ def test_operators():
     check(len(attributes) == 1 and attributes[0].attribute_name == "velocity"
           and attributes[0].outputs["Vector"].is_linked, "curl: velocity not wired")
 
+    from vdbnoise_blender import operators
+    for noise, _, _ in operators.NOISES:
+        check(bpy.ops.object.vdbnoise_field_add(noise=noise, res=8) == {"FINISHED"},
+              "field %s failed" % noise)
+        check_volume(["density", "velocity"] if noise == "curl" else ["density"], {})
+        bpy.data.objects.remove(bpy.context.active_object)
+
     setup_render()
     for obj in (cloud, marble, worley, curl):
         check_render(obj)
