@@ -10,6 +10,7 @@ blender -b --factory-startup --python-exit-code 1 -P test_addon.py -- vdbnoise_b
 """
 
 import os
+import shutil
 import sys
 import tempfile
 
@@ -297,6 +298,7 @@ def main():
     test_cancel()
     test_redo()
     test_saved_blend()
+    shutil.rmtree(tempfile.tempdir, ignore_errors=True)
     print("test_addon: OK", flush=True)
 
 
