@@ -12,7 +12,6 @@
 #include <vdbnoise/vdb/Io.h>
 #include <vdbnoise/vdb/Sampler.h>
 #include <vdbnoise/vdb/VdbFile.h>
-#include <vdbnoise/version.h>
 
 #include <openvdb/openvdb.h>
 
@@ -31,11 +30,7 @@ using namespace vdbnoise;
 void finish(openvdb::FloatGrid& grid, const char* name, uint32_t seed, const SamplerStats& stats) {
     grid.setName(name);
     grid.setGridClass(openvdb::GRID_FOG_VOLUME);
-    grid.insertMeta(meta::kGenerator,
-                    openvdb::StringMetadata(std::string("vdbnoise ") + kVersionString));
-    grid.insertMeta(meta::kSeed, openvdb::Int64Metadata(seed));
-    grid.insertMeta(meta::kOctaves, openvdb::DoubleMetadata(stats.octaves));
-    grid.insertMeta(meta::kStats, openvdb::StringMetadata(stats.toJson()));
+    stampMetadata(grid, seed, stats);
 }
 
 /// True when b holds the same active voxels and values as a, and the same metadata.

@@ -3,6 +3,7 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/detail/BlockStreamBuf.h"
 #include "vdbnoise/detail/Hash.h"
+#include "vdbnoise/version.h"
 
 #include "vdb/TempFile.h"
 
@@ -266,18 +267,40 @@ void checkWritable(const std::string& path)
     }
 }
 
+void stampMetadata(openvdb::GridBase& grid, int64_t seed, const SamplerStats& stats,
+                   const std::string& parameters)
+{
+    grid.insertMeta(meta::kGenerator, openvdb::StringMetadata(std::string("vdbnoise ") + kVersionString));
+    grid.insertMeta(meta::kSeed, openvdb::Int64Metadata(seed));
+    if (!parameters.empty()) grid.insertMeta(meta::kParameters, openvdb::StringMetadata(parameters));
+    grid.insertMeta(meta::kOctaves, openvdb::DoubleMetadata(stats.octaves));
+    grid.insertMeta(meta::kStats, openvdb::StringMetadata(stats.toJson()));
+}
+
 void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
               const WriteOptions& options, const openvdb::MetaMap& fileMetadata)
 {
     uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
     if (options.compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
     if (options.compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
-    if (options.halfFloat) {
-        for (const auto& grid : grids) std::const_pointer_cast<openvdb::GridBase>(grid)->setSaveFloatAsHalf(true);
+    // The half-float flag is grid metadata: write grids that share the caller's trees and
+    // transforms with a copy of their metadata that has the flag set, leaving the caller's grids
+    // untouched (a copied transform could differ in the last bit; a shared one cannot).
+    openvdb::GridCPtrVec written;
+    written.reserve(grids.size());
+    for (const auto& grid : grids) {
+        if (!options.halfFloat || !grid) {
+            written.push_back(grid);
+            continue;
+        }
+        openvdb::MetaMap metadata(*grid);
+        metadata.removeMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT);
+        metadata.insertMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT, openvdb::BoolMetadata(true));
+        written.push_back(grid->copyGridReplacingMetadata(metadata));
     }
     const std::string tmp = makeTemporaryBeside(path);
     try {
-        writeArchive(tmp, path, grids, codec, fileMetadata);
+        writeArchive(tmp, path, written, codec, fileMetadata);
         // A deterministic UUID, and the data on disk before the rename makes the file visible.
         finishFile(tmp, path);
         if (std::rename(tmp.c_str(), path.c_str()) != 0) {

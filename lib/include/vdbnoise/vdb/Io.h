@@ -34,7 +34,16 @@ void checkWritable(const std::string& path);
 /// 128-bit hash of every other byte of the file (a version-8 UUID), so the same grids and options
 /// give the same file, byte for byte. A file size limit (ulimit -f) is reported as an error only
 /// when the process ignores SIGXFSZ (the CLI does); otherwise the kernel stops the process.
+///
+/// The grids are never modified: with options.halfFloat, shallow copies (metadata copied, trees
+/// and transforms shared) are written with the half-float flag set.
 void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
               const WriteOptions& options = {}, const openvdb::MetaMap& fileMetadata = {});
+
+/// Attaches the library's metadata to a grid: meta::kGenerator ("vdbnoise <version>"), kSeed,
+/// kOctaves (stats.octaves), kStats (stats.toJson()) and, unless parameters is empty,
+/// kParameters (the resolved scene as JSON, see sceneToJson in scene/Scene.h).
+void stampMetadata(openvdb::GridBase& grid, int64_t seed, const SamplerStats& stats,
+                   const std::string& parameters = {});
 
 }  // namespace vdbnoise
