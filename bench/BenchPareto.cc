@@ -391,14 +391,15 @@ std::string tempDir()
 Scene cliScene(int res, const std::string& output)
 {
     Scene scene;
-    scene.command = "field";
     scene.volume.res = res;
     scene.volume.compression = Compression::None;
     scene.volume.output = output;
-    scene.field.frequency = 2.0;
-    scene.field.noise.type = NoiseType::FBm;
-    scene.field.noise.fractal.maxOctaves = 6;
-    applyFieldDefaults(scene.field, false, false);  // the bias the CLI gives FBm
+    FieldVolumeParams field;
+    field.frequency = 2.0;
+    field.noise = NoiseType::FBm;
+    field.fractal.maxOctaves = 6;
+    applyFieldDefaults(field, false, false);  // the bias the CLI gives FBm
+    scene.params = field;
     return scene;
 }
 
@@ -409,7 +410,7 @@ int cliChild(int res, const std::string& dir)
     vdbnoise::cli::tuneHeapForVolumes();  // as cli/main.cc does (VDBNOISE_HEAP_TUNING=0: off)
     openvdb::initialize();
     const Scene scene = cliScene(res, dir + "/child.vdb");
-    const FieldPtr field = makeNoiseVolumeField(scene.field);
+    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
     SamplerSettings settings;
     settings.voxelSize = 1.0 / res;
     settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
@@ -475,13 +476,13 @@ void runCli(const Options& o, const char* self)
     std::printf("\n== cli: vdbnoise field --noise fbm --octaves 6 --res %d --frequency 2 --compression none\n", res);
     Csv csv(o.out + "/cli.csv", "item,seconds,note");
     const Scene scene = cliScene(res, dir + "/unused.vdb");
-    const FieldPtr field = makeNoiseVolumeField(scene.field);
+    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
     const double h = 1.0 / res;
     const double n = field->octavesUsed(h);
 
     // Naive scalar loop: the same values (the FBm float point API, mapped to density) into a
     // fresh array, one thread.
-    const FractalParams fp = scene.field.noise.fractal;
+    const FractalParams fp = std::get<FieldVolumeParams>(scene.params).fractal;
     const double naiveStart = now();
     {
         std::vector<float> values(size_t(res) * res * res);
@@ -1125,8 +1126,8 @@ void runSparse(const Options& o)
     // --high 0.8`: density where FBm exceeds 0.25): most leaves end below the threshold after a
     // few octaves.
     FieldVolumeParams thresholded;
-    thresholded.noise.type = NoiseType::FBm;
-    thresholded.noise.fractal.maxOctaves = 8;
+    thresholded.noise = NoiseType::FBm;
+    thresholded.fractal.maxOctaves = 8;
     thresholded.low = 0.25;
     thresholded.high = 0.8;
     applyFieldDefaults(thresholded, false, false);

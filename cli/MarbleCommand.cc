@@ -10,8 +10,8 @@ namespace vdbnoise::cli {
 namespace {
 
 struct MarbleOptions {
-    Scene scene;
-    VolumeOptionValues values;
+    VolumeSettings volume;
+    MarbleVolumeParams marble;
     ReportOptions report;
 };
 
@@ -20,20 +20,10 @@ struct MarbleOptions {
 void addMarbleCommand(CLI::App& app)
 {
     auto o = std::make_shared<MarbleOptions>();
-    o->scene.command = "marble";
     CLI::App* cmd = app.add_subcommand("marble", "write a marble block: density + Vec3 color grid");
-    addVolumeOptions(*cmd, o->scene.volume, o->values, o->report, "marble.vdb");
-    MarbleVolumeParams& m = o->scene.marble;
-    cmd->add_option("--scale", m.scale, "marble scale")->capture_default_str();
-    cmd->add_option("--variation", m.variation, "marble variation")->capture_default_str();
-    cmd->add_option("--octaves", m.octaves, "most FBm octaves")->capture_default_str();
-    cmd->add_option("--omega", m.omega, "FBm weight ratio")->capture_default_str();
-    cmd->add_option("--frequency", m.frequency, "noise cells per unit")->capture_default_str();
-    cmd->add_option("--seed", m.seed, "seed")->capture_default_str();
-    cmd->callback([o] {
-        resolveVolumeOptions(o->values, o->scene.volume);
-        runSceneFromCli(o->scene, o->report);
-    });
+    addVolumeOptions(*cmd, o->volume, o->report, "marble.vdb");
+    addParamOptions(*cmd, o->marble);
+    cmd->callback([o] { runSceneFromCli(Scene{o->volume, o->marble}, o->report); });
 }
 
 }  // namespace vdbnoise::cli

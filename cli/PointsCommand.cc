@@ -1,4 +1,5 @@
-// vdbnoise points: lists the Worley feature points of a cube or of a block of cubes (DESIGN §6).
+// vdbnoise points: lists the Worley feature points of a cube or of a block of cubes
+// (docs/CLI.md, "Commands").
 
 #include "Commands.h"
 #include "Csv.h"

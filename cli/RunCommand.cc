@@ -53,7 +53,7 @@ void addRunCommand(CLI::App& app)
         }
         if (!o->output.empty()) scene.volume.output = o->output;
         if (scene.volume.output.empty()) throw UserError(o->path + ": the scene names no \"output\" (or give -o)");
-        runSceneFromCli(scene, o->report);
+        runSceneFromCli(scene, o->report, /*fromFile=*/true);
     });
 }
 

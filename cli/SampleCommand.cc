@@ -1,4 +1,4 @@
-// vdbnoise sample: evaluates a noise at the points of a CSV on standard input (DESIGN §6).
+// vdbnoise sample: evaluates a noise at the points of a CSV on standard input (docs/CLI.md, "Commands").
 
 #include "Commands.h"
 #include "Csv.h"
@@ -15,7 +15,7 @@ namespace vdbnoise::cli {
 namespace {
 
 struct SampleOptions {
-    NoiseOptions noise;
+    NoiseSpec noise;
     std::string precision = "double";
 };
 
@@ -24,7 +24,8 @@ const char* const kFootprintColumns[6] = {"dpdx_x", "dpdx_y", "dpdx_z",
 
 void runSample(const SampleOptions& options)
 {
-    const NoiseSpec spec = toNoiseSpec(options.noise);
+    NoiseSpec spec = options.noise;
+    checkNoiseOptions(spec);
     const Precision precision =
         options.precision == "float" ? Precision::Float : Precision::Double;
 
@@ -90,7 +91,7 @@ void addSampleCommand(CLI::App& app)
     CLI::App* cmd = app.add_subcommand(
         "sample",
         "evaluate a noise at points: CSV x,y,z[,dpdx_x..dpdy_z] on stdin, CSV values on stdout");
-    addNoiseOptions(*cmd, options->noise, "fbm");
+    addNoiseOptions(*cmd, options->noise);
     cmd->add_option("--precision", options->precision, "double|float kernel arithmetic")
         ->check(CLI::IsMember({"double", "float"}))
         ->capture_default_str();

@@ -1,4 +1,5 @@
-// vdbnoise slice: one axis-aligned plane of a .vdb file as an OpenEXR image (DESIGN §5, §6).
+// vdbnoise slice: one axis-aligned plane of a .vdb file as an OpenEXR image (docs/CLI.md,
+// "Commands").
 
 #include "Commands.h"
 

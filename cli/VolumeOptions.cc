@@ -5,66 +5,43 @@
 
 #include "vdbnoise/Errors.h"
 
-#include <tbb/global_control.h>
-
-#include <cmath>
+#include <algorithm>
 #include <cstdio>
-#include <memory>
 #include <sys/resource.h>
 
 namespace vdbnoise::cli {
 
-void addVolumeOptions(CLI::App& cmd, VolumeSettings& volume, VolumeOptionValues& values,
-                      ReportOptions& report, const std::string& defaultOutput)
+void addVolumeOptions(CLI::App& cmd, VolumeSettings& volume, ReportOptions& report,
+                      const std::string& defaultOutput)
 {
     volume.output = defaultOutput;
-    cmd.add_option("-o,--output", volume.output, "output .vdb file")->capture_default_str();
-    cmd.add_option("--res", volume.res, "voxels per axis over the unit cube, 1..65536")
-        ->capture_default_str();
-    cmd.add_option("--threads", volume.threads, "worker threads (0: all cores)")->capture_default_str();
-    cmd.add_flag("--half", volume.half, "store floats as 16-bit halves");
-    cmd.add_option("--compression", values.compression, "none|blosc|zip")
-        ->check(CLI::IsMember({"none", "blosc", "zip"}))
-        ->capture_default_str();
-    cmd.add_option("--max-memory", values.maxMemoryGiB,
-                   "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)")
-        ->capture_default_str();
+    addParamOptions(cmd, volume);
     cmd.add_flag("--quiet", report.quiet, "no progress bar or summary");
     cmd.add_flag("--stats", report.stats, "print what the sampler evaluated and skipped");
 }
 
-void resolveVolumeOptions(const VolumeOptionValues& values, VolumeSettings& volume)
-{
-    try {
-        volume.compression = parseCompression(values.compression);
-    } catch (const ValueError& e) {
-        throw UserError(e.what());
-    }
-    if (!(std::isfinite(values.maxMemoryGiB) && values.maxMemoryGiB >= 0)) {
-        throw UserError("--max-memory must be a number of GiB >= 0");
-    }
-    volume.maxMemoryGiB = values.maxMemoryGiB;
-    if (volume.res < 1 || volume.res > 65536) {
-        throw UserError("--res must be in [1, 65536], got " + std::to_string(volume.res));
-    }
-    if (volume.threads < 0) throw UserError("--threads must be >= 0");
-}
-
-void runSceneFromCli(const Scene& scene, const ReportOptions& report)
+void runSceneFromCli(const Scene& scene, const ReportOptions& report, bool fromFile)
 {
     try {
         validate(scene);
+    } catch (const ParamError& e) {
+        if (fromFile || e.flag().empty()) throw UserError(e.what());
+        throw UserError(e.flag().substr(e.flag().rfind(',') + 1) + " " + e.problem());
     } catch (const ValueError& e) {
         throw UserError(e.what());
     }
-    std::unique_ptr<tbb::global_control> threads;
-    if (scene.volume.threads > 0) {
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                        size_t(scene.volume.threads));
-    }
+    // runScene keeps to scene.volume.threads itself (a task arena).
     installInterruptHandler();
     ProgressBar progress(report.quiet);
-    const SceneResult result = runScene(scene, &progress);
+    SceneResult result;
+    try {
+        result = runScene(scene, &progress);
+    } catch (const ValueError& e) {
+        // The library describes the limit; the options that move it are the command line's.
+        const std::string what = e.what();
+        if (what.rfind("memory estimate", 0) != 0) throw;
+        throw UserError(what.substr(0, what.find(" (")) + " (lower --res or raise --max-memory)");
+    }
     const SamplerStats& s = result.density;
     if (report.stats) {
         std::printf("voxels in domain   %llu\n", (unsigned long long)s.voxelsInDomain);

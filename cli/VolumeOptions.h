@@ -18,20 +18,30 @@ struct ReportOptions {
     bool stats = false;  ///< print sampler statistics on stdout
 };
 
-/// Raw values of the volume options (strings are parsed after CLI11 is done).
-struct VolumeOptionValues {
-    std::string compression = "blosc";
-    double maxMemoryGiB = 0.0;
-};
+/// Adds the volume settings' options (-o/--output, --res, --threads, --half, --compression,
+/// --max-memory; visitParams(VolumeSettings&)), then --quiet and --stats.
+void addVolumeOptions(CLI::App& cmd, VolumeSettings& volume, ReportOptions& report,
+                      const std::string& defaultOutput);
 
-/// Adds -o/--output, --res, --threads, --half, --compression, --max-memory, --quiet, --stats.
-void addVolumeOptions(CLI::App& cmd, VolumeSettings& volume, VolumeOptionValues& values,
-                      ReportOptions& report, const std::string& defaultOutput);
-
-/// Copies the parsed option values into the scene's volume settings (throws UserError).
-void resolveVolumeOptions(const VolumeOptionValues& values, VolumeSettings& volume);
+/// Adds the options of a volume's parameters (visitParams) to cmd.
+template <typename P>
+void addParamOptions(CLI::App& cmd, P& params);
 
 /// Runs a scene with a progress bar and Ctrl-C handling; prints the summary and statistics.
-void runSceneFromCli(const Scene& scene, const ReportOptions& report);
+/// A value out of range is reported with the option that gave it ("--coverage must be in
+/// [0, 1], got 2") unless fromFile (the scene came from a file, which names the key itself).
+void runSceneFromCli(const Scene& scene, const ReportOptions& report, bool fromFile = false);
+
+}  // namespace vdbnoise::cli
+
+#include "ParamOptions.h"
+
+namespace vdbnoise::cli {
+
+template <typename P>
+void addParamOptions(CLI::App& cmd, P& params)
+{
+    visitParams(params, OptionBinder(cmd));
+}
 
 }  // namespace vdbnoise::cli

@@ -42,7 +42,11 @@ add_library(vdbnoise
   src/vdb/VdbFile.cc
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
+  src/scene/Params.cc
   src/scene/Scene.cc
+  src/scene/SceneJson.cc
+  src/scene/Cloud.cc
+  src/scene/RunScene.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)
 target_include_directories(vdbnoise PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

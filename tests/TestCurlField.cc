@@ -326,12 +326,13 @@ TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
         EXPECT_NE(metaValue<std::string>(*g, meta::kStats).find("\"voxels_evaluated\":13824"),
                   std::string::npos);
         const Scene scene = parseScene(metaValue<std::string>(*g, meta::kParameters));
-        EXPECT_EQ(scene.command, "field");
-        EXPECT_TRUE(scene.field.curl);
-        EXPECT_EQ(scene.field.amplitude, 0.5);
-        EXPECT_EQ(scene.field.frequency, 3.0);
-        EXPECT_EQ(scene.field.noise.fractal.maxOctaves, 5);
-        EXPECT_EQ(scene.field.noise.fractal.seed, 11u);
+        ASSERT_EQ(scene.kind(), VolumeKind::Field);
+        const FieldVolumeParams& field = std::get<FieldVolumeParams>(scene.params);
+        ASSERT_TRUE(isCurl(field.noise));
+        EXPECT_EQ(std::get<CurlNoise>(field.noise).amplitude, 0.5);
+        EXPECT_EQ(field.frequency, 3.0);
+        EXPECT_EQ(field.fractal.maxOctaves, 5);
+        EXPECT_EQ(field.fractal.seed, 11u);
     }
     EXPECT_NEAR(metaValue<double>(*density, meta::kMaxSpeed), maxSpeed, 1e-12 * maxSpeed);
 
@@ -363,7 +364,7 @@ TEST_F(CliCurl, DefaultPotentialOmegaIsKolmogorovUnlessGiven) {
         const auto r = runCli("field --noise curl --res 8 --quiet" + args + " -o '" + out + "'");
         ASSERT_EQ(r.exitCode, 0) << r.err;
         const Scene scene = parseScene(metaValue<std::string>(*(*readAll(out))[0], meta::kParameters));
-        EXPECT_EQ(scene.field.noise.fractal.omega, omega) << args;
+        EXPECT_EQ(std::get<FieldVolumeParams>(scene.params).fractal.omega, omega) << args;
     }
     EXPECT_EQ(kCurlPotentialOmega, 0.4);
 }
@@ -389,16 +390,17 @@ TEST_F(CliCurl, RejectsWhatDoesNotApplyAndLeavesNoFile) {
 
 TEST_F(CurlField, SceneJsonRoundTripsCurl) {
     Scene scene;
-    scene.command = "field";
     scene.volume.output = "x.vdb";
-    scene.field.curl = true;
-    scene.field.amplitude = 0.125;
-    scene.field.noise.fractal.maxOctaves = 3;
+    FieldVolumeParams field;
+    field.noise = CurlNoise{0.125};
+    field.fractal.maxOctaves = 3;
+    scene.params = field;
     const Scene back = parseScene(sceneToJson(scene));
-    EXPECT_TRUE(back.field.curl);
-    EXPECT_EQ(back.field.amplitude, 0.125);
-    EXPECT_EQ(back.field.noise.fractal.maxOctaves, 3);
-    EXPECT_TRUE(std::isnan(back.field.low) && std::isnan(back.field.high));
+    const FieldVolumeParams& b = std::get<FieldVolumeParams>(back.params);
+    ASSERT_TRUE(isCurl(b.noise));
+    EXPECT_EQ(std::get<CurlNoise>(b.noise).amplitude, 0.125);
+    EXPECT_EQ(b.fractal.maxOctaves, 3);
+    EXPECT_TRUE(std::isnan(b.low) && std::isnan(b.high));
     EXPECT_EQ(sceneToJson(back), sceneToJson(scene));
     // amplitude is a curl key only; low/high do not apply to curl.
     EXPECT_THROW(parseScene(R"({"command":"field","field":{"noise":"fbm","amplitude":2}})"),

@@ -313,8 +313,8 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
     std::vector<FieldPtr> fields;
     for (NoiseType type : {NoiseType::FBm, NoiseType::Turbulence}) {
         FieldVolumeParams p;
-        p.noise.type = type;
-        p.noise.fractal.octaveBias = kGridOctaveBias;
+        p.noise = type;
+        p.fractal.octaveBias = kGridOctaveBias;
         p.low = type == NoiseType::FBm ? 0.25 : 0.55;
         p.high = p.low + 0.4;
         p.frequency = 3.0;

@@ -69,9 +69,9 @@ std::string makeTempDir()
 TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
 {
     FieldVolumeParams params;
-    params.noise.type = NoiseType::FBm;
-    params.noise.fractal.maxOctaves = 6;
-    params.noise.fractal.octaveBias = kGridOctaveBias;
+    params.noise = NoiseType::FBm;
+    params.fractal.maxOctaves = 6;
+    params.fractal.octaveBias = kGridOctaveBias;
     params.frequency = 3.0;
     const FieldPtr field = makeNoiseVolumeField(params);
     const SamplerSettings s = unitCube(48);
@@ -89,7 +89,7 @@ TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
         ASSERT_EQ(*it, float(field->evaluate(p, s.voxelSize)));
         // ...which is the `sample` point API (float kernel) mapped from [-0.6, 0.6] to [0, 1].
         double v;
-        evaluate(params.noise, p * params.frequency, glm::dvec3(s.voxelSize * params.frequency, 0, 0),
+        evaluate(noiseSpec(params), p * params.frequency, glm::dvec3(s.voxelSize * params.frequency, 0, 0),
                  glm::dvec3(0.0), Precision::Float, &v);
         const double expected = std::clamp((v + 0.6) / 1.2, 0.0, 1.0);
         maxErr = std::max(maxErr, std::fabs(double(*it) - expected));
@@ -135,11 +135,11 @@ TEST_F(SamplerTest, BitIdenticalForOneAndTwoThreads)
 TEST_F(SamplerTest, HalvingTheVoxelSizeAddsOneOctave)
 {
     FieldVolumeParams params;
-    params.noise.type = NoiseType::FBm;
-    params.noise.fractal.maxOctaves = 8;
+    params.noise = NoiseType::FBm;
+    params.fractal.maxOctaves = 8;
     params.frequency = 4.0;
     for (double bias : {0.0, kGridOctaveBias}) {
-        params.noise.fractal.octaveBias = bias;
+        params.fractal.octaveBias = bias;
         const FieldPtr field = makeNoiseVolumeField(params);
         double previous = -1;
         std::printf("bias %.1f:", bias);
@@ -159,7 +159,7 @@ TEST_F(SamplerTest, HalvingTheVoxelSizeAddsOneOctave)
         EXPECT_EQ(field->octavesUsed(2.0 / params.frequency), 0.0);
     }
     // Such a grid is exactly the mean (FBm 0 → density 0.5): every voxel the same.
-    params.noise.fractal.octaveBias = 0;
+    params.fractal.octaveBias = 0;
     SamplerSettings coarse = unitCube(8);  // voxel 1/8 → footprint 0.5 at frequency 4
     SamplerStats stats;
     const auto grid = sampleField(*makeNoiseVolumeField(params), coarse, &stats);
@@ -172,7 +172,7 @@ TEST_F(SamplerTest, HalvingTheVoxelSizeAddsOneOctave)
 TEST_F(SamplerTest, LeavesTheBoundCallsEmptyAreEmpty)
 {
     // Evaluate every leaf of the domain densely and compare with what the bound claimed.
-    for (const char* shape : {"sphere", "box", "cumulus"}) {
+    for (const CloudShape shape : {CloudShape::Sphere, CloudShape::Box, CloudShape::Cumulus}) {
         CloudParams cloud;
         cloud.shape = shape;
         const FieldPtr field = makeCloudField(cloud);
@@ -195,10 +195,10 @@ TEST_F(SamplerTest, LeavesTheBoundCallsEmptyAreEmpty)
                         for (double v : values) wrong += v > s.cutoff;
                     }
                 }
-        std::printf("%s: %d of %d leaves bounded empty; %d values outside their bound\n", shape,
+        std::printf("%s: %d of %d leaves bounded empty; %d values outside their bound\n", paramName(shape),
                     claimedEmpty, (res / 8) * (res / 8) * (res / 8), wrong);
-        EXPECT_EQ(wrong, 0) << shape;
-        EXPECT_GT(claimedEmpty, 100) << shape;
+        EXPECT_EQ(wrong, 0) << paramName(shape);
+        EXPECT_GT(claimedEmpty, 100) << paramName(shape);
     }
 }
 
@@ -260,7 +260,7 @@ TEST_F(SamplerTest, InterruptingLeavesNoFile)
 {
     const std::string dir = makeTempDir();
     Scene scene;
-    scene.command = "cloud";
+    scene.params = CloudParams{};
     scene.volume.output = dir + "/cloud.vdb";
     scene.volume.res = 96;
     CancelAfter cancel(2);
@@ -278,7 +278,7 @@ TEST_F(SamplerTest, MemoryEstimateOverTheLimitIsRefusedBeforeAllocating)
 {
     const std::string dir = makeTempDir();
     Scene scene;
-    scene.command = "field";
+    scene.params = FieldVolumeParams{};
     scene.volume.output = dir + "/field.vdb";
     scene.volume.res = 512;
     scene.volume.maxMemoryGiB = 0.01;  // a dense 512³ float grid needs ~0.55 GiB
@@ -331,7 +331,8 @@ TEST(SceneDefaults, FieldOctaveBiasIsTheNoisesGridDefaultUnlessGiven)
     // The bias search (bench/) found +1.5 best for FBm and +0.5 for turbulence; a scene without
     // octave_bias gets the same default as `vdbnoise field`, one with it keeps its value.
     const auto bias = [](const std::string& field) {
-        return parseScene("{\"command\": \"field\", \"field\": {" + field + "}}").field.noise.fractal.octaveBias;
+        const Scene s = parseScene("{\"command\": \"field\", \"field\": {" + field + "}}");
+        return std::get<FieldVolumeParams>(s.params).fractal.octaveBias;
     };
     EXPECT_EQ(bias("\"noise\": \"fbm\""), 1.5);
     EXPECT_EQ(bias("\"noise\": \"perlin\""), 1.5);
@@ -342,7 +343,8 @@ TEST(SceneDefaults, FieldOctaveBiasIsTheNoisesGridDefaultUnlessGiven)
     EXPECT_EQ(bias("\"noise\": \"fbm\", \"octave_bias\": -0.5"), -0.5);
     // Curl's potential defaults to the Kolmogorov-like ω (Curl.h); a given ω is kept.
     const auto omega = [](const std::string& field) {
-        return parseScene("{\"command\": \"field\", \"field\": {" + field + "}}").field.noise.fractal.omega;
+        const Scene s = parseScene("{\"command\": \"field\", \"field\": {" + field + "}}");
+        return std::get<FieldVolumeParams>(s.params).fractal.omega;
     };
     EXPECT_EQ(omega("\"noise\": \"curl\""), kCurlPotentialOmega);
     EXPECT_EQ(omega("\"noise\": \"curl\", \"omega\": 0.5"), 0.5);

@@ -317,8 +317,9 @@ TEST(StressFractal, FootprintsAndOctaveCountsFollowTheClampRule)
     EXPECT_THROW(validate(spec), ValueError);
     spec.fractal.maxOctaves = 1000000;
     EXPECT_NO_THROW(validate(spec));
-    Scene scene;
-    scene.cloud.octaves = 1000000;
+    CloudParams cloud;
+    cloud.fractal.maxOctaves = 1000000;
+    const Scene scene{{}, cloud};
     EXPECT_THROW(validate(scene), ValueError);
 }
 
@@ -344,8 +345,9 @@ TEST(StressFractal, OmegaOutsideZeroOneIsRejected)
         EXPECT_EQ(accepted, valid) << omega;
         if (!accepted) {
             EXPECT_THROW(noiseField(spec, 4.0), ValueError);
-            Scene scene;
-            scene.cloud.omega = omega;
+            CloudParams cloud;
+            cloud.fractal.omega = omega;
+            const Scene scene{{}, cloud};
             EXPECT_THROW(validate(scene), ValueError);
             std::printf("%-12.17g %-9s\n", omega, "rejected");
             continue;

@@ -237,7 +237,7 @@ void checkMemoryEstimate(uint64_t estimate, const SamplerSettings& s)
     const uint64_t limit = s.maxMemoryBytes ? s.maxMemoryBytes : defaultMemoryLimit();
     if (estimate > limit) {
         throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " + gib(limit) +
-                         " (lower --res or raise --max-memory)");
+                         " (use fewer voxels or raise the limit)");
     }
 }
 

@@ -3,14 +3,17 @@
 /// @file Scene.h
 /// @brief The volumes the CLI makes — a cloud, a marble block, a single noise field — as plain
 ///        parameter structs, their JSON form (`vdbnoise run SCENE.json`, and the metadata that
-///        lets any output be regenerated), and the function that samples and writes them.
+///        lets any output be regenerated; docs/CLI.md, "Scene files"), and the function that
+///        samples and writes them.
 
 #include "vdbnoise/field/Field.h"
+#include "vdbnoise/scene/Params.h"
 #include "vdbnoise/vdb/Settings.h"
 
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <variant>
 
 namespace vdbnoise {
 
@@ -32,21 +35,30 @@ struct VolumeSettings {
     bool half = false;
 };
 
+/// The kinds of volume a scene describes, in the order of Scene::params' alternatives (room for
+/// more, e.g. a cloudscape of many clouds).
+enum class VolumeKind { Cloud, Marble, Field };
+
+/// The shape mask of a cloud. A mesh or VDB-file shape is planned (it will add a path parameter
+/// beside CloudParams::shape); none is implemented.
+enum class CloudShape {
+    Sphere,   ///< one sphere
+    Box,      ///< a rounded box
+    Cumulus,  ///< a few spheres on a flat base
+};
+
 /// A cumulus-like cloud after Schneider & Vos, "The Real-Time Volumetric Cloudscapes of Horizon
-/// Zero Dawn" (SIGGRAPH 2015): Perlin-Worley base, shape × height gradient, coverage, erosion.
+/// Zero Dawn" (SIGGRAPH 2015): Perlin-Worley base, shape × height gradient, coverage, erosion
+/// (docs/NOISE.md, "Clouds").
 struct CloudParams {
-    /// Shape mask: "sphere", "box" or "cumulus" (a few spheres on a flat base).
-    std::string shape = "cumulus";
-    /// Seed of every noise in the cloud.
-    uint32_t seed = 0;
-    /// Most octaves of the base FBm (the voxel size may allow fewer).
-    int octaves = 8;
+    /// Shape mask.
+    CloudShape shape = CloudShape::Cumulus;
+    /// The base FBm: ω, most octaves (the voxel size may allow fewer), octaves added to pbrt's
+    /// count −1 − log2(footprint), and the seed of every noise in the cloud (compat is not
+    /// used: clouds follow Compat::Default).
+    FractalParams fractal{0.5, 8, kGridOctaveBias, 0, Compat::Default};
     /// Base noise frequency: noise cells per world unit.
     double frequency = 4.0;
-    /// FBm weight ratio ω.
-    double omega = 0.5;
-    /// Octaves added to pbrt's count −1 − log2(footprint).
-    double octaveBias = kGridOctaveBias;
     /// Fraction of the shape that is filled, in [0, 1].
     double coverage = 0.8;
     /// Strength of the Worley detail eroding the edges, in [0, 1).
@@ -63,48 +75,188 @@ struct MarbleVolumeParams {
     double scale = 1.0;
     /// Marble's variation.
     double variation = 0.2;
-    /// FBm octaves (maximum).
-    int octaves = 8;
-    /// FBm ω.
-    double omega = 0.5;
+    /// The marble's FBm: ω, most octaves and seed (octave bias and compat are not used: pbrt's
+    /// rule, Compat::Default).
+    FractalParams fractal{};
     /// Noise cells per world unit.
     double frequency = 10.0;
-    /// Seed.
-    uint32_t seed = 0;
 };
 
-/// One noise sampled over the unit cube and mapped linearly from [low, high] to density [0, 1].
+/// Curl noise (noise/Curl.h): a divergence-free velocity field, the curl of a vector potential
+/// of three FBm noises. It has three components, so it is a field noise but not a NoiseType.
+struct CurlNoise {
+    /// Scale of the potential; velocity = amplitude·frequency·curlNoise, in world units per unit
+    /// time.
+    double amplitude = 1.0;
+};
+
+/// The noise of a field volume: one of the scalar noises, or curl noise.
+using FieldNoise = std::variant<NoiseType, CurlNoise>;
+
+/// True for curl noise.
+inline bool isCurl(const FieldNoise& noise) { return std::holds_alternative<CurlNoise>(noise); }
+
+/// One noise sampled over the unit cube and mapped linearly from [low, high] to density [0, 1];
+/// or, for curl noise, a Vec3SGrid `velocity` from curlVelocityField over the potential FBm
+/// `fractal`, and `density` = |v| / max |v| (low and high must stay NaN).
 struct FieldVolumeParams {
-    /// The noise (type, octaves, omega, bias, seed, Worley settings, marble scale/variation).
-    NoiseSpec noise{};
+    /// The noise.
+    FieldNoise noise = NoiseType::FBm;
+    /// Octaves, ω, octave bias, seed (Worley's too) and compatibility (curl: of the potential).
+    /// Scene files and `vdbnoise field` resolve the bias and curl's ω with applyFieldDefaults.
+    FractalParams fractal{};
+    /// Marble's scale.
+    double scale = 1.0;
+    /// Marble's variation.
+    double variation = 0.2;
+    /// Worley's density, metric and feature (its seed is fractal.seed).
+    WorleyParams worley{};
     /// Noise cells per world unit.
     double frequency = 4.0;
     /// Noise value mapped to density 0 (NaN: the noise's natural lower end).
     double low = std::numeric_limits<double>::quiet_NaN();
     /// Noise value mapped to density 1 (NaN: the natural upper end).
     double high = std::numeric_limits<double>::quiet_NaN();
-    /// Curl noise (noise "curl") instead of noise.type: a Vec3SGrid `velocity` from
-    /// curlVelocityField over the potential FBm noise.fractal, and `density` = |v| / max |v|
-    /// (low and high must stay NaN).
-    bool curl = false;
-    /// Curl only: scale of the potential; velocity = amplitude·frequency·curlNoise, in world
-    /// units per unit time.
-    double amplitude = 1.0;
 };
+
+/// The scalar noise of a field (curl: its potential, FBm) with the field's parameters.
+NoiseSpec noiseSpec(const FieldVolumeParams& params);
+
+/// The natural range of a noise, mapped to density [0, 1] when a field gives no low or high.
+Interval naturalRange(NoiseType type);
+
+/// The parameters of one volume, by kind.
+using VolumeParams = std::variant<CloudParams, MarbleVolumeParams, FieldVolumeParams>;
 
 /// A complete, resolved description of one output file.
 struct Scene {
-    /// "cloud", "marble" or "field".
-    std::string command = "cloud";
     /// Grid and file settings.
     VolumeSettings volume{};
-    /// Used when command is "cloud".
-    CloudParams cloud{};
-    /// Used when command is "marble".
-    MarbleVolumeParams marble{};
-    /// Used when command is "field".
-    FieldVolumeParams field{};
+    /// The volume's parameters; their alternative is the volume's kind.
+    VolumeParams params{};
+
+    VolumeKind kind() const { return VolumeKind(params.index()); }
 };
+
+/// The name of a volume kind in scene files ("command") and on the command line: "cloud",
+/// "marble", "field".
+const char* volumeKindName(VolumeKind kind);
+
+/// Names of the choices of named parameters, as scene files and the CLI write them.
+const char* paramName(CloudShape shape);
+const char* paramName(Compression compression);
+const char* paramName(Compat compat);
+const char* paramName(NoiseType type);
+const char* paramName(WorleyFeature feature);
+const char* paramName(WorleyMetric metric);
+const char* paramName(const FieldNoise& noise);
+
+/// Parses a name from paramName into value; throws ValueError listing the valid names.
+void parseParam(const std::string& name, CloudShape& value);
+void parseParam(const std::string& name, Compression& value);
+void parseParam(const std::string& name, Compat& value);
+void parseParam(const std::string& name, NoiseType& value);
+void parseParam(const std::string& name, WorleyFeature& value);
+void parseParam(const std::string& name, WorleyMetric& value);
+void parseParam(const std::string& name, FieldNoise& value);
+
+// -------------------------------------------------------------------------------------------------
+// The parameter tables. visitParams(params, v) calls v(const ParamInfo&, member&) once for each
+// parameter, in the order the CLI lists them; members are double, int, uint32_t (seeds), bool,
+// std::string or a named type above. Adding a parameter is one line here.
+
+/// Grid and file settings.
+template <typename V>
+void visitParams(VolumeSettings& s, V&& v)
+{
+    v(ParamInfo{"output", {}, "output .vdb file", "-o,--output"}, s.output);
+    v(ParamInfo{"res", ParamRange::closed(1, 65536), "voxels per axis over the unit cube, 1..65536"}, s.res);
+    // `vdbnoise field` offers --voxel-size; validate() checks it against kMinVoxelSize.
+    v(ParamInfo{"voxel_size", {}, "voxel size (0: 1/res)", ""}, s.voxelSize);
+    v(ParamInfo{"threads", ParamRange::closed(0, 4096), "worker threads (0: all cores)", nullptr, false},
+      s.threads);
+    v(ParamInfo{"half", {}, "store floats as 16-bit halves"}, s.half);
+    v(ParamInfo{"compression", {}, "none|blosc|zip"}, s.compression);
+    v(ParamInfo{"max_memory_gib", ParamRange::nonNegative(),
+                "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)", "--max-memory"},
+      s.maxMemoryGiB);
+}
+
+template <typename V>
+void visitParams(CloudParams& p, V&& v)
+{
+    v(ParamInfo{"shape", {}, "sphere|box|cumulus"}, p.shape);
+    v(ParamInfo{"seed", {}, "seed of every noise in the cloud"}, p.fractal.seed);
+    v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
+                "most FBm octaves (the voxel size may allow fewer)"},
+      p.fractal.maxOctaves);
+    v(ParamInfo{"frequency", ParamRange::positive(), "base noise cells per unit"}, p.frequency);
+    v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
+    v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count"}, p.fractal.octaveBias);
+    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "filled fraction of the shape, 0..1"}, p.coverage);
+    v(ParamInfo{"erosion", ParamRange::halfOpen(0, 1), "Worley erosion of the edges, 0..1"}, p.erosion);
+    v(ParamInfo{"detail_frequency", ParamRange::positive(), "erosion detail cells per unit"},
+      p.detailFrequency);
+    v(ParamInfo{"density", ParamRange::positive(), "density gain before clamping to [0, 1]"}, p.density);
+}
+
+template <typename V>
+void visitParams(MarbleVolumeParams& p, V&& v)
+{
+    v(ParamInfo{"scale", ParamRange::positive(), "marble scale"}, p.scale);
+    v(ParamInfo{"variation", ParamRange::finite(), "marble variation"}, p.variation);
+    v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit), "most FBm octaves"}, p.fractal.maxOctaves);
+    v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
+    v(ParamInfo{"frequency", ParamRange::positive(), "noise cells per unit"}, p.frequency);
+    v(ParamInfo{"seed", {}, "seed"}, p.fractal.seed);
+}
+
+/// The noise parameters `vdbnoise sample` and `vdbnoise field` share (after the noise itself).
+template <typename V>
+void visitNoiseParams(FractalParams& f, double& scale, double& variation, WorleyParams& w, V&& v)
+{
+    v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
+                "most octaves (the footprint may allow fewer); at most 64"},
+      f.maxOctaves);
+    v(ParamInfo{"omega", ParamRange::closed(0, 1), "weight ratio between octaves, in [0, 1]"}, f.omega);
+    v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count -1-log2(len)"},
+      f.octaveBias);
+    v(ParamInfo{"seed", {}, "seed (0 is pbrt's noise)"}, f.seed);
+    v(ParamInfo{"scale", ParamRange::positive(), "marble: scale"}, scale);
+    v(ParamInfo{"variation", ParamRange::finite(), "marble: variation"}, variation);
+    v(ParamInfo{"compat", {}, "default|pbrt (pbrt: its Log2, float literals and turbulence)"}, f.compat);
+    v(ParamInfo{"feature", {}, "worley: F1|F2|F3|F4|F2-F1"}, w.feature);
+    v(ParamInfo{"metric", {}, "worley: euclidean|manhattan|chebyshev"}, w.metric);
+    v(ParamInfo{"density", ParamRange::closed(kWorleyMinDensity, kWorleyMaxDensity),
+                "worley: mean feature points per unit cube, in [0.01, 64]"},
+      w.density);
+}
+
+/// Curl noise's amplitude: read and written only for curl noise.
+inline constexpr ParamInfo kCurlAmplitudeParam{
+    "amplitude", ParamRange::finite(),
+    "curl: potential scale; velocity = amplitude*frequency*curl (world units per second)"};
+
+/// A field volume. The mapping `low`, `high` and curl's amplitude are visited by
+/// visitMappingParams, since they depend on the noise.
+template <typename V>
+void visitParams(FieldVolumeParams& p, V&& v)
+{
+    v(ParamInfo{"noise", {}, "perlin|fbm|turbulence|windy|wrinkled|dots|dots3d|marble|worley|curl"},
+      p.noise);
+    visitNoiseParams(p.fractal, p.scale, p.variation, p.worley, v);
+    v(ParamInfo{"frequency", ParamRange::positive(), "noise cells per unit"}, p.frequency);
+}
+
+/// The parameters of a field that apply to its noise only: curl's amplitude, or the mapping of
+/// other noises to density (NaN: the natural range; not in a ParamRange, checked by validate()).
+template <typename V>
+void visitMappingParams(FieldVolumeParams& p, V&& v)
+{
+    if (CurlNoise* curl = std::get_if<CurlNoise>(&p.noise)) v(kCurlAmplitudeParam, curl->amplitude);
+    v(ParamInfo{"low", {}, "noise value mapped to density 0 (default: per noise)"}, p.low);
+    v(ParamInfo{"high", {}, "noise value mapped to density 1 (default: per noise)"}, p.high);
+}
 
 /// Parses a scene from JSON text, strictly: unknown keys, wrong types and bad values throw
 /// ValueError naming the key ("scene: 'cloud.coverage' must be a number").
@@ -119,7 +271,8 @@ void applyFieldDefaults(FieldVolumeParams& params, bool biasGiven, bool omegaGiv
 /// The thread count is left out: it does not change the result, and files must not depend on it.
 std::string sceneToJson(const Scene& scene);
 
-/// Checks every value of a scene; throws ValueError naming the first bad one.
+/// Checks every value of a scene; throws ValueError naming the first bad one (ParamError for a
+/// value outside its parameter's range).
 void validate(const Scene& scene);
 
 /// The density field of a cloud.
@@ -133,8 +286,10 @@ struct SceneResult {
     SamplerStats density;  ///< statistics of the density grid
 };
 
-/// Samples the scene and writes its file atomically. Throws ValueError, openvdb::IoError,
-/// Cancelled (no file is left behind in any of these cases).
+/// Samples the scene and writes its file atomically, in a task arena of volume.threads threads
+/// (0: all cores; the result is the same for any count, see docs/NOISE.md, "Sampling into sparse
+/// grids"). Throws ValueError, openvdb::IoError, Cancelled (no file is left behind in any of
+/// these cases).
 SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interrupter = nullptr);
 
 }  // namespace vdbnoise
