@@ -89,14 +89,15 @@ std::string tempDir()
 Scene cliScene(int res, const std::string& output)
 {
     Scene scene;
-    scene.command = "field";
     scene.volume.res = res;
     scene.volume.compression = Compression::None;
     scene.volume.output = output;
-    scene.field.frequency = 2.0;
-    scene.field.noise.type = NoiseType::FBm;
-    scene.field.noise.fractal.maxOctaves = 6;
-    applyFieldDefaults(scene.field, false, false);  // the bias the CLI gives FBm
+    FieldVolumeParams field;
+    field.frequency = 2.0;
+    field.noise = NoiseType::FBm;
+    field.fractal.maxOctaves = 6;
+    applyFieldDefaults(field, false, false);  // the bias the CLI gives FBm
+    scene.params = field;
     return scene;
 }
 
@@ -105,10 +106,10 @@ Scene cliScene(int res, const std::string& output)
 double naiveFieldSeconds(int res)
 {
     const Scene scene = cliScene(res, "unused.vdb");
-    const FieldPtr field = makeNoiseVolumeField(scene.field);
+    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
     const double h = 1.0 / res;
     const double n = field->octavesUsed(h);
-    const FractalParams fp = scene.field.noise.fractal;
+    const FractalParams fp = std::get<FieldVolumeParams>(scene.params).fractal;
     const double naiveStart = now();
     {
         std::vector<float> values(size_t(res) * res * res);
@@ -213,7 +214,7 @@ int cliChild(int res, const std::string& dir)
     vdbnoise::cli::tuneHeapForVolumes();  // as cli/main.cc does (VDBNOISE_HEAP_TUNING=0: off)
     openvdb::initialize();
     const Scene scene = cliScene(res, dir + "/child.vdb");
-    const FieldPtr field = makeNoiseVolumeField(scene.field);
+    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
     SamplerSettings settings;
     settings.voxelSize = 1.0 / res;
     settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));

@@ -80,8 +80,8 @@ void runSparse(const Options& o)
     // --high 0.8`: density where FBm exceeds 0.25): most leaves end below the threshold after a
     // few octaves.
     FieldVolumeParams thresholded;
-    thresholded.noise.type = NoiseType::FBm;
-    thresholded.noise.fractal.maxOctaves = 8;
+    thresholded.noise = NoiseType::FBm;
+    thresholded.fractal.maxOctaves = 8;
     thresholded.low = 0.25;
     thresholded.high = 0.8;
     applyFieldDefaults(thresholded, false, false);

@@ -287,7 +287,7 @@ TEST_F(DocExamples, RunningAScene)
     vdbnoise::Scene scene;                            // the default cloud (cumulus, 128³)
     scene.volume.output = "cloud.vdb";
     scene.volume.res = 64;
-    scene.cloud.coverage = 0.7;
+    std::get<vdbnoise::CloudParams>(scene.params).coverage = 0.7;
     vdbnoise::SceneResult r = vdbnoise::runScene(scene);  // as `vdbnoise cloud --res 64
                                                           //    --coverage 0.7 -o cloud.vdb`
     // Scene files: runScene(parseScene(json)) is `vdbnoise run`; sceneToJson(scene) is the JSON
