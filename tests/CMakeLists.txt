@@ -134,6 +134,26 @@ if(TARGET vdbnoise_cli)
   endif()
 endif()
 
+# As an artist first sees them: the default cloud and marble, imported with Blender's defaults (no
+# material, density 1) and lit by a sun, render an opaque core (alpha >= 0.9 over at least half
+# of the silhouette) with translucent edges; the marble's veins through the default material.
+if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
+  add_test(NAME Blender.WriteDefaults
+           COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet -o '${blender_dir}/default_cloud.vdb' && '$<TARGET_FILE:vdbnoise_cli>' marble --quiet -o '${blender_dir}/default_marble.vdb'")
+  set_tests_properties(Blender.WriteDefaults PROPERTIES FIXTURES_SETUP blender_defaults LABELS blender)
+  foreach(volume cloud marble)
+    add_test(NAME Blender.Default.${volume}
+             COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                     -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
+                     "${blender_dir}/default_${volume}.vdb" "${blender_dir}/default_${volume}.png"
+                     --res 96 --samples 8 --min-opaque 0.5 --max-opaque 0.985)
+    set_tests_properties(Blender.Default.${volume} PROPERTIES
+      FIXTURES_REQUIRED blender_defaults LABELS blender TIMEOUT 600
+      PASS_REGULAR_EXPRESSION "render_default: OK"
+      FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
+  endforeach()
+endif()
+
 # Curl noise through the sampler and `field --noise curl` (issue 5).
 vdbnoise_add_test(TestCurlField SOURCES TestCurlField.cc LABELS unit cli)
 # Blender loads the curl file's `velocity` grid (the name it looks for) and renders its density.

@@ -80,6 +80,8 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
     FieldPtr density;
     if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) density = makeCloudField(*cloud);
     else if (field && !curl) density = makeNoiseVolumeField(*field);
+    else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
+        density = makeMarbleDensityField(*m);
     else density = constantField(1.0);
 
     openvdb::FloatGrid::Ptr grid = sampleField(*density, settings, &stats);
@@ -101,6 +103,25 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
         grids.push_back(c);
     }
     return grids;
+}
+
+/// Scales the unit-cube grids to the scene's world size: the transform (voxel size and origin),
+/// and velocities, which are lengths per second. The voxels keep their values and topology.
+void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings, double size)
+{
+    if (size == 1.0) return;
+    SamplerSettings world = settings;
+    world.voxelSize = settings.voxelSize * size;
+    world.origin = settings.origin * size;
+    for (const auto& g : grids) {
+        g->setTransform(samplerTransform(world));
+        if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
+            if (v->getName() != "velocity") continue;
+            for (auto leaf = v->tree().beginLeaf(); leaf; ++leaf) {
+                for (auto it = leaf->beginValueOn(); it; ++it) it.setValue(*it * float(size));
+            }
+        }
+    }
 }
 
 /// The seed recorded in a scene's metadata.
@@ -125,6 +146,7 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
 
     SceneResult result;
     const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density);
+    scaleToWorld(grids, settings, worldSize(scene));
     const std::string parameters = sceneToJson(scene);
     for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
     // A cancel that arrived after sampling still leaves no file.

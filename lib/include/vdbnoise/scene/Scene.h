@@ -34,8 +34,11 @@ struct VolumeSettings {
     std::string output;
     /// Voxels per axis over the unit cube [0, 1]³ (voxel size 1/res unless voxelSize is set).
     int res = 128;
-    /// Voxel size in world units (0: 1/res). The domain stays the unit cube.
+    /// Voxel size in domain units (0: 1/res). The domain stays the unit cube.
     double voxelSize = 0.0;
+    /// World extent of the domain in metres (Blender's 1 unit = 1 m): the grid transform scales the
+    /// unit cube by it (0: the kind's default, defaultWorldSize).
+    double size = 0.0;
     /// Worker threads (0: all cores).
     int threads = 0;
     /// Memory limit in GiB for the estimate checked before allocation (0: 80% of RAM).
@@ -58,29 +61,44 @@ enum class CloudShape {
     Cumulus,  ///< a few spheres on a flat base
 };
 
-/// A cumulus-like cloud after Schneider & Vos, "The Real-Time Volumetric Cloudscapes of Horizon
-/// Zero Dawn" (SIGGRAPH 2015): Perlin-Worley base, shape × height gradient, coverage, erosion
-/// (docs/NOISE.md, "Clouds").
+/// A cumulus after Schneider & Vos, "The Real-Time Volumetric Cloudscapes of Horizon Zero Dawn"
+/// (SIGGRAPH 2015), baked: the shape's signed distance displaced by inverted-Worley billows at
+/// several scales and a low-frequency FBm, cut flat at the base, a sharp boundary around a
+/// saturated interior, and Worley erosion at the edges (docs/NOISE.md, "Clouds"). Lengths are in
+/// units of the domain (the unit cube); the world size (VolumeSettings::size) scales them.
 struct CloudParams {
     /// Shape mask.
     CloudShape shape = CloudShape::Cumulus;
-    /// The base FBm: ω, most octaves (the voxel size may allow fewer), octaves added to pbrt's
-    /// count −1 − log2(footprint), and the seed of every noise in the cloud (compat is not
-    /// used: clouds follow Compat::Default).
+    /// The large-scale FBm displacement: ω, most octaves (the voxel size may allow fewer),
+    /// octaves added to pbrt's count −1 − log2(footprint), and the seed of every noise in the
+    /// cloud (compat is not used: clouds follow Compat::Default).
     FractalParams fractal{0.5, 8, kGridOctaveBias, 0, Compat::Default};
-    /// Base noise frequency: noise cells per world unit.
-    double frequency = 4.0;
-    /// Fraction of the shape that is filled, in [0, 1].
+    /// Noise cells of the large-scale FBm per domain unit.
+    double frequency = 3.0;
+    /// Amplitude of the large-scale FBm displacement (domain units).
+    double warp = 0.03;
+    /// How much of the shape the cloud fills, in [0, 1]: scales every part of the shape
+    /// (0.8: as designed).
     double coverage = 0.8;
-    /// Strength of the Worley detail eroding the edges, in [0, 1).
-    double erosion = 0.45;
-    /// Frequency of the erosion detail.
-    double detailFrequency = 12.0;
-    /// Gain applied to the final density before clamping to [0, 1].
-    double density = 2.0;
+    /// Billows: amplitude of their displacement (domain units), cells of the largest ones per
+    /// domain unit, their number of scales and the weight ratio between scales.
+    double billow = 0.24;
+    double billowFrequency = 3.0;
+    int billowOctaves = 5;
+    double billowOmega = 0.65;
+    /// Width of the boundary over which density rises to full (domain units).
+    double edge = 0.006;
+    /// Strength of the Worley detail eroding the edges (wisps at the base), in [0, 1).
+    double erosion = 0.15;
+    /// Cells of the erosion detail per domain unit.
+    double detailFrequency = 30.0;
+    /// Density of the saturated interior: the extinction coefficient per metre there when a
+    /// renderer multiplies the grid by 1 (Blender's Principled Volume density 1).
+    double density = 1.0;
 };
 
-/// pbrt's marble over a solid block: density 1 inside, `color` from the marble spline.
+/// pbrt's marble over a solid block: `color` from the marble spline, and a density that is denser
+/// in the dark veins (density·(0.5 + 0.5·vein)), so the veins show even without a colour.
 struct MarbleVolumeParams {
     /// Marble's scale.
     double scale = 1.0;
@@ -89,8 +107,10 @@ struct MarbleVolumeParams {
     /// The marble's FBm: ω, most octaves and seed (octave bias and compat are not used: pbrt's
     /// rule, Compat::Default).
     FractalParams fractal{};
-    /// Noise cells per world unit.
+    /// Noise cells per domain unit.
     double frequency = 10.0;
+    /// Density of the veins (the extinction per metre at renderer density 1).
+    double density = 1.0;
 };
 
 /// Curl noise (noise/Curl.h): a divergence-free velocity field, the curl of a vector potential
@@ -184,6 +204,9 @@ void visitParams(VolumeSettings& s, V&& v)
     v(ParamInfo{"res", ParamRange::closed(1, 65536), "voxels per axis over the unit cube, 1..65536"}, s.res);
     // `vdbnoise field` offers --voxel-size; validate() checks it against kMinVoxelSize.
     v(ParamInfo{"voxel_size", {}, "voxel size (0: 1/res)", ""}, s.voxelSize);
+    v(ParamInfo{"size", ParamRange::nonNegative(),
+                "world extent in metres (0: cloud 30, marble 6, field 1)"},
+      s.size);
     v(ParamInfo{"threads", ParamRange::closed(0, 4096), "worker threads (0: all cores)", nullptr, false},
       s.threads);
     v(ParamInfo{"half", {}, "store floats as 16-bit halves"}, s.half);
@@ -201,14 +224,24 @@ void visitParams(CloudParams& p, V&& v)
     v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
                 "most FBm octaves (the voxel size may allow fewer)"},
       p.fractal.maxOctaves);
-    v(ParamInfo{"frequency", ParamRange::positive(), "base noise cells per unit"}, p.frequency);
+    v(ParamInfo{"frequency", ParamRange::positive(), "large-scale FBm cells per unit"}, p.frequency);
     v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
     v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count"}, p.fractal.octaveBias);
-    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "filled fraction of the shape, 0..1"}, p.coverage);
+    v(ParamInfo{"warp", ParamRange::nonNegative(), "large-scale FBm displacement, domain units"}, p.warp);
+    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the shape is filled, 0..1"}, p.coverage);
+    v(ParamInfo{"billow", ParamRange::nonNegative(), "billow displacement, domain units"}, p.billow);
+    v(ParamInfo{"billow_frequency", ParamRange::positive(), "cells of the largest billows per unit"},
+      p.billowFrequency);
+    v(ParamInfo{"billow_octaves", ParamRange::closed(1, 8), "scales of billows, 1..8"}, p.billowOctaves);
+    v(ParamInfo{"billow_omega", ParamRange::closed(0, 1), "weight ratio between billow scales"},
+      p.billowOmega);
+    v(ParamInfo{"edge", ParamRange::positive(), "boundary width, domain units"}, p.edge);
     v(ParamInfo{"erosion", ParamRange::halfOpen(0, 1), "Worley erosion of the edges, 0..1"}, p.erosion);
     v(ParamInfo{"detail_frequency", ParamRange::positive(), "erosion detail cells per unit"},
       p.detailFrequency);
-    v(ParamInfo{"density", ParamRange::positive(), "density gain before clamping to [0, 1]"}, p.density);
+    v(ParamInfo{"density", ParamRange::positive(),
+                "interior density: extinction per metre at renderer density 1"},
+      p.density);
 }
 
 template <typename V>
@@ -220,6 +253,7 @@ void visitParams(MarbleVolumeParams& p, V&& v)
     v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
     v(ParamInfo{"frequency", ParamRange::positive(), "noise cells per unit"}, p.frequency);
     v(ParamInfo{"seed", {}, "seed"}, p.fractal.seed);
+    v(ParamInfo{"density", ParamRange::positive(), "vein density: extinction per metre"}, p.density);
 }
 
 /// The noise parameters `vdbnoise sample` and `vdbnoise field` share (after the noise itself).
@@ -286,8 +320,17 @@ std::string sceneToJson(const Scene& scene);
 /// value outside its parameter's range).
 void validate(const Scene& scene);
 
-/// The density field of a cloud.
+/// The density field of a cloud, over the unit cube.
 FieldPtr makeCloudField(const CloudParams& params);
+
+/// The density field of a marble block, over the unit cube.
+FieldPtr makeMarbleDensityField(const MarbleVolumeParams& params);
+
+/// The world extent of a scene's domain in metres: volume.size, or the kind's default when 0
+/// (a cloud 30 m: optically thick like a real cumulus at density 1 per metre; a marble block
+/// 6 m; a field the unit cube, 1).
+double defaultWorldSize(VolumeKind kind);
+double worldSize(const Scene& scene);
 
 /// The density field of a noise volume, mapped to [0, 1].
 FieldPtr makeNoiseVolumeField(const FieldVolumeParams& params);
