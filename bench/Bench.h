@@ -75,7 +75,7 @@ struct Options {
     bool quick = false;
     std::string out = "bench/results";
     std::string cli;
-    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse"};
+    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse", "cloud"};
 };
 
 /// VDB leaves covering [0, res)³ in index space, allocated and touched beforehand, for the
@@ -166,5 +166,8 @@ void runCli(const Options& o, const char* self);
 int cliChild(int res, const std::string& dir);
 void runPareto(const Options& o, bool pareto, bool bias);
 void runSparse(const Options& o);
+
+/// Section "cloud": the default cloud's density histogram, boundary width and cost per --res.
+void runCloud(const Options& o);
 
 }  // namespace vdbnoise::bench

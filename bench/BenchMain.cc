@@ -6,6 +6,8 @@
 //            FBm-6 and Worley F1 at two frequencies (many and few voxels per lattice cell), each
 //            with the ratio to a naive scalar loop (the point API per voxel into memory) run in
 //            this process, for every instruction set               -> kernels.csv
+//   cloud    the default cloud's density histogram and boundary width in voxels, and its cost
+//            (time, active voxels, tiles) per --res                      -> cloud.csv
 //   cli      `vdbnoise field --noise fbm --octaves 6 --res 256 --frequency 2 --compression none`:
 //            wall time of the real binary against a naive scalar loop computing the same values
 //            into memory, with noise, tree building, page faults and file writing measured
@@ -61,7 +63,7 @@ int main(int argc, char** argv)
             for (std::string s; std::getline(ss, s, ',');) o.sections.insert(s);
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections kernels,cli,pareto,bias,sparse]\n",
+                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections kernels,cli,pareto,bias,sparse,cloud]\n",
                          argv[0]);
             return 2;
         }
@@ -86,6 +88,7 @@ int main(int argc, char** argv)
             runPareto(o, o.sections.count("pareto") > 0, o.sections.count("bias") > 0);
         }
         if (o.sections.count("sparse")) runSparse(o);
+        if (o.sections.count("cloud")) runCloud(o);
         std::printf("\nvdbnoise_bench: done in %.1f s; CSVs in %s\n", now() - t0, o.out.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vdbnoise_bench: error: %s\n", e.what());

@@ -11,12 +11,27 @@ trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$out"
 "$vdbnoise" cloud -o "$tmp/cloud.vdb" --quiet
 "$vdbnoise" marble -o "$tmp/marble.vdb" --quiet
+# As an artist first sees them: Blender's import, its default material (density 1), a sun and a
+# sky (tests/blender/render_default.py), over the sky colour. BEFORE=<an older vdbnoise> adds the
+# previous default cloud beside it.
 render() {
-  blender -b --factory-startup --python-exit-code 1 -P "$here/../tests/blender/render_check.py" -- \
-    "$1" "$2" --res 360 --samples 64 "${@:3}" | grep '^render_check:'
+  blender -b --factory-startup --python-exit-code 1 -P "$here/../tests/blender/render_default.py" -- \
+    "$1" "$2" --res 360 --samples 48 "${@:3}" | grep '^render_default:'
 }
-render "$tmp/cloud.vdb" "$out/cloud.png" --density-scale 12
-render "$tmp/marble.vdb" "$out/marble.png" --require density color --density-scale 60
+"$vdbnoise" cloud -o "$tmp/cloud256.vdb" --res 256 --quiet
+render "$tmp/cloud256.vdb" "$tmp/cloud_b0.png" --bounces 0
+render "$tmp/cloud256.vdb" "$tmp/cloud_b4.png" --bounces 4
+render "$tmp/marble.vdb" "$tmp/marble_default.png"
+render "$tmp/marble.vdb" "$tmp/marble_color.png" --color
+panels=("$tmp/cloud_b0.png" "default cloud, 0 bounces" "$tmp/cloud_b4.png" "default cloud, 4 bounces")
+if [[ -n "${BEFORE:-}" ]]; then
+  "$BEFORE" cloud -o "$tmp/before.vdb" --res 256 --quiet
+  render "$tmp/before.vdb" "$tmp/before_b4.png" --bounces 4
+  panels=("$tmp/before_b4.png" "previous default cloud, 4 bounces" "${panels[@]}")
+fi
+/usr/bin/python3 "$here/sky_panels.py" "$out/cloud.png" "${panels[@]}"
+/usr/bin/python3 "$here/sky_panels.py" "$out/marble.png" "$tmp/marble_default.png" \
+  "marble, Blender's default material" "$tmp/marble_color.png" "marble, color attribute wired"
 "$vdbnoise" slice "$tmp/cloud.vdb" -o "$tmp/cloud_slice.exr" --axis y --png
 cp "$tmp/cloud_slice.png" "$out/cloud_slice.png"
 # Curl noise: a z slice of its normalised speed (the density grid), defaults at res 256.

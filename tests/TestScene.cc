@@ -15,6 +15,7 @@
 #include <tbb/task_arena.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -101,9 +102,21 @@ TEST(SceneFormat, FilesOfThePreviousVersionReadBackToTheSameJson)
         R"({"command":"field","compression":"blosc","field":{"amplitude":0.5,"compat":"default","density":1.0,"feature":"F1","frequency":4.0,"metric":"euclidean","noise":"curl","octave_bias":1.5,"octaves":8,"omega":0.4,"scale":1.0,"seed":0,"variation":0.2},"generator":"vdbnoise 0.1.0","half":false,"max_memory_gib":0.0,"output":"curl.vdb","res":24,"voxel_size":0.0})",
         R"({"command":"field","compression":"blosc","field":{"compat":"pbrt","density":1.0,"feature":"F1","frequency":4.0,"high":0.9,"low":0.1,"metric":"euclidean","noise":"turbulence","octave_bias":0.5,"octaves":8,"omega":0.5,"scale":1.0,"seed":0,"variation":0.2},"generator":"vdbnoise 0.1.0","half":false,"max_memory_gib":0.0,"output":"turb.vdb","res":24,"voxel_size":0.0})",
     };
+    // Parameters added since (the world size; the cumulus recipe's billows, warp and edge; the
+    // marble's vein density) are written with their defaults; every recorded key keeps its value.
+    const std::set<std::string> added = {"/size",          "/cloud/billow",   "/cloud/billow_frequency",
+                                         "/cloud/billow_octaves", "/cloud/billow_omega", "/cloud/edge",
+                                         "/cloud/warp",    "/marble/density"};
     for (const char* json : recorded) {
-        const std::string expected = withThisVersion(json);
-        EXPECT_EQ(sceneToJson(parseScene(json)), expected);
+        const nlohmann::json was = nlohmann::json::parse(withThisVersion(json));
+        const std::string written = sceneToJson(parseScene(json));
+        const nlohmann::json now = nlohmann::json::parse(written);
+        const nlohmann::json patch = nlohmann::json::diff(was, now);
+        for (const auto& op : patch) {
+            EXPECT_EQ(op["op"], "add") << op.dump() << " in " << written;
+            EXPECT_TRUE(added.count(op["path"].get<std::string>())) << op.dump();
+        }
+        EXPECT_EQ(sceneToJson(parseScene(written)), written);  // and it reads back to itself
     }
     const Scene cloud = parseScene(recorded[0]);
     ASSERT_EQ(cloud.kind(), VolumeKind::Cloud);

@@ -13,12 +13,9 @@ FieldPtr makeCloudField(const CloudParams& p)
 {
     // The coverage grows or shrinks every part of the shape (0.8: the shape as designed).
     const double scale = 0.6 + 0.5 * p.coverage;
-    recipe::ShapeDistance shape;
-    switch (p.shape) {
-    case CloudShape::Sphere: shape = recipe::sphereShape(scale); break;
-    case CloudShape::Box: shape = recipe::boxShape(scale); break;
-    case CloudShape::Cumulus: shape = recipe::cumulusShape(scale); break;
-    }
+    const recipe::ShapeDistance shape = p.shape == CloudShape::Sphere ? recipe::sphereShape(scale)
+                                        : p.shape == CloudShape::Box  ? recipe::boxShape(scale)
+                                                                      : recipe::cumulusShape(scale);
     recipe::Cumulus c;
     c.shapeDistance = shape.distance;
     c.zBase = shape.zBase;

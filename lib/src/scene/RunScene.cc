@@ -147,7 +147,9 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     SceneResult result;
     const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density);
     scaleToWorld(grids, settings, worldSize(scene));
-    const std::string parameters = sceneToJson(scene);
+    Scene resolved = scene;  // the metadata records the world size used, not 0 for "default"
+    resolved.volume.size = worldSize(scene);
+    const std::string parameters = sceneToJson(resolved);
     for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
     // A cancel that arrived after sampling still leaves no file.
     if (interrupter && interrupter->wasInterrupted()) throw Cancelled();
