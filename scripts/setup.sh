@@ -10,6 +10,7 @@ packages=(
   libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
+  clang-format  # .ci/check_style.sh (clang-format 14)
   python3-numpy python3-matplotlib
   pybind11-dev python3-pytest  # the Python module and its tests
 )
