@@ -74,6 +74,8 @@ endif()
 vdbnoise_add_test(TestGradient SOURCES TestGradient.cc)
 vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 vdbnoise_add_test(TestCloudNodes SOURCES TestCloudNodes.cc)
+# Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
+vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)

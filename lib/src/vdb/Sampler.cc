@@ -8,6 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -59,7 +60,18 @@ void forEachIndex(size_t n, bool threaded, size_t grain, F&& f)
 
 class Walker {
 public:
-    Walker(const Field& field, const SamplerSettings& s) : mField(field), mS(s) {}
+    /// blocks: the sorted 128³ block origins to sample (nullptr: all).
+    Walker(const Field& field, const SamplerSettings& s, const std::vector<Coord>* blocks)
+        : mField(field), mS(s), mBlocks(blocks)
+    {
+    }
+
+    /// True when the region (level ≤ 1) lies in a selected 128³ block.
+    bool selected(const Region& r) const
+    {
+        if (!mBlocks) return true;
+        return std::binary_search(mBlocks->begin(), mBlocks->end(), r.origin & ~(kDim[1] - 1));
+    }
 
     /// World position of the centre of voxel ijk.
     glm::dvec3 world(const Coord& ijk) const
@@ -113,6 +125,7 @@ public:
                     for (int y = lo.y(); y <= hi.y(); y += step)
                         for (int z = lo.z(); z <= hi.z(); z += step) {
                             const Region r{Coord(x, y, z), child};
+                            if (child == 1 && !selected(r)) continue;
                             float value = 0;
                             switch (classify(r, value)) {
                             case Verdict::Empty: kidSkipped[p] += leafSlots(clip(r)); break;
@@ -167,7 +180,37 @@ public:
 private:
     const Field& mField;
     const SamplerSettings& mS;
+    const std::vector<Coord>* mBlocks;
 };
+
+/// The settings' blocks, checked (multiples of 128) and sorted.
+std::vector<Coord> sortedBlocks(const SamplerSettings& s)
+{
+    std::vector<Coord> blocks = s.blocks.value_or(std::vector<Coord>());
+    for (const Coord& b : blocks) {
+        if ((b & ~(kDim[1] - 1)) != b) {
+            std::ostringstream m;
+            m << "sampler block " << b << " is not a multiple of " << kDim[1];
+            throw ValueError(m.str());
+        }
+    }
+    std::sort(blocks.begin(), blocks.end());
+    blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
+    return blocks;
+}
+
+/// The selected 128³ blocks (sorted) of a 4096³ region, as level-1 regions.
+std::vector<Region> selectedChildren(const Region& r, const std::vector<Coord>& blocks)
+{
+    std::vector<Region> out;
+    const Coord hi = r.origin.offsetBy(kDim[2] - 1);
+    for (auto it = std::lower_bound(blocks.begin(), blocks.end(), r.origin); it != blocks.end();
+         ++it) {
+        if (it->x() > hi.x()) break;
+        if (CoordBBox(r.origin, hi).isInside(*it)) out.push_back({*it, 1});
+    }
+    return out;
+}
 
 void validateSettings(const SamplerSettings& s)
 {
@@ -266,7 +309,9 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
     stats.voxelsInDomain = uint64_t(dim.x()) * uint64_t(dim.y()) * uint64_t(dim.z());
     stats.octaves = field.octavesUsed(settings.voxelSize);
 
-    Walker walker(field, settings);
+    const std::vector<Coord> blocks = sortedBlocks(settings);
+    const std::vector<Coord>* restrictTo = settings.blocks ? &blocks : nullptr;
+    Walker walker(field, settings, restrictTo);
     std::vector<Tile> tiles;
 
     // Level 2 (4096³ regions) covering the domain.
@@ -285,10 +330,17 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
             for (int64_t y = lo.y(); y <= hi.y(); y += step)
                 for (int64_t z = lo.z(); z <= hi.z(); z += step) {
                     const Region r{Coord(int(x), int(y), int(z)), 2};
+                    // Restricted to blocks: a region without any is skipped, a constant one
+                    // becomes tiles of its blocks (the same voxels as the whole tile).
+                    std::vector<Region> parts;
+                    if (restrictTo && (parts = selectedChildren(r, blocks)).empty()) continue;
                     float value = 0;
                     switch (walker.classify(r, value)) {
                     case Verdict::Empty: stats.leavesSkipped += Walker::leafSlots(walker.clip(r)); break;
-                    case Verdict::Constant: tiles.push_back({r, value}); break;
+                    case Verdict::Constant:
+                        if (!restrictTo) parts.push_back(r);
+                        for (const Region& part : parts) tiles.push_back({part, value});
+                        break;
                     case Verdict::Descend: level2.push_back(r); break;
                     }
                 }

@@ -25,7 +25,9 @@
 #include <openvdb/util/NullInterrupter.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace vdbnoise {
 
@@ -52,6 +54,11 @@ struct SamplerSettings {
     uint64_t maxMemoryBytes = 0;
     /// Progress and cancellation (nullptr: none). Cancelling throws vdbnoise::Cancelled.
     openvdb::util::NullInterrupter* interrupter = nullptr;
+    /// Sample only these 128³ blocks (origins, multiples of 128; unset: the whole domain; empty:
+    /// nothing), e.g. a brick (Bricks.h). The tree is walked as for the whole domain, so every voxel inside the
+    /// blocks equals the whole grid's, bit for bit; a tile larger than a block is written as
+    /// 128³ tiles of the blocks, which merging and pruning join again.
+    std::optional<std::vector<openvdb::Coord>> blocks;
 };
 
 /// 80% of this machine's physical memory, the default limit.
