@@ -12,6 +12,7 @@ packages=(
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
   python3-numpy python3-matplotlib
   pybind11-dev python3-pytest  # the Python module and its tests
+  slurm-wlm munge  # tests/slurm: a one-node Slurm cluster (ctest -L slurm)
 )
 if [[ "${1:-}" == "--with-blender" ]]; then
   packages+=(blender)

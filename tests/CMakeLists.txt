@@ -166,3 +166,15 @@ if(TARGET vdbnoise_cli)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/GridIdentity.cmake)
   set_tests_properties(GridIdentity PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+
+# A one-node Slurm cluster (issue 15): run_slurm_test.sh starts munged, slurmctld and slurmd as
+# root, runs an 8-task job array that samples the bricks of a test field, merges them and
+# compares with one process; skipped (exit 77) where Slurm cannot start. Labelled slurm.
+add_executable(slurm_brick_job slurm/slurm_brick_job.cc)
+target_link_libraries(slurm_brick_job PRIVATE vdbnoise::vdbnoise vdbnoise_options)
+target_include_directories(slurm_brick_job PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME Slurm.BrickArray
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_test.sh --tasks 8 --timeout 240
+                 "$<TARGET_FILE:slurm_brick_job> sample {dir}"
+                 "$<TARGET_FILE:slurm_brick_job> check {dir} {n}")
+set_tests_properties(Slurm.BrickArray PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
