@@ -212,6 +212,43 @@ std::vector<Region> selectedChildren(const Region& r, const std::vector<Coord>& 
     return out;
 }
 
+/// The 4096³ regions covering the domain that need descending; their constant ones go to tiles
+/// (as tiles of their blocks when restricted), empty ones to skipped.
+std::vector<Region> topRegions(const Walker& walker, const SamplerSettings& settings,
+                               const std::vector<Coord>* restrictTo, std::vector<Tile>& tiles,
+                               uint64_t& skipped)
+{
+    std::vector<Region> level2;
+    const int step = kDim[2];
+    const Coord lo = settings.domain.min() & ~(step - 1), hi = settings.domain.max() & ~(step - 1);
+    const uint64_t count = uint64_t((int64_t(hi.x()) - lo.x()) / step + 1) *
+                           uint64_t((int64_t(hi.y()) - lo.y()) / step + 1) *
+                           uint64_t((int64_t(hi.z()) - lo.z()) / step + 1);
+    if (count > (uint64_t(1) << 24)) {
+        throw ValueError("the sampling domain spans " + std::to_string(count) +
+                         " top-level nodes; it is too large to walk");
+    }
+    for (int64_t x = lo.x(); x <= hi.x(); x += step)
+        for (int64_t y = lo.y(); y <= hi.y(); y += step)
+            for (int64_t z = lo.z(); z <= hi.z(); z += step) {
+                const Region r{Coord(int(x), int(y), int(z)), 2};
+                // Restricted to blocks: a region without any is skipped, a constant one
+                // becomes tiles of its blocks (the same voxels as the whole tile).
+                std::vector<Region> parts;
+                if (restrictTo && (parts = selectedChildren(r, *restrictTo)).empty()) continue;
+                float value = 0;
+                switch (walker.classify(r, value)) {
+                case Verdict::Empty: skipped += Walker::leafSlots(walker.clip(r)); break;
+                case Verdict::Constant:
+                    if (!restrictTo) parts.push_back(r);
+                    for (const Region& part : parts) tiles.push_back({part, value});
+                    break;
+                case Verdict::Descend: level2.push_back(r); break;
+                }
+            }
+    return level2;
+}
+
 void validateSettings(const SamplerSettings& s)
 {
     if (!(std::isfinite(s.voxelSize) && s.voxelSize > 0)) {
@@ -315,36 +352,8 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
     std::vector<Tile> tiles;
 
     // Level 2 (4096³ regions) covering the domain.
-    std::vector<Region> level2;
-    {
-        const int step = kDim[2];
-        const Coord lo = settings.domain.min() & ~(step - 1), hi = settings.domain.max() & ~(step - 1);
-        const uint64_t count = uint64_t((int64_t(hi.x()) - lo.x()) / step + 1) *
-                               uint64_t((int64_t(hi.y()) - lo.y()) / step + 1) *
-                               uint64_t((int64_t(hi.z()) - lo.z()) / step + 1);
-        if (count > (uint64_t(1) << 24)) {
-            throw ValueError("the sampling domain spans " + std::to_string(count) +
-                             " top-level nodes; it is too large to walk");
-        }
-        for (int64_t x = lo.x(); x <= hi.x(); x += step)
-            for (int64_t y = lo.y(); y <= hi.y(); y += step)
-                for (int64_t z = lo.z(); z <= hi.z(); z += step) {
-                    const Region r{Coord(int(x), int(y), int(z)), 2};
-                    // Restricted to blocks: a region without any is skipped, a constant one
-                    // becomes tiles of its blocks (the same voxels as the whole tile).
-                    std::vector<Region> parts;
-                    if (restrictTo && (parts = selectedChildren(r, blocks)).empty()) continue;
-                    float value = 0;
-                    switch (walker.classify(r, value)) {
-                    case Verdict::Empty: stats.leavesSkipped += Walker::leafSlots(walker.clip(r)); break;
-                    case Verdict::Constant:
-                        if (!restrictTo) parts.push_back(r);
-                        for (const Region& part : parts) tiles.push_back({part, value});
-                        break;
-                    case Verdict::Descend: level2.push_back(r); break;
-                    }
-                }
-    }
+    const std::vector<Region> level2 =
+        topRegions(walker, settings, restrictTo, tiles, stats.leavesSkipped);
     // Bound the memory of the nodes before enumerating their children.
     checkMemoryEstimate(level2.size() * sizeof(Internal2), settings);
     const std::vector<Region> level1 = walker.descend(level2, tiles, stats.leavesSkipped);
