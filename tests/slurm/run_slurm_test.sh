@@ -47,13 +47,25 @@ chmod 755 "$work"
 pids=()
 cleanup() {
   local status=$?
-  # Cancel what is left of the job, then stop the daemons this script started, by their pids.
-  if [[ -n "${job:-}" ]]; then timeout 10 scancel "$job" >/dev/null 2>&1; fi
+  # Cancel what is left of the job and give Slurm a moment to end its steps, then stop the
+  # daemons this script started, by their pids.
+  if [[ -n "${job:-}" ]]; then
+    timeout 10 scancel "$job" >/dev/null 2>&1
+    local until=$((SECONDS + 10))
+    while [[ $SECONDS -lt $until && -n $(timeout 2 squeue -h 2>/dev/null) ]]; do sleep 0.5; done
+  fi
+  echo "slurm test: stopping the cluster" >&2
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -9 "$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
+  done
+  # Job steps (slurmstepd and the tasks) outlive slurmd: end those with a file open in our
+  # temporary directory, and only those.
+  for pid in $(find /proc/[0-9]*/fd -maxdepth 1 -lname "$work/*" 2>/dev/null | cut -d/ -f3 |
+               sort -u); do
+    [[ $pid != "$$" ]] && kill -9 "$pid" 2>/dev/null
   done
   rm -rf "$work"
   exit $status
