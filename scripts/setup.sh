@@ -13,6 +13,7 @@ packages=(
   clang-format  # .ci/check_style.sh (clang-format 14)
   python3-numpy python3-matplotlib
   pybind11-dev python3-pytest  # the Python module and its tests
+  slurm-wlm munge  # tests/slurm: a one-node Slurm cluster (ctest -L slurm)
 )
 if [[ "${1:-}" == "--with-blender" ]]; then
   packages+=(blender)

@@ -77,6 +77,8 @@ vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 vdbnoise_add_test(TestCloudNodes SOURCES TestCloudNodes.cc)
 find_package(nlohmann_json CONFIG REQUIRED)
 vdbnoise_add_test(TestScene SOURCES TestScene.cc LIBS nlohmann_json::nlohmann_json)
+# Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
+vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
@@ -187,3 +189,15 @@ if(TARGET vdbnoise_cli)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/GridIdentity.cmake)
   set_tests_properties(GridIdentity PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+
+# A one-node Slurm cluster (issue 15): run_slurm_test.sh starts munged, slurmctld and slurmd as
+# root, runs an 8-task job array that samples the bricks of a test field, merges them and
+# compares with one process; skipped (exit 77) where Slurm cannot start. Labelled slurm.
+add_executable(slurm_brick_job slurm/slurm_brick_job.cc)
+target_link_libraries(slurm_brick_job PRIVATE vdbnoise::vdbnoise vdbnoise_options)
+target_include_directories(slurm_brick_job PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME Slurm.BrickArray
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_test.sh --tasks 8 --timeout 240
+                 "$<TARGET_FILE:slurm_brick_job> sample {dir}"
+                 "$<TARGET_FILE:slurm_brick_job> check {dir} {n}")
+set_tests_properties(Slurm.BrickArray PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
