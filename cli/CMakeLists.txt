@@ -14,6 +14,7 @@ add_executable(vdbnoise_cli
   PointsCommand.cc
   SliceCommand.cc
   InfoCommand.cc
+  MergeCommand.cc
   HeapTuning.cc
 )
 set_target_properties(vdbnoise_cli PROPERTIES OUTPUT_NAME vdbnoise)

@@ -41,4 +41,7 @@ void addSliceCommand(CLI::App& app);
 /// Registers `vdbnoise info`.
 void addInfoCommand(CLI::App& app);
 
+/// `vdbnoise merge PARTS... -o OUT`: joins the bricks of one volume.
+void addMergeCommand(CLI::App& app);
+
 }  // namespace vdbnoise::cli

@@ -59,6 +59,7 @@ int main(int argc, char** argv)
     vdbnoise::cli::addPointsCommand(app);
     vdbnoise::cli::addSliceCommand(app);
     vdbnoise::cli::addInfoCommand(app);
+    vdbnoise::cli::addMergeCommand(app);
 
     if (argc > 1 && argv[1][0] != '-') {
         bool known = false;

@@ -190,6 +190,15 @@ if(TARGET vdbnoise_cli)
   set_tests_properties(GridIdentity PROPERTIES LABELS cli TIMEOUT 600)
 endif()
 
+# Bricks through the CLI: `--brick K/N` parts merged by `vdbnoise merge` equal one process.
+if(TARGET vdbnoise_cli)
+  add_test(NAME CliBrickMerge
+           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:vdbnoise_cli> -DDIGEST=$<TARGET_FILE:vdb_digest>
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/brick-merge
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/BrickMerge.cmake)
+  set_tests_properties(CliBrickMerge PROPERTIES LABELS cli TIMEOUT 900)
+endif()
+
 # A one-node Slurm cluster (issue 15): run_slurm_test.sh starts munged, slurmctld and slurmd as
 # root, runs an 8-task job array that samples the bricks of a test field, merges them and
 # compares with one process; skipped (exit 77) where Slurm cannot start. Labelled slurm.

@@ -9,7 +9,10 @@ double octaveCount(double footprintLength, int maxOctaves, double bias)
 {
     const double maxN = double(std::clamp(maxOctaves, 0, kMaxOctaveLimit));
     const double len = std::fabs(footprintLength);
-    if (std::isnan(len) || std::isnan(bias)) return 0.0;
+    if (std::isnan(len)) return 0.0;
+    // A NaN bias is kAutoOctaveBias (noise/Noise.h): at a point that is pbrt's rule, bias 0, so a
+    // FractalParams copied from a default NoiseSpec gives the point API's values.
+    if (std::isnan(bias)) bias = 0.0;
     if (len == 0.0) return maxN;  // a point sample: everything the caller allows
     // pbrt's count, plus the bias once at least one octave is resolvable: the bias fades in
     // over n0 ∈ [0, 1], so voxels of half a cell or more still get no octave, and n stays

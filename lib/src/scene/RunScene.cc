@@ -4,6 +4,7 @@
 
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/vdb/Bricks.h"
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
 
@@ -13,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 namespace vdbnoise {
 
@@ -72,8 +74,17 @@ openvdb::GridPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGr
 }
 
 
-/// Samples the density grid, and the colour or velocity grid of marble or curl noise.
-openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& settings, SamplerStats& stats)
+/// The brick a scene asks for ("K/N" or "auto"), or none.
+std::optional<Brick> sceneBrick(const VolumeSettings& v)
+{
+    if (v.brick.empty()) return std::nullopt;
+    return v.brick == "auto" ? brickFromEnvironment() : parseBrick(v.brick);
+}
+
+/// Samples the density grid, and the colour or velocity grid of marble or curl noise (only the
+/// blocks of `brick` when one is given: vdb/Bricks.h).
+openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, SamplerStats& stats,
+                                const std::optional<Brick>& brick)
 {
     const FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&scene.params);
     const bool curl = field && isCurl(field->noise);
@@ -83,6 +94,7 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
     else density = constantField(1.0);
+    if (brick) settings = brickSettings(settings, partitionBricks(*density, settings, brick->count), brick->index);
 
     openvdb::FloatGrid::Ptr grid = sampleField(*density, settings, &stats);
     grid->setName("density");
@@ -145,12 +157,16 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
-    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density);
+    const std::optional<Brick> brick = sceneBrick(v);
+    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density, brick);
     scaleToWorld(grids, settings, worldSize(scene));
     Scene resolved = scene;  // the metadata records the world size used, not 0 for "default"
     resolved.volume.size = worldSize(scene);
     const std::string parameters = sceneToJson(resolved);
-    for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
+    for (const auto& g : grids) {
+        stampMetadata(*g, seedOf(scene), result.density, parameters);
+        if (brick) g->insertMeta(meta::kBrick, openvdb::StringMetadata(brickName(*brick)));
+    }
     // A cancel that arrived after sampling still leaves no file.
     if (interrupter && interrupter->wasInterrupted()) throw Cancelled();
     WriteOptions options;

@@ -57,7 +57,8 @@ struct FractalParams {
 /// n0 = −1 − log2(footprintLength) (pbrt's rule), n = clamp(n0 + bias·clamp(n0, 0, 1), 0,
 /// maxOctaves): the bias applies in full once one octave is resolvable and fades in below, so a
 /// footprint of half a lattice cell or more always gives 0. A zero footprint gives maxOctaves;
-/// a NaN footprint gives 0 (nothing can be resolved). maxOctaves is clamped to [0, 64].
+/// a NaN footprint gives 0 (nothing can be resolved); a NaN bias is kAutoOctaveBias, which at a
+/// point means pbrt's rule (bias 0). maxOctaves is clamped to [0, 64].
 double octaveCount(double footprintLength, int maxOctaves, double bias = 0.0);
 
 /// pbrt-v3's octave count from two footprint differentials, with its own Log2 and float literal:

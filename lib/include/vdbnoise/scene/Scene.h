@@ -47,6 +47,10 @@ struct VolumeSettings {
     Compression compression = Compression::Blosc;
     /// Store float grids as half floats.
     bool half = false;
+    /// Write only brick K of N ("K/N"), or the brick of a Slurm array task ("auto"); empty: the
+    /// whole volume (vdb/Bricks.h; `vdbnoise merge` joins the parts). Not in the scene JSON: every
+    /// brick belongs to the same scene.
+    std::string brick;
 };
 
 /// The kinds of volume a scene describes, in the order of Scene::params' alternatives (room for
@@ -207,6 +211,9 @@ void visitParams(VolumeSettings& s, V&& v)
     v(ParamInfo{"size", ParamRange::nonNegative(),
                 "world extent in metres (0: cloud 30, marble 6, field 1)"},
       s.size);
+    v(ParamInfo{"brick", {}, "write brick K/N of the volume only, or 'auto' (SLURM_ARRAY_TASK_ID/COUNT)",
+                nullptr, false},
+      s.brick);
     v(ParamInfo{"threads", ParamRange::closed(0, 4096), "worker threads (0: all cores)", nullptr, false},
       s.threads);
     v(ParamInfo{"half", {}, "store floats as 16-bit halves"}, s.half);
