@@ -267,6 +267,64 @@ inline F8 lookup16(const float* table, I8 h)
 }
 #endif
 
+/// Sixteen hash codes from consecutive permutation entries: out[k] = perm[k] & 15 (a byte
+/// loop every vectorising build turns into one load, and, store).
+inline void codes16(const uint8_t* __restrict perm, uint8_t* __restrict out)
+{
+    for (int k = 0; k < 16; ++k) out[k] = uint8_t(perm[k] & 15);
+}
+
+/// Two lattice columns at once (sixteen int32 lanes, column a in lanes 0–7, b in 8–15):
+/// pickCodes2 is pickCodes of each column, lookup16x is lookup16 lane by lane, storeSplit16
+/// stores lanes 0–7 to lo and 8–15 to hi.
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+struct I16 {
+    __m512i v;
+};
+inline I16 pickCodes2(const uint8_t* a, const uint8_t* b, const int32_t* idx)
+{
+    const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
+    const __m512i both = _mm512_inserti64x4(_mm512_castsi256_si512(i), _mm256_add_epi32(i, _mm256_set1_epi32(16)), 1);
+    const __m512i ca = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a)));
+    const __m512i cb = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b)));
+    return {_mm512_permutex2var_epi32(ca, both, cb)};
+}
+inline F16 lookup16x(const float* table, I16 h) { return {_mm512_permutexvar_ps(h.v, _mm512_load_ps(table))}; }
+inline void storeSplit16(float* lo, float* hi, F16 a)
+{
+    _mm256_storeu_ps(lo, _mm512_castps512_ps256(a.v));
+    _mm256_storeu_ps(hi, _mm512_extractf32x8_ps(a.v, 1));
+}
+#else
+struct I16 {
+    I8 lo, hi;
+};
+inline I16 pickCodes2(const uint8_t* a, const uint8_t* b, const int32_t* idx)
+{
+    return {pickCodes(a, idx), pickCodes(b, idx)};
+}
+#if defined(__AVX2__)
+inline F16 join16(F8 lo, F8 hi) { return {lo.v, hi.v}; }
+inline void storeSplit16(float* lo, float* hi, F16 a)
+{
+    _mm256_storeu_ps(lo, a.lo);
+    _mm256_storeu_ps(hi, a.hi);
+}
+#else
+inline F16 join16(F8 lo, F8 hi)
+{
+    F16 r;
+    for (int q = 0; q < 8; ++q) r.v[q] = lo.v[q], r.v[8 + q] = hi.v[q];
+    return r;
+}
+inline void storeSplit16(float* lo, float* hi, F16 a)
+{
+    for (int q = 0; q < 8; ++q) lo[q] = a.v[q], hi[q] = a.v[8 + q];
+}
+#endif
+inline F16 lookup16x(const float* table, I16 h) { return join16(lookup16(table, h.lo), lookup16(table, h.hi)); }
+#endif
+
 /// compress8 lane by lane (every form but AVX-512VL).
 template <typename D>
 inline int compress8Scalar(unsigned bits, int p, D xy, int32_t* __restrict idx, double* __restrict xyOut, int n)

@@ -23,6 +23,19 @@ inline void zContract(const PerlinAxisTable& Z, const uint8_t* codes, float* __r
     store8(q + 16, a0 * lookup16(kGradZ, h0) + a1 * lookup16(kGradZ, h1));
 }
 
+/// Stage 1 for two lattice columns a and b at once (the same expression as zContract, lane by
+/// lane): full 16-lane vectors when few voxels share a cell and the columns are many.
+inline void zContractPair(const PerlinAxisTable& Z, const uint8_t* codesA, const uint8_t* codesB,
+                          float* __restrict qa, float* __restrict qb)
+{
+    const I16 h0 = pickCodes2(codesA, codesB, Z.corner0), h1 = pickCodes2(codesA, codesB, Z.corner1);
+    const F16 w0 = pair16(Z.w0, Z.w0), w1 = pair16(Z.w1, Z.w1);
+    const F16 a0 = pair16(Z.a0, Z.a0), a1 = pair16(Z.a1, Z.a1);
+    storeSplit16(qa, qb, w0 * lookup16x(kGradX, h0) + w1 * lookup16x(kGradX, h1));
+    storeSplit16(qa + 8, qb + 8, w0 * lookup16x(kGradY, h0) + w1 * lookup16x(kGradY, h1));
+    storeSplit16(qa + 16, qb + 16, a0 * lookup16x(kGradZ, h0) + a1 * lookup16x(kGradZ, h1));
+}
+
 /// Stage 1 when all 8 z voxels share one lattice cell: gradients are the same for every lane.
 inline void zContractOneCell(const PerlinAxisTable& Z, int h0, int h1, float* __restrict q)
 {
@@ -57,6 +70,9 @@ inline void hashCodes(const PerlinAxisTable& X, const PerlinAxisTable& Y, const 
 {
     const uint8_t* P = kPerlinPerm;
     const bool oneZCell = Z.count == 2;
+    const int z0 = Z.lattice[0];
+    bool zRun = true;
+    for (int zi = 1; zi < Z.count; ++zi) zRun = zRun && Z.lattice[zi] == ((z0 + zi) & 255);
     for (int xi = 0; xi < X.count; ++xi) {
         const int px = P[X.lattice[xi]];
         for (int yi = 0; yi < Y.count; ++yi) {
@@ -65,6 +81,12 @@ inline void hashCodes(const PerlinAxisTable& X, const PerlinAxisTable& Y, const 
             if (oneZCell) {
                 c[0] = P[pxy + Z.lattice[0]] & 15;
                 c[1] = P[pxy + Z.lattice[1]] & 15;
+                continue;
+            }
+            // Consecutive lattice coordinates (a cell spans at most about one voxel spacing):
+            // the codes are 16 consecutive entries of the doubled permutation, one vector load.
+            if (zRun && pxy + z0 + 16 <= kPerlinPermSize) {
+                codes16(P + pxy + z0, c);
                 continue;
             }
             // zContract reads 8 or 16 codes; those past the count are padding (0).
@@ -149,12 +171,12 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
     const bool oneZCell = Z.count == 2;
     for (int xi = 0; xi < X.count; ++xi) {
         // Stage 1: the z contraction of each column.
-        for (int yi = 0; yi < Y.count; ++yi) {
-            if (oneZCell) {
-                zContractOneCell(Z, codes[xi][yi][0], codes[xi][yi][1], q[yi]);
-            } else {
-                zContract(Z, codes[xi][yi], q[yi]);
-            }
+        if (oneZCell) {
+            for (int yi = 0; yi < Y.count; ++yi) zContractOneCell(Z, codes[xi][yi][0], codes[xi][yi][1], q[yi]);
+        } else {
+            int yi = 0;
+            for (; yi + 1 < Y.count; yi += 2) zContractPair(Z, codes[xi][yi], codes[xi][yi + 1], q[yi], q[yi + 1]);
+            if (yi < Y.count) zContract(Z, codes[xi][yi], q[yi]);
         }
         yContract(Y, q, r[xi], s[xi]);
     }
@@ -215,6 +237,20 @@ inline bool latticeList(const int32_t* cell, PerlinAxisTable& T)
         T.lattice[1] = (cell[0] + 1) & 255;
         for (int i = 2; i < kMaxLeafLattice; ++i) T.lattice[i] = 0;
         T.count = 2;
+        return true;
+    }
+    // Consecutive cells (steps of 0 or 1, at least one voxel per cell): the lattice is the run
+    // cell[0], cell[0] + 1, ... and a voxel's corners are its offsets in it, without branches.
+    bool run = true;
+    for (int t = 1; t < kLeafDim; ++t) run = run && ((cell[t] - cell[t - 1]) & 255) <= 1;
+    if (run) {
+        for (int t = 0; t < kLeafDim; ++t) {
+            T.corner0[t] = (cell[t] - cell[0]) & 255;
+            T.corner1[t] = T.corner0[t] + 1;
+        }
+        for (int i = 0; i < kMaxLeafLattice; ++i) T.lattice[i] = (cell[0] + i) & 255;
+        T.count = T.corner1[kLeafDim - 1] + 1;
+        for (int i = T.count; i < kMaxLeafLattice; ++i) T.lattice[i] = 0;
         return true;
     }
     int count = 0;
