@@ -458,3 +458,39 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
         }
     }
 }
+
+TEST(LeafKernels, FewVoxelsPerCellLeavesEqualPointBitForBitOnEveryPath)
+{
+    // One or two voxels per lattice cell (consecutive lattice coordinates along each axis, the
+    // run paths of the kernel, including runs that end near the end of the permutation table):
+    // many random leaves, FBm-3 and plain Perlin, every instruction set against the point path.
+    IsaGuard guard;
+    std::mt19937_64 rng(13);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t compared = 0;
+    for (double cellsPerVoxel : {0.5, 0.75, 0.985, 1.0}) {
+        for (int trial = 0; trial < 150; ++trial) {
+            const double h = 1.0 / 256.0;
+            const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 2000.0 - 1000.0;
+            const LeafCoords c = leafCoords(origin, h, cellsPerVoxel / h);
+            FractalParams params;
+            params.maxOctaves = 3;
+            params.seed = uint32_t(trial);
+            const NoiseType type = trial % 2 ? NoiseType::FBm : NoiseType::Perlin;
+            const detail::FractalPlan plan = detail::makeFractalPlan(type, 3.0, params);
+            double point[kVoxels];
+            for (int v = 0; v < kVoxels; ++v) point[v] = detail::evaluateFractalPlan(plan, voxel(c, v));
+            for (KernelIsa isa : supportedIsas()) {
+                detail::setKernelIsa(isa);
+                double leaf[kVoxels];
+                detail::evaluateFractalPlanLeaf(plan, c.q[0], c.q[1], c.q[2], leaf);
+                for (int v = 0; v < kVoxels; ++v, ++compared) {
+                    ASSERT_TRUE(sameBits(leaf[v], point[v]))
+                        << detail::kernelIsaName(isa) << " cells/voxel " << cellsPerVoxel << " trial "
+                        << trial << " voxel " << v << ": " << leaf[v] << " vs " << point[v];
+                }
+            }
+        }
+    }
+    std::printf("%zu voxels: leaf == point, bit for bit\n", compared);
+}
