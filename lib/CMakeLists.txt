@@ -42,6 +42,7 @@ add_library(vdbnoise
   src/vdb/VdbFile.cc
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
+  src/vdb/Nano.cc
   src/scene/Scene.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libopenvdb-dev libopenvdb-tools python3-openvdb
+  libnanovdb-dev libnanovdb-tools  # .nvdb output; nanovdb_validate and nanovdb_convert in tests
   libopenexr-dev libimath-dev libtbb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev
   libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,0 +1,499 @@
+// The one file that includes NanoVDB (Debian's libnanovdb-dev 10.0.1, NanoVDB ABI 32.4). With
+// OpenVDB 11, OpenToNanoVDB.h becomes CreateNanoGrid.h (nanovdb::createNanoGrid) and the tools
+// move to nanovdb/tools/: only this file changes.
+
+#include "vdbnoise/vdb/Nano.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/vdb/Io.h"
+
+#include "vdb/TempFile.h"
+
+#define NANOVDB_USE_TBB
+#include <nanovdb/util/GridChecksum.h>
+#include <nanovdb/util/IO.h>
+#include <nanovdb/util/NanoToOpenVDB.h>
+#include <nanovdb/util/OpenToNanoVDB.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace vdbnoise {
+
+namespace {
+
+using Handle = nanovdb::GridHandle<nanovdb::HostBuffer>;
+
+// ---------------------------------------------------------------------------------- writing
+
+Handle toNano(const openvdb::FloatGrid& grid, const NanoOptions& options)
+{
+    using nanovdb::ChecksumMode;
+    using nanovdb::HostBuffer;
+    using nanovdb::StatsMode;
+    const ChecksumMode full = ChecksumMode::Full;
+    switch (options.type) {
+    case NanoType::Float: break;
+    case NanoType::Fp16:
+        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp16>(
+            grid, StatsMode::Default, full);
+    case NanoType::Fp8:
+        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp8>(
+            grid, StatsMode::Default, full);
+    case NanoType::Fp4:
+        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp4>(
+            grid, StatsMode::Default, full);
+    case NanoType::FpN:
+        // NanoVDB's FpN encoder indexes its last leaf unconditionally: no leaves, no FpN.
+        if (grid.tree().leafCount() == 0) break;
+        nanovdb::OpenToNanoVDB<float, nanovdb::FpN, nanovdb::AbsDiff> converter;
+        converter.oracle() = nanovdb::AbsDiff(options.tolerance);
+        return converter(grid, StatsMode::Default, full, 0);
+    }
+    return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, float>(grid, StatsMode::Default,
+                                                                          full);
+}
+
+Handle toNano(const openvdb::GridBase& base, const NanoOptions& options)
+{
+    if (const auto* grid = dynamic_cast<const openvdb::FloatGrid*>(&base)) {
+        return toNano(*grid, options);
+    }
+    if (const auto* grid = dynamic_cast<const openvdb::Vec3SGrid*>(&base)) {
+        return nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::Vec3STree, nanovdb::Vec3f>(
+            *grid, nanovdb::StatsMode::Default, nanovdb::ChecksumMode::Full);
+    }
+    throw ValueError("grid '" + base.getName() + "' has value type " + base.valueType() +
+                     "; NanoVDB output takes float and vec3s grids");
+}
+
+/// Writes the handles into tmp as one uncompressed segment and flushes it to disk; throws
+/// IoError naming the cause.
+void writeHandles(const std::string& tmp, const std::string& path, const std::vector<Handle>& handles)
+{
+    int error = 0;
+    {
+        std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
+        if (!out) {
+            OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
+        }
+        errno = 0;
+        try {
+            out.exceptions(std::ios::badbit | std::ios::failbit);
+            nanovdb::io::writeGrids<nanovdb::HostBuffer, std::vector>(out, handles,
+                                                                     nanovdb::io::Codec::NONE);
+            out.flush();
+            out.exceptions(std::ios::goodbit);
+            out.close();
+            if (out.fail()) error = errno != 0 ? errno : EIO;
+        } catch (const std::ios_base::failure&) {
+            error = errno != 0 ? errno : EIO;
+        } catch (const std::runtime_error&) {
+            error = errno != 0 ? errno : EIO;
+        }
+    }
+    if (error == 0) {
+        const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
+        if (fd < 0) {
+            error = errno;
+        } else {
+            if (::fsync(fd) != 0) error = errno;
+            if (::close(fd) != 0 && error == 0) error = errno;
+        }
+    }
+    if (error != 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
+    }
+}
+
+// ---------------------------------------------------------------------------------- reading
+
+constexpr uint64_t kHeaderBytes = sizeof(nanovdb::io::Header);
+constexpr uint64_t kMetaBytes = sizeof(nanovdb::io::MetaData);
+/// Longest grid name we accept in a file header (NanoVDB keeps 255 characters in the grid).
+constexpr uint32_t kMaxNameBytes = 4096;
+
+/// A file read piece by piece with every read checked against the file's size.
+class Reader {
+public:
+    Reader(const std::string& path, std::ifstream& in, uint64_t size)
+        : mPath(path), mIn(in), mSize(size)
+    {}
+
+    uint64_t left() const { return mSize - mPos; }
+    uint64_t position() const { return mPos; }
+
+    void read(void* data, uint64_t bytes, const char* what)
+    {
+        if (bytes > left()) fail(std::string("the file ends inside ") + what + " (truncated)");
+        mIn.read(static_cast<char*>(data), std::streamsize(bytes));
+        if (!mIn) fail(std::string("cannot read ") + what);
+        mPos += bytes;
+    }
+
+    [[noreturn]] void fail(const std::string& why) const
+    {
+        OPENVDB_THROW(openvdb::IoError, "'" << mPath << "' is not a valid NanoVDB file: " << why);
+    }
+
+private:
+    const std::string& mPath;
+    std::ifstream& mIn;
+    uint64_t mSize;
+    uint64_t mPos = 0;
+};
+
+/// Bounds of one grid buffer: whether [offset, offset + bytes) lies in [lo, size) with offset
+/// 32-byte aligned, as NanoVDB's nodes are.
+struct Bounds {
+    int64_t size;
+    bool holds(int64_t offset, uint64_t bytes, int64_t lo) const
+    {
+        return offset >= lo && offset % NANOVDB_DATA_ALIGNMENT == 0 && bytes <= uint64_t(size) &&
+               offset <= size - int64_t(bytes);
+    }
+};
+
+template <typename NodeT>
+uint64_t nodeBytes(const uint8_t* base, int64_t offset, const Bounds& b, int64_t lo)
+{
+    // Fixed-size nodes, and FpN leaves whose size is in their header (checked to lie inside).
+    if (!b.holds(offset, sizeof(NodeT), lo)) return 0;
+    return reinterpret_cast<const NodeT*>(base + offset)->data()->memUsage();
+}
+
+/// Checks that every node of the grid in the buffer lies inside it and that the node counts
+/// and first-node offsets that NanoVDB's checksum and node manager use are consistent, before
+/// any NanoVDB code follows a pointer. Returns an error message, empty when consistent.
+template <typename BuildT>
+std::string checkStructure(const uint8_t* base, uint64_t size)
+{
+    using GridT = nanovdb::NanoGrid<BuildT>;
+    using TreeT = typename GridT::TreeType;
+    using RootT = typename TreeT::RootType;
+    using UpperT = typename RootT::ChildNodeType;
+    using LowerT = typename UpperT::ChildNodeType;
+    using LeafT = typename LowerT::ChildNodeType;
+    const Bounds b{int64_t(size)};
+    const int64_t treeAt = int64_t(sizeof(nanovdb::GridData));
+    if (!b.holds(treeAt, sizeof(nanovdb::TreeData<3>), treeAt)) return "the tree is cut off";
+    const auto* tree = reinterpret_cast<const nanovdb::TreeData<3>*>(base + treeAt);
+    const int64_t treeEnd = treeAt + int64_t(sizeof(nanovdb::TreeData<3>));
+    if (tree->mNodeOffset[3] > uint64_t(b.size)) return "the root offset is out of range";
+    const int64_t rootAt = treeAt + int64_t(tree->mNodeOffset[3]);
+    if (!b.holds(rootAt, sizeof(RootT), treeEnd)) return "the root offset is out of range";
+    const auto* root = reinterpret_cast<const RootT*>(base + rootAt);
+    const uint64_t rootBytes = sizeof(RootT) + uint64_t(root->tileCount()) * sizeof(typename RootT::Tile);
+    if (!b.holds(rootAt, rootBytes, rootAt)) return "the root's tile table is cut off";
+    const int64_t nodesLo = rootAt + int64_t(rootBytes);
+
+    uint64_t counts[3] = {0, 0, 0};
+    const auto* rootData = root->data();
+    for (uint32_t i = 0; i < root->tileCount(); ++i) {
+        const auto* tile = rootData->tile(i);
+        if (!tile->isChild()) continue;
+        if (tile->child > b.size || tile->child < -b.size) return "a root child offset is out of range";
+        const int64_t upperAt = rootAt + tile->child;
+        if (nodeBytes<UpperT>(base, upperAt, b, nodesLo) == 0) return "an upper node lies outside";
+        ++counts[2];
+        const auto* upper = reinterpret_cast<const UpperT*>(base + upperAt);
+        for (auto it = upper->childMask().beginOn(); it; ++it) {
+            const int64_t rel = upper->data()->mTable[*it].child;
+            if (rel > b.size || rel < -b.size) return "an upper child offset is out of range";
+            const int64_t lowerAt = upperAt + rel;
+            if (nodeBytes<LowerT>(base, lowerAt, b, nodesLo) == 0) return "a lower node lies outside";
+            ++counts[1];
+            const auto* lower = reinterpret_cast<const LowerT*>(base + lowerAt);
+            for (auto jt = lower->childMask().beginOn(); jt; ++jt) {
+                const int64_t relLeaf = lower->data()->mTable[*jt].child;
+                if (relLeaf > b.size || relLeaf < -b.size) return "a lower child offset is out of range";
+                const int64_t leafAt = lowerAt + relLeaf;
+                const uint64_t leafBytes = nodeBytes<LeafT>(base, leafAt, b, nodesLo);
+                if (leafBytes == 0 || !b.holds(leafAt, leafBytes, nodesLo)) return "a leaf lies outside";
+                ++counts[0];
+            }
+        }
+    }
+    for (int level = 0; level < 3; ++level) {
+        if (counts[level] != tree->mNodeCount[level]) return "the node counts do not match the tree";
+    }
+    // The node manager walks fixed-size nodes linearly from the first node of each level.
+    const uint64_t fixedBytes[3] = {LeafT::FIXED_SIZE ? sizeof(LeafT) : 0,
+                                    sizeof(LowerT), sizeof(UpperT)};
+    for (int level = 0; level < 3; ++level) {
+        if (counts[level] == 0) continue;
+        if (tree->mNodeOffset[level] > uint64_t(b.size)) return "a first-node offset is out of range";
+        const int64_t firstAt = treeAt + int64_t(tree->mNodeOffset[level]);
+        const uint64_t span = fixedBytes[level] ? counts[level] * fixedBytes[level] : 1;
+        if (!b.holds(firstAt, span, nodesLo)) return "a node array lies outside";
+    }
+    return "";
+}
+
+/// The grid's value encoding, or nullptr for types this reader does not take.
+const char* valueTypeName(nanovdb::GridType type)
+{
+    switch (type) {
+    case nanovdb::GridType::Float: return "float";
+    case nanovdb::GridType::Fp16: return "fp16";
+    case nanovdb::GridType::Fp8: return "fp8";
+    case nanovdb::GridType::Fp4: return "fp4";
+    case nanovdb::GridType::FpN: return "fpn";
+    case nanovdb::GridType::Vec3f: return "vec3f";
+    default: return nullptr;
+    }
+}
+
+/// Calls f(grid) with the typed grid of a handle whose type valueTypeName accepts (not through
+/// GridHandle::grid, which walks the buffer by the grid's own index and count fields).
+template <typename F>
+auto visitGrid(const Handle& handle, F&& f)
+{
+    const uint8_t* data = handle.data();
+    switch (reinterpret_cast<const nanovdb::GridData*>(data)->mGridType) {
+    case nanovdb::GridType::Fp16: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp16>*>(data));
+    case nanovdb::GridType::Fp8: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp8>*>(data));
+    case nanovdb::GridType::Fp4: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp4>*>(data));
+    case nanovdb::GridType::FpN: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::FpN>*>(data));
+    case nanovdb::GridType::Vec3f: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Vec3f>*>(data));
+    default: return f(*reinterpret_cast<const nanovdb::NanoGrid<float>*>(data));
+    }
+}
+
+/// The checks of one grid buffer against its file header; an error message, empty when valid.
+template <typename BuildT>
+std::string checkGrid(const nanovdb::NanoGrid<BuildT>& grid, uint64_t size,
+                      const nanovdb::io::GridMetaData& meta, const nanovdb::Version& version)
+{
+    const auto* base = reinterpret_cast<const uint8_t*>(&grid);
+    const std::string structure = checkStructure<BuildT>(base, size);
+    if (!structure.empty()) return structure;
+    // A full checksum: its second half (all nodes) present unless there are no nodes (NanoVDB
+    // leaves it empty then), and both halves matching.
+    const uint64_t stored = grid.checksum();
+    const bool noNodes = grid.tree().isEmpty();
+    if ((stored & 0xFFFFFFFFu) == 0xFFFFFFFFu || (!noNodes && (stored >> 32) == 0xFFFFFFFFu)) {
+        return "grid '" + meta.gridName + "' has no full checksum";
+    }
+    if (!nanovdb::validateChecksum(grid, nanovdb::ChecksumMode::Full)) {
+        return "the checksum of grid '" + meta.gridName + "' does not match its data";
+    }
+    if (!(reinterpret_cast<const nanovdb::GridData*>(base)->mVersion == version)) {
+        return "the file and grid versions differ";
+    }
+    // Every byte of the file header as the writer makes it from this grid.
+    nanovdb::io::GridMetaData expected(size, nanovdb::io::Codec::NONE, grid);
+    expected.fileSize = size;
+    expected.version = version;
+    if (std::memcmp(static_cast<const nanovdb::io::MetaData*>(&expected),
+                    static_cast<const nanovdb::io::MetaData*>(&meta), kMetaBytes) != 0 ||
+        expected.gridName != meta.gridName) {
+        return "the file header of grid '" + meta.gridName + "' does not match the grid";
+    }
+    return "";
+}
+
+/// Reads and validates every grid of a .nvdb file.
+std::vector<Handle> readValidated(const std::string& path)
+{
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) {
+        if (errno == ENOENT) OPENVDB_THROW(openvdb::IoError, "'" << path << "' does not exist");
+        OPENVDB_THROW(openvdb::IoError, "cannot access '" << path << "': " << std::strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is a directory");
+    if (!S_ISREG(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is not a regular file");
+    if (st.st_size == 0) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is empty");
+    std::ifstream in(path, std::ios::in | std::ios::binary);
+    if (!in) OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
+    Reader reader(path, in, uint64_t(st.st_size));
+    std::vector<Handle> handles;
+    while (reader.left() > 0) {
+        nanovdb::io::Header header;
+        reader.read(&header, kHeaderBytes, "a segment header");
+        if (header.magic != NANOVDB_MAGIC_NUMBER) {
+            if (handles.empty()) {
+                OPENVDB_THROW(openvdb::IoError,
+                              "'" << path << "' is not a NanoVDB file (no NanoVDB magic number)");
+            }
+            reader.fail("a segment header is corrupt");
+        }
+        if (header.version.getMajor() != NANOVDB_MAJOR_VERSION_NUMBER) {
+            reader.fail("NanoVDB version " + std::to_string(header.version.getMajor()) + "." +
+                        std::to_string(header.version.getMinor()) +
+                        " (this build reads " + std::to_string(NANOVDB_MAJOR_VERSION_NUMBER) + ".x)");
+        }
+        if (header.codec != nanovdb::io::Codec::NONE) {
+            if (header.codec == nanovdb::io::Codec::ZIP || header.codec == nanovdb::io::Codec::BLOSC) {
+                reader.fail(std::string("compressed with ") +
+                            (header.codec == nanovdb::io::Codec::ZIP ? "ZIP" : "BLOSC") +
+                            ", which this build does not read");
+            }
+            reader.fail("a segment header is corrupt (unknown codec)");
+        }
+        if (header.gridCount == 0) reader.fail("a segment has no grids");
+        std::vector<nanovdb::io::GridMetaData> metas(header.gridCount);
+        for (auto& meta : metas) {
+            reader.read(static_cast<nanovdb::io::MetaData*>(&meta), kMetaBytes, "a grid header");
+            if (meta.nameSize == 0 || meta.nameSize > kMaxNameBytes) reader.fail("a grid name is corrupt");
+            std::string name(meta.nameSize, '\0');
+            reader.read(name.data(), meta.nameSize, "a grid name");
+            if (name.back() != '\0' || name.find('\0') != name.size() - 1) {
+                reader.fail("a grid name is corrupt");
+            }
+            name.pop_back();
+            meta.gridName = name;
+        }
+        for (const auto& meta : metas) {
+            const uint64_t minimum = sizeof(nanovdb::GridData) + sizeof(nanovdb::TreeData<3>);
+            if (meta.gridSize != meta.fileSize || meta.gridSize < minimum ||
+                meta.gridSize % NANOVDB_DATA_ALIGNMENT != 0) {
+                reader.fail("the size of grid '" + meta.gridName + "' is corrupt");
+            }
+            if (meta.gridSize > reader.left()) {
+                reader.fail("the file ends inside grid '" + meta.gridName + "' (truncated)");
+            }
+            Handle handle(nanovdb::HostBuffer::create(meta.gridSize));
+            reader.read(handle.data(), meta.gridSize, "a grid");
+            const auto* data = reinterpret_cast<const nanovdb::GridData*>(handle.data());
+            const char* type = valueTypeName(data->mGridType);
+            if (data->mMagic != NANOVDB_MAGIC_NUMBER || data->mGridSize != meta.gridSize ||
+                data->mGridIndex != 0 || data->mGridCount != 1) {
+                reader.fail("grid '" + meta.gridName + "' is corrupt");
+            }
+            if (!type || data->mGridType != meta.gridType) {
+                reader.fail("grid '" + meta.gridName + "' has a value type this reader does not take");
+            }
+            if (data->mBlindMetadataCount != 0 || (data->mFlags & uint32_t(nanovdb::GridFlags::HasLongGridName))) {
+                reader.fail("grid '" + meta.gridName + "' has blind data, which this reader does not take");
+            }
+            if (std::memchr(data->mGridName, '\0', nanovdb::GridData::MaxNameSize) == nullptr) {
+                reader.fail("the name of grid '" + meta.gridName + "' is corrupt");
+            }
+            const std::string error = visitGrid(handle, [&](const auto& grid) {
+                return checkGrid(grid, meta.gridSize, meta, header.version);
+            });
+            if (!error.empty()) reader.fail(error);
+            handles.push_back(std::move(handle));
+        }
+    }
+    return handles;
+}
+
+std::string className(nanovdb::GridClass c)
+{
+    return c < nanovdb::GridClass::End ? nanovdb::toStr(c) : "?";
+}
+
+}  // namespace
+
+NanoType parseNanoType(const std::string& name)
+{
+    if (name == "float") return NanoType::Float;
+    if (name == "fp16") return NanoType::Fp16;
+    if (name == "fp8") return NanoType::Fp8;
+    if (name == "fp4") return NanoType::Fp4;
+    if (name == "fpn") return NanoType::FpN;
+    throw ValueError("unknown NanoVDB type '" + name + "' (valid: float, fp16, fp8, fp4, fpn)");
+}
+
+const char* nanoTypeName(NanoType type)
+{
+    switch (type) {
+    case NanoType::Float: return "float";
+    case NanoType::Fp16: return "fp16";
+    case NanoType::Fp8: return "fp8";
+    case NanoType::Fp4: return "fp4";
+    case NanoType::FpN: return "fpn";
+    }
+    return "float";
+}
+
+void writeNvdb(const std::string& path, const openvdb::GridCPtrVec& grids, const NanoOptions& options)
+{
+    if (options.type == NanoType::FpN && !(std::isfinite(options.tolerance) && options.tolerance > 0)) {
+        throw ValueError("FpN tolerance must be finite and > 0, got " + std::to_string(options.tolerance));
+    }
+    if (grids.empty()) throw ValueError("no grids to write to '" + path + "'");
+    std::vector<Handle> handles;
+    for (const auto& grid : grids) {
+        if (!grid) throw ValueError("a null grid cannot be written to '" + path + "'");
+        handles.push_back(toNano(*grid, options));
+    }
+    const std::string tmp = detail::makeTemporaryBeside(path);
+    try {
+        writeHandles(tmp, path, handles);
+        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+            OPENVDB_THROW(openvdb::IoError,
+                          "cannot rename into '" << path << "': " << std::strerror(errno));
+        }
+    } catch (const openvdb::Exception&) {
+        std::remove(tmp.c_str());
+        throw;
+    } catch (const std::exception& e) {
+        std::remove(tmp.c_str());
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << e.what());
+    }
+}
+
+bool isNvdbFile(const std::string& path)
+{
+    std::ifstream in(path, std::ios::in | std::ios::binary);
+    uint64_t magic = 0;
+    if (!in.read(reinterpret_cast<char*>(&magic), sizeof(magic))) return false;
+    return magic == NANOVDB_MAGIC_NUMBER;
+}
+
+std::vector<NanoGridInfo> readNvdbInfo(const std::string& path)
+{
+    std::vector<NanoGridInfo> out;
+    for (const Handle& handle : readValidated(path)) {
+        visitGrid(handle, [&](const auto& grid) {
+            NanoGridInfo info;
+            info.name = grid.gridName();
+            info.valueType = valueTypeName(grid.gridType());
+            info.gridClass = className(grid.gridClass());
+            const auto v = grid.voxelSize();
+            info.voxelSize = openvdb::Vec3d(v[0], v[1], v[2]);
+            info.activeVoxelCount = grid.activeVoxelCount();
+            info.leafCount = grid.tree().nodeCount(0);
+            const auto& ib = grid.indexBBox();
+            info.indexBBox = openvdb::CoordBBox(openvdb::Coord(ib.min()[0], ib.min()[1], ib.min()[2]),
+                                                openvdb::Coord(ib.max()[0], ib.max()[1], ib.max()[2]));
+            const auto& wb = grid.worldBBox();
+            info.worldBBox = openvdb::BBoxd(openvdb::Vec3d(wb.min()[0], wb.min()[1], wb.min()[2]),
+                                            openvdb::Vec3d(wb.max()[0], wb.max()[1], wb.max()[2]));
+            info.bytes = grid.gridSize();
+            info.checksum = grid.checksum();
+            out.push_back(info);
+            return 0;
+        });
+    }
+    return out;
+}
+
+openvdb::GridPtrVecPtr readNvdb(const std::string& path)
+{
+    auto grids = std::make_shared<openvdb::GridPtrVec>();
+    for (const Handle& handle : readValidated(path)) {
+        try {
+            openvdb::GridBase::Ptr grid = visitGrid(handle, [](const auto& g) -> openvdb::GridBase::Ptr {
+                return nanovdb::nanoToOpenVDB(g);
+            });
+            grid->insertMeta("nanovdb_type",
+                             openvdb::StringMetadata(valueTypeName(handle.gridType())));
+            grids->push_back(grid);
+        } catch (const std::exception& e) {
+            OPENVDB_THROW(openvdb::IoError, "cannot convert a grid of '" << path << "': " << e.what());
+        }
+    }
+    return grids;
+}
+
+}  // namespace vdbnoise
