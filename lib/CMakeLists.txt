@@ -43,6 +43,7 @@ add_library(vdbnoise
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
   src/vdb/Nano.cc
+  src/vdb/Lod.cc
   src/scene/Scene.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)

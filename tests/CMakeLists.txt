@@ -73,6 +73,8 @@ vdbnoise_add_test(TestGradient SOURCES TestGradient.cc)
 vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 # NanoVDB output; runs Debian's nanovdb_validate and nanovdb_convert (libnanovdb-tools).
 vdbnoise_add_test(TestNano SOURCES TestNano.cc LABELS unit nanovdb)
+# LOD pyramids; runs OpenVDB's vdb_lod (libopenvdb-tools) for the accuracy comparison.
+vdbnoise_add_test(TestLod SOURCES TestLod.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)

@@ -81,7 +81,9 @@ bool isNvdbFile(const std::string& path);
 /// with a one-line message unless the file is an uncompressed .nvdb of float, fp4/8/16/N or
 /// vec3f grids whose structure is consistent (every node inside its buffer, node counts as
 /// recorded), whose full checksums match, and whose file headers agree with the grids; so a
-/// truncated or corrupt file is an error, never a crash.
+/// truncated or corrupt file is an error, never a crash. One gap is NanoVDB's own: its full
+/// checksum (32.4) hashes an FpN leaf's fixed header but not the variable-length codes after it,
+/// so damage there only changes values and cannot be detected.
 std::vector<NanoGridInfo> readNvdbInfo(const std::string& path);
 
 /// Validates path like readNvdbInfo and converts each grid to OpenVDB: float and quantised grids
