@@ -299,8 +299,8 @@ std::string checkGrid(const nanovdb::NanoGrid<BuildT>& grid, uint64_t size,
     return "";
 }
 
-/// Reads and validates every grid of a .nvdb file.
-std::vector<Handle> readValidated(const std::string& path)
+/// The size of path, a regular non-empty file; IoError naming the problem otherwise.
+uint64_t regularFileSize(const std::string& path)
 {
     struct stat st;
     if (::stat(path.c_str(), &st) != 0) {
@@ -310,9 +310,16 @@ std::vector<Handle> readValidated(const std::string& path)
     if (S_ISDIR(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is a directory");
     if (!S_ISREG(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is not a regular file");
     if (st.st_size == 0) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is empty");
+    return uint64_t(st.st_size);
+}
+
+/// Reads and validates every grid of a .nvdb file.
+std::vector<Handle> readValidated(const std::string& path)
+{
+    const uint64_t size = regularFileSize(path);
     std::ifstream in(path, std::ios::in | std::ios::binary);
     if (!in) OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
-    Reader reader(path, in, uint64_t(st.st_size));
+    Reader reader(path, in, size);
     std::vector<Handle> handles;
     while (reader.left() > 0) {
         nanovdb::io::Header header;
