@@ -43,6 +43,8 @@ add_library(vdbnoise
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
   src/scene/Params.cc
+  src/vdb/Nano.cc
+  src/vdb/Lod.cc
   src/scene/Scene.cc
   src/scene/CloudRecipe.cc
   src/scene/SceneJson.cc
