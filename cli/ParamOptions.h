@@ -32,6 +32,27 @@ public:
         if (!flag.empty()) mCmd.add_flag(flag, value, info.help);
     }
 
+    /// Levels as "A-B" (or "A"); a bad range fails parsing with the library's message.
+    void operator()(const ParamInfo& info, LodLevels& value)
+    {
+        const std::string flag = flagFor(info);
+        if (flag.empty()) return;
+        CLI::Validator range(
+            [](std::string& text) {
+                try {
+                    parseLodLevels(text);
+                } catch (const ValueError& e) {
+                    return std::string(e.what());
+                }
+                return std::string();
+            },
+            "");
+        mCmd.add_option_function<std::string>(
+                flag, [&value](const std::string& text) { value = parseLodLevels(text); }, info.help)
+            ->check(range)
+            ->type_name("A-B");
+    }
+
     template <typename T>
     void operator()(const ParamInfo& info, T& value)
     {

@@ -41,9 +41,9 @@ void addSliceCommand(CLI::App& app) {
     auto args = std::make_shared<SliceArgs>();
     CLI::App* cmd = app.add_subcommand(
         "slice",
-        "write an axis-aligned slice of a .vdb file as an OpenEXR image (one float channel "
+        "write an axis-aligned slice of a .vdb or .nvdb file as an OpenEXR image (one float channel "
         "per scalar grid, NAME.R/G/B per vector grid, metadata as attributes)");
-    cmd->add_option("input", args->input, "the .vdb file to slice")->required();
+    cmd->add_option("input", args->input, "the .vdb or .nvdb file to slice")->required();
     cmd->add_option("-o,--output", args->output, "the .exr file to write")->required();
     cmd->add_option("--grid", args->grid, "grid name, or 'all' for every scalar and vector grid")
         ->capture_default_str();

@@ -112,6 +112,10 @@ constexpr std::pair<CloudShape, const char*> kShapes[] = {
 constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"}, {Compat::Pbrt, "pbrt"}};
 constexpr std::pair<VolumeKind, const char*> kKinds[] = {
     {VolumeKind::Cloud, "cloud"}, {VolumeKind::Marble, "marble"}, {VolumeKind::Field, "field"}};
+// Default (not given) is float; its name is never parsed back to Default.
+constexpr std::pair<NanoEncoding, const char*> kNanoEncodings[] = {
+    {NanoEncoding::Float, "float"}, {NanoEncoding::Fp16, "fp16"}, {NanoEncoding::Fp8, "fp8"},
+    {NanoEncoding::Fp4, "fp4"},     {NanoEncoding::FpN, "fpn"}};
 
 }  // namespace
 
@@ -123,6 +127,10 @@ const char* paramName(Compat compat) { return nameIn(compat, kCompats); }
 const char* paramName(NoiseType type) { return noiseTypeName(type); }
 const char* paramName(WorleyFeature feature) { return worleyFeatureName(feature); }
 const char* paramName(WorleyMetric metric) { return worleyMetricName(metric); }
+const char* paramName(NanoEncoding encoding)
+{
+    return encoding == NanoEncoding::Default ? "float" : nameIn(encoding, kNanoEncodings);
+}
 const char* paramName(const FieldNoise& noise)
 {
     return isCurl(noise) ? "curl" : noiseTypeName(std::get<NoiseType>(noise));
@@ -134,6 +142,10 @@ void parseParam(const std::string& name, Compat& value) { parseNamed(name, value
 void parseParam(const std::string& name, NoiseType& value) { value = parseNoiseType(name); }
 void parseParam(const std::string& name, WorleyFeature& value) { value = parseWorleyFeature(name); }
 void parseParam(const std::string& name, WorleyMetric& value) { value = parseWorleyMetric(name); }
+void parseParam(const std::string& name, NanoEncoding& value)
+{
+    parseNamed(name, value, kNanoEncodings, "NanoVDB type");
+}
 void parseParam(const std::string& name, FieldNoise& value)
 {
     if (name == "curl") {

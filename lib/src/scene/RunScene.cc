@@ -1,10 +1,13 @@
-// Running a scene: sampling its grids (curl noise's velocity too), metadata, writing the file.
+// Running a scene: sampling its grids (curl noise's velocity too; every level of a LOD pyramid),
+// metadata, writing the file (.vdb, or .nvdb for NanoVDB).
 
 #include "vdbnoise/scene/Scene.h"
 
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Lod.h"
+#include "vdbnoise/vdb/Nano.h"
 #include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/tools/Prune.h>
@@ -109,6 +112,54 @@ uint32_t seedOf(const Scene& scene)
     return std::visit([](const auto& p) { return p.fractal.seed; }, scene.params);
 }
 
+/// The scene's grids at one voxel size, each stamped with the statistics of this sampling.
+openvdb::GridPtrVec sampleStamped(const Scene& scene, const SamplerSettings& settings,
+                                  const std::string& parameters, SamplerStats& stats)
+{
+    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, stats);
+    for (const auto& g : grids) stampMetadata(*g, seedOf(scene), stats, parameters);
+    return grids;
+}
+
+// -------------------------------------------------------------------------------------------------
+// Level-of-detail pyramids (vdb/Lod.h): every grid of the volume at each level, sampled directly.
+
+/// Levels lod.first..lod.last of every grid of the scene, level by level: each sampled at its own
+/// voxel size (lodLevelSettings; colour and velocity on that level's density), stamped with its
+/// own statistics (octaves), named NAME_level_K and carrying meta::kLodLevel and kVoxelSize, as
+/// sampleLod's grids do. stats: the counts and time summed over the levels, the octaves of the
+/// finest level.
+openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& level0,
+                                 const std::string& parameters, SamplerStats& stats)
+{
+    const LodRange range{scene.volume.lod.first, scene.volume.lod.last};
+    checkLodRange(range, level0);
+    openvdb::GridPtrVec all;
+    for (int k = range.first; k <= range.last; ++k) {
+        const SamplerSettings settings = lodLevelSettings(level0, k);
+        SamplerStats s;
+        for (const auto& g : sampleStamped(scene, settings, parameters, s)) {
+            g->setName(lodGridName(g->getName(), k));
+            g->insertMeta(meta::kLodLevel, openvdb::Int64Metadata(k));
+            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(settings.voxelSize));
+            all.push_back(g);
+        }
+        if (k == range.first) stats.octaves = s.octaves;
+        stats.voxelsInDomain += s.voxelsInDomain;
+        stats.voxelsEvaluated += s.voxelsEvaluated;
+        stats.voxelsActive += s.voxelsActive;
+        stats.leavesEvaluated += s.leavesEvaluated;
+        stats.leavesSkipped += s.leavesSkipped;
+        stats.tiles += s.tiles;
+        stats.memoryEstimate += s.memoryEstimate;
+        stats.seconds += s.seconds;
+    }
+    return all;
+}
+
+/// The NanoVDB type of a .nvdb output (Default: float).
+NanoType nanoTypeOf(NanoEncoding encoding) { return parseNanoType(paramName(encoding)); }
+
 SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* interrupter)
 {
     const VolumeSettings& v = scene.volume;
@@ -124,15 +175,23 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
-    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density);
     const std::string parameters = sceneToJson(scene);
-    for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
+    const openvdb::GridPtrVec grids = v.lod.enabled
+                                          ? sampleLevels(scene, settings, parameters, result.density)
+                                          : sampleStamped(scene, settings, parameters, result.density);
     // A cancel that arrived after sampling still leaves no file.
     if (interrupter && interrupter->wasInterrupted()) throw Cancelled();
+    const openvdb::GridCPtrVec written(grids.begin(), grids.end());
+    if (isNvdbPath(v.output)) {
+        NanoOptions nano;
+        nano.type = nanoTypeOf(v.nanoType);
+        writeNvdb(v.output, written, nano);
+        return result;
+    }
     WriteOptions options;
     options.compression = v.compression;
     options.halfFloat = v.half;
-    writeVdb(v.output, openvdb::GridCPtrVec(grids.begin(), grids.end()), options);
+    writeVdb(v.output, written, options);
     return result;
 }
 

@@ -4,6 +4,7 @@
 
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/vdb/Lod.h"
 #include "vdbnoise/vdb/Sampler.h"  // kMinVoxelSize
 
 #include <cmath>
@@ -39,6 +40,27 @@ void validateVolume(VolumeSettings v)
     }
 }
 
+/// The output's format options: a LOD range in order (its depth is checked against the domain by
+/// runScene), a NanoVDB type and no half floats only for a .nvdb output.
+void validateOutputFormat(const VolumeSettings& v)
+{
+    if (v.lod.enabled && (v.lod.first < 0 || v.lod.last < v.lod.first || v.lod.last > kMaxLodLevel)) {
+        std::ostringstream m;
+        m << "must be levels A-B with 0 <= A <= B <= " << kMaxLodLevel << ", got " << v.lod.first
+          << "-" << v.lod.last;
+        throw ParamError(ParamInfo{"lod", {}, ""}, m.str());
+    }
+    const bool nano = isNvdbPath(v.output);
+    if (!nano && v.nanoType != NanoEncoding::Default) {
+        throw ParamError(ParamInfo{"nano_type", {}, ""},
+                         "applies to .nvdb outputs only, not '" + v.output + "'");
+    }
+    if (nano && v.half) {
+        throw ParamError(ParamInfo{"half", {}, ""},
+                         "applies to .vdb outputs only (for .nvdb, nano type fp16)");
+    }
+}
+
 void validateField(FieldVolumeParams p)
 {
     // The noise library's own checks first (its messages: "octaves must be >= 0, got -1").
@@ -58,6 +80,18 @@ void validateField(FieldVolumeParams p)
 }
 
 }  // namespace
+
+LodLevels parseLodLevels(const std::string& text)
+{
+    const LodRange range = parseLodRange(text);
+    return {true, range.first, range.last};
+}
+
+bool isNvdbPath(const std::string& path)
+{
+    const std::string ext = ".nvdb";
+    return path.size() >= ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+}
 
 NoiseSpec noiseSpec(const FieldVolumeParams& p)
 {
@@ -96,6 +130,7 @@ void applyFieldDefaults(FieldVolumeParams& p, bool biasGiven, bool omegaGiven)
 void validate(const Scene& s)
 {
     validateVolume(s.volume);
+    validateOutputFormat(s.volume);
     switch (s.kind()) {
     case VolumeKind::Cloud: {
         CloudParams p = std::get<CloudParams>(s.params);

@@ -89,6 +89,21 @@ public:
         }
     }
 
+    /// [first, last]: two non-negative integer levels, first <= last.
+    void levels(const char* key, LodLevels& out)
+    {
+        if (const json* v = find(key)) {
+            const char* form = "must be [first, last] with integer levels 0 <= first <= last";
+            if (!v->is_array() || v->size() != 2) fail(key, std::string(form) + ", got " + typeName(*v));
+            for (const json& level : *v) {
+                if (!level.is_number_integer()) fail(key, std::string(form) + ", got " + level.dump());
+            }
+            const long long first = (*v)[0].get<long long>(), last = (*v)[1].get<long long>();
+            if (first < 0 || last < first || last > INT_MAX) fail(key, std::string(form) + ", got " + v->dump());
+            out = LodLevels{true, int(first), int(last)};
+        }
+    }
+
     /// A nested object, or nullptr when absent.
     const json* object(const char* key)
     {
@@ -144,6 +159,7 @@ struct JsonRead {
     void operator()(const ParamInfo& i, uint32_t& v) { r.seed(i.key, v); }
     void operator()(const ParamInfo& i, bool& v) { r.boolean(i.key, v); }
     void operator()(const ParamInfo& i, std::string& v) { r.string(i.key, v); }
+    void operator()(const ParamInfo& i, LodLevels& v) { r.levels(i.key, v); }
     template <typename Named>
     void operator()(const ParamInfo& i, Named& v)
     {
@@ -157,10 +173,20 @@ struct JsonRead {
 struct JsonWrite {
     json& out;
 
+    /// Levels only when enabled, so scenes without them read and write as before.
+    void operator()(const ParamInfo& i, const LodLevels& v)
+    {
+        if (i.written && v.enabled) out[i.key] = json::array({v.first, v.last});
+    }
+
     template <typename T>
     void operator()(const ParamInfo& i, const T& v)
     {
         if (!i.written) return;
+        // A NanoVDB type only when given, likewise.
+        if constexpr (std::is_same_v<T, NanoEncoding>) {
+            if (v == NanoEncoding::Default) return;
+        }
         if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) out[i.key] = v;
         else out[i.key] = paramName(v);
     }

@@ -2,6 +2,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Nano.h"
 #include "vdbnoise/vdb/VdbFile.h"
 #include "vdbnoise/version.h"
 
@@ -282,8 +283,23 @@ void checkSliceRequest(const std::string& vdbPath, const std::string& exrPath,
 /// The grids to slice (options.grid, or every sliceable grid for "all"), sharing one transform.
 openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& options) {
     openvdb::GridPtrVec grids;
-    if (options.grid == "all") {
-        const openvdb::GridPtrVecPtr all = readVdb(vdbPath);
+    // A .nvdb file (Nano.h) is validated and converted whole; its grids are picked like a .vdb's.
+    const size_t n = vdbPath.size();
+    const bool nano = (n >= 5 && vdbPath.compare(n - 5, 5, ".nvdb") == 0) || isNvdbFile(vdbPath);
+    if (nano && options.grid != "all") {
+        // Its grids are float and Vec3, all sliceable.
+        const openvdb::GridPtrVecPtr all = readNvdb(vdbPath);
+        std::string names;
+        for (const auto& grid : *all) {
+            if (grid->getName() == options.grid && grids.empty()) grids.push_back(grid);
+            names += (names.empty() ? "" : ", ") + grid->getName();
+        }
+        if (grids.empty()) {
+            OPENVDB_THROW(openvdb::IoError, "'" << vdbPath << "' has no grid '" << options.grid
+                                                << "' (grids: " << names << ")");
+        }
+    } else if (options.grid == "all") {
+        const openvdb::GridPtrVecPtr all = nano ? readNvdb(vdbPath) : readVdb(vdbPath);
         for (const auto& grid : *all) {
             if (isSliceable(*grid)) grids.push_back(grid);
         }

@@ -28,9 +28,28 @@
 
 namespace vdbnoise {
 
+/// Levels of a level-of-detail pyramid (vdb/Lod.h): grids NAME_level_K for K = first..last,
+/// level K sampled directly at 2^K times the level-0 voxel size. Off unless enabled.
+struct LodLevels {
+    bool enabled = false;
+    int first = 0;
+    int last = 0;
+};
+
+/// Reads "A-B" or "A" (vdb/Lod.h's parseLodRange) into enabled levels; throws ValueError naming
+/// the text.
+LodLevels parseLodLevels(const std::string& text);
+
+/// The value encoding of a .nvdb output (vdb/Nano.h's NanoType, by the same names). Default: not
+/// given, which is float; a type given for a .vdb output is an error.
+enum class NanoEncoding { Default, Float, Fp16, Fp8, Fp4, FpN };
+
+/// True when path names a NanoVDB output (it ends in ".nvdb").
+bool isNvdbPath(const std::string& path);
+
 /// Grid and file settings shared by every volume.
 struct VolumeSettings {
-    /// Output file (.vdb).
+    /// Output file (.vdb, or .nvdb for NanoVDB).
     std::string output;
     /// Voxels per axis over the unit cube [0, 1]³ (voxel size 1/res unless voxelSize is set).
     int res = 128;
@@ -44,6 +63,10 @@ struct VolumeSettings {
     Compression compression = Compression::Blosc;
     /// Store float grids as half floats.
     bool half = false;
+    /// Level-of-detail pyramid instead of one grid per quantity.
+    LodLevels lod{};
+    /// Value encoding of a .nvdb output.
+    NanoEncoding nanoType = NanoEncoding::Default;
 };
 
 /// The kinds of volume a scene describes, in the order of Scene::params' alternatives (room for
@@ -161,6 +184,7 @@ const char* paramName(NoiseType type);
 const char* paramName(WorleyFeature feature);
 const char* paramName(WorleyMetric metric);
 const char* paramName(const FieldNoise& noise);
+const char* paramName(NanoEncoding encoding);
 
 /// Parses a name from paramName into value; throws ValueError listing the valid names.
 void parseParam(const std::string& name, CloudShape& value);
@@ -170,17 +194,19 @@ void parseParam(const std::string& name, NoiseType& value);
 void parseParam(const std::string& name, WorleyFeature& value);
 void parseParam(const std::string& name, WorleyMetric& value);
 void parseParam(const std::string& name, FieldNoise& value);
+void parseParam(const std::string& name, NanoEncoding& value);
 
 // -------------------------------------------------------------------------------------------------
 // The parameter tables. visitParams(params, v) calls v(const ParamInfo&, member&) once for each
 // parameter, in the order the CLI lists them; members are double, int, uint32_t (seeds), bool,
-// std::string or a named type above. Adding a parameter is one line here.
+// std::string, a named type above or LodLevels (an [A, B] pair in scene files, left out when not
+// enabled; "A-B" on the command line). Adding a parameter is one line here.
 
 /// Grid and file settings.
 template <typename V>
 void visitParams(VolumeSettings& s, V&& v)
 {
-    v(ParamInfo{"output", {}, "output .vdb file", "-o,--output"}, s.output);
+    v(ParamInfo{"output", {}, "output .vdb file (.nvdb: NanoVDB)", "-o,--output"}, s.output);
     v(ParamInfo{"res", ParamRange::closed(1, 65536), "voxels per axis over the unit cube, 1..65536"}, s.res);
     // `vdbnoise field` offers --voxel-size; validate() checks it against kMinVoxelSize.
     v(ParamInfo{"voxel_size", {}, "voxel size (0: 1/res)", ""}, s.voxelSize);
@@ -191,6 +217,8 @@ void visitParams(VolumeSettings& s, V&& v)
     v(ParamInfo{"max_memory_gib", ParamRange::nonNegative(),
                 "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)", "--max-memory"},
       s.maxMemoryGiB);
+    v(ParamInfo{"lod", {}, "levels A-B of a level-of-detail pyramid: grids NAME_level_K"}, s.lod);
+    v(ParamInfo{"nano_type", {}, ".nvdb output: float|fp16|fp8|fp4|fpn (default float)"}, s.nanoType);
 }
 
 template <typename V>
