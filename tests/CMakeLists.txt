@@ -83,6 +83,9 @@ vdbnoise_add_test(TestLod SOURCES TestLod.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
+  # --lod and .nvdb outputs; runs nanovdb_validate and nanovdb_convert (libnanovdb-tools).
+  find_package(nlohmann_json CONFIG REQUIRED)
+  vdbnoise_add_test(TestCliLod SOURCES TestCliLod.cc LIBS nlohmann_json::nlohmann_json LABELS cli nanovdb)
 endif()
 # Reliability: the CLI on bad input (one ctest per case), numerical stress, determinism and load.
 if(TARGET vdbnoise_cli)

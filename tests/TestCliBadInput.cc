@@ -1,11 +1,12 @@
 // The CLI on bad input (reliability issue, part 2), one ctest per case: malformed numbers, NaN and
 // Inf in options, absurd sizes, unknown subcommands and options, missing files, directories given
 // as files, unwritable outputs, a file size limit and a full disk, bad scene files and bad CSV,
-// and VDB files that are empty, not VDB, truncated, bit-flipped or without a `density` grid.
+// VDB files that are empty, not VDB, truncated, bit-flipped or without a `density` grid, bad LOD
+// ranges and NanoVDB types, and .nvdb files that are empty, not NanoVDB, truncated or corrupt.
 // Every case must print exactly one line "vdbnoise: error: …" naming the problem, exit with a
 // non-zero code and not by a signal, and leave no file behind (not even a temporary one).
 //
-// No OpenVDB here: the VDB inputs are written by the CLI and corrupted byte by byte.
+// No OpenVDB here: the VDB and NanoVDB inputs are written by the CLI and corrupted byte by byte.
 
 #include "TestUtil.h"
 
@@ -83,6 +84,21 @@ const std::string& fixtureVdb(const std::string& compression)
     return files[compression] = bytes;
 }
 
+/// The bytes of a 32³ cloud with levels 0-1 written by the CLI as NanoVDB (.nvdb), made once.
+const std::string& fixtureNvdb()
+{
+    static std::string bytes;
+    if (!bytes.empty()) return bytes;
+    char tmpl[] = "/tmp/vdbnoise_badinput_XXXXXX";
+    const std::string dir = mkdtemp(tmpl);
+    const std::string path = dir + "/fixture.nvdb";
+    const RunResult r = vdbnoise::test::runCli("cloud --res 32 --lod 0-1 --quiet -o '" + path + "'");
+    bytes = readBytes(path);
+    runShell("rm -rf '" + dir + "'");
+    if (r.exitCode != 0 || bytes.empty()) throw std::runtime_error("cannot write the fixture: " + r.err);
+    return bytes;
+}
+
 /// Offset of the first occurrence of text in a fixture (the tests need it present).
 size_t offsetOf(const std::string& text, const std::string& compression = "blosc")
 {
@@ -140,6 +156,17 @@ Setup truncatedVdb(std::function<size_t(size_t)> length, const std::string& comp
 Setup flippedVdb(std::function<size_t()> offset, unsigned char mask)
 {
     return vdbInput([=](std::string& b) { b[offset()] = char(b[offset()] ^ mask); });
+}
+
+/// The .nvdb fixture as in.nvdb, changed by edit.
+Setup nvdbInput(std::function<void(std::string&)> edit)
+{
+    return [=](const std::string& dir) {
+        std::string bytes = fixtureNvdb();
+        edit(bytes);
+        writeBytes(dir + "/in.nvdb", bytes);
+        return true;
+    };
 }
 
 /// A tmpfs of the given size at dir/mnt, read-only on request.
@@ -309,6 +336,49 @@ std::vector<BadInput> cases()
         {"1000", [](size_t) { return 1000; }}, {"Half", [](size_t n) { return n / 2; }},
         {"Minus100", [](size_t n) { return n - 100; }}, {"Minus1", [](size_t n) { return n - 1; }},
     };
+    // Levels of detail and NanoVDB outputs.
+    const std::string nvdb = " -o '{dir}/out.nvdb'";
+    const std::vector<BadInput> lod = {
+        {"LodReversed", "cloud --lod 3-1" + out, "is reversed"},
+        {"LodNegative", "cloud --lod=-1" + out, "non-negative integer levels"},
+        {"LodNegativeLast", "cloud --lod 0--2" + out, "non-negative integer levels"},
+        {"LodFractional", "cloud --lod 0-1.5" + out, "non-negative integer levels"},
+        {"LodNotANumber", "marble --lod all" + out, "non-negative integer levels"},
+        {"LodCoarserThanOneVoxel", "field --res 16 --lod 0-5" + out, "coarser than one voxel"},
+        {"LodCoarserThanOneVoxelNvdb", "cloud --res 16 --lod 2-9" + nvdb, "coarser than one voxel"},
+        {"LodBeyondDeepest", "cloud --lod 0-99" + out, "--lod must be levels A-B with 0 <= A <= B <= 24"},
+        {"SceneLodReversed", "run '{dir}/scene.json'", "'lod' must be [first, last]",
+         scene(R"({"command": "cloud", "output": "x.vdb", "lod": [2, 1]})")},
+        {"SceneLodFractional", "run '{dir}/scene.json'", "'lod' must be [first, last]",
+         scene(R"({"command": "cloud", "output": "x.vdb", "lod": [0, 1.5]})")},
+        {"SceneLodString", "run '{dir}/scene.json'", "'lod' must be [first, last]",
+         scene(R"({"command": "cloud", "output": "x.vdb", "lod": "0-2"})")},
+        {"SceneLodCoarserThanOneVoxel", "run '{dir}/scene.json'", "coarser than one voxel",
+         scene(R"({"command": "cloud", "res": 8, "output": "x.vdb", "lod": [0, 4]})")},
+        {"NanoTypeUnknown", "cloud --nano-type fp12" + nvdb, "unknown NanoVDB type 'fp12'"},
+        {"NanoTypeWithVdbOutput", "cloud --nano-type fp8" + out, "--nano-type applies to .nvdb outputs only"},
+        {"NanoTypeFloatWithVdbOutput", "field --nano-type float" + out, "--nano-type applies to .nvdb"},
+        {"NanoHalf", "marble --half" + nvdb, "--half applies to .vdb outputs only"},
+        {"SceneNanoTypeUnknown", "run '{dir}/scene.json'", "unknown NanoVDB type 'half'",
+         scene(R"({"command": "cloud", "output": "x.nvdb", "nano_type": "half"})")},
+        {"SceneNanoTypeWithVdbOutput", "run '{dir}/scene.json'", "nano type applies to .nvdb outputs only",
+         scene(R"({"command": "cloud", "output": "x.vdb", "nano_type": "fp4"})")},
+        {"NvdbEmpty", "info '{dir}/in.nvdb'", "is empty", file("in.nvdb", "")},
+        {"NvdbNotNano", "info '{dir}/in.nvdb'", "is not a NanoVDB file", file("in.nvdb", "not NanoVDB at all\n")},
+        {"NvdbMissing", "slice '{dir}/missing.nvdb'" + exr, "does not exist"},
+        {"NvdbFlippedData", "info '{dir}/in.nvdb'", "is not a valid NanoVDB file",
+         nvdbInput([](std::string& b) { b[b.size() - 1000] = char(b[b.size() - 1000] ^ 0x10); })},
+        {"SliceOfFlippedNvdb", "slice '{dir}/in.nvdb' --grid density_level_0" + exr, "is not a valid NanoVDB file",
+         nvdbInput([](std::string& b) { b[b.size() / 2] = char(b[b.size() / 2] ^ 0x01); })},
+        {"SliceNvdbUnknownGrid", "slice '{dir}/in.nvdb'" + exr, "no grid 'density'", nvdbInput([](std::string&) {})},
+    };
+    c.insert(c.end(), lod.begin(), lod.end());
+    for (const auto& [label, length] : cuts) {
+        const auto cut = [length = length](std::string& b) { b.resize(length(b.size())); };
+        c.push_back({"NvdbTruncated" + label, "info '{dir}/in.nvdb'", "is not a valid NanoVDB file", nvdbInput(cut)});
+    }
+    c.push_back({"SliceOfTruncatedNvdb", "slice '{dir}/in.nvdb' --grid density_level_1 --png" + exr,
+                 "is not a valid NanoVDB file", nvdbInput([](std::string& b) { b.resize(b.size() / 2); })});
     for (const char* compression : {"blosc", "none", "zip"}) {
         for (const auto& [label, length] : cuts) {
             std::string name = std::string("VdbTruncated") + label + "_" + compression;
