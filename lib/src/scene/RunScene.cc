@@ -83,6 +83,8 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
     FieldPtr density;
     if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) density = makeCloudField(*cloud);
     else if (field && !curl) density = makeNoiseVolumeField(*field);
+    else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
+        density = makeMarbleDensityField(*m);
     else density = constantField(1.0);
 
     openvdb::FloatGrid::Ptr grid = sampleField(*density, settings, &stats);
@@ -106,17 +108,38 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
     return grids;
 }
 
+/// Scales the unit-cube grids to the scene's world size: the transform (voxel size and origin),
+/// and velocities, which are lengths per second. The voxels keep their values and topology.
+void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings, double size)
+{
+    if (size == 1.0) return;
+    SamplerSettings world = settings;
+    world.voxelSize = settings.voxelSize * size;
+    world.origin = settings.origin * size;
+    for (const auto& g : grids) {
+        g->setTransform(samplerTransform(world));
+        if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
+            if (v->getName() != "velocity") continue;
+            for (auto leaf = v->tree().beginLeaf(); leaf; ++leaf) {
+                for (auto it = leaf->beginValueOn(); it; ++it) it.setValue(*it * float(size));
+            }
+        }
+    }
+}
+
 /// The seed recorded in a scene's metadata.
 uint32_t seedOf(const Scene& scene)
 {
     return std::visit([](const auto& p) { return p.fractal.seed; }, scene.params);
 }
 
-/// The scene's grids at one voxel size, each stamped with the statistics of this sampling.
+/// The scene's grids at one voxel size, scaled to the world size, each stamped with the
+/// statistics of this sampling.
 openvdb::GridPtrVec sampleStamped(const Scene& scene, const SamplerSettings& settings,
                                   const std::string& parameters, SamplerStats& stats)
 {
     const openvdb::GridPtrVec grids = sampleGrids(scene, settings, stats);
+    scaleToWorld(grids, settings, worldSize(scene));
     for (const auto& g : grids) stampMetadata(*g, seedOf(scene), stats, parameters);
     return grids;
 }
@@ -125,8 +148,9 @@ openvdb::GridPtrVec sampleStamped(const Scene& scene, const SamplerSettings& set
 // Level-of-detail pyramids (vdb/Lod.h): every grid of the volume at each level, sampled directly.
 
 /// Levels lod.first..lod.last of every grid of the scene, level by level: each sampled at its own
-/// voxel size (lodLevelSettings; colour and velocity on that level's density), stamped with its
-/// own statistics (octaves), named NAME_level_K and carrying meta::kLodLevel and kVoxelSize, as
+/// voxel size (lodLevelSettings; colour and velocity on that level's density), scaled to the
+/// world size like a single grid, stamped with its own statistics (octaves), named NAME_level_K
+/// and carrying meta::kLodLevel and kVoxelSize (in world units, as the transform), as
 /// sampleLod's grids do. stats: the counts and time summed over the levels, the octaves of the
 /// finest level.
 openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& level0,
@@ -134,6 +158,7 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
 {
     const LodRange range{scene.volume.lod.first, scene.volume.lod.last};
     checkLodRange(range, level0);
+    const double size = worldSize(scene);
     openvdb::GridPtrVec all;
     for (int k = range.first; k <= range.last; ++k) {
         const SamplerSettings settings = lodLevelSettings(level0, k);
@@ -141,7 +166,7 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
         for (const auto& g : sampleStamped(scene, settings, parameters, s)) {
             g->setName(lodGridName(g->getName(), k));
             g->insertMeta(meta::kLodLevel, openvdb::Int64Metadata(k));
-            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(settings.voxelSize));
+            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(settings.voxelSize * size));
             all.push_back(g);
         }
         if (k == range.first) stats.octaves = s.octaves;
