@@ -105,17 +105,20 @@ TEST_F(CliLod, CloudLevelsAreNamedScaledSparseAndCarryTheirOctaves)
                                                         "density_level_2", "density_level_3"}));
     double previousOctaves = 1e9;
     double fraction0 = 0;
+    // The cloud's world size (30 m by default) scales every level alike.
+    const double h = (*grids)[0]->voxelSize()[0];
+    EXPECT_DOUBLE_EQ(h, 30.0 / 64);
     for (int k = 0; k <= 3; ++k) {
         const auto g = openvdb::gridPtrCast<openvdb::FloatGrid>((*grids)[size_t(k)]);
         ASSERT_TRUE(g);
-        EXPECT_DOUBLE_EQ(g->voxelSize()[0], std::ldexp(1.0 / 64, k)) << "level " << k;
+        EXPECT_DOUBLE_EQ(g->voxelSize()[0], std::ldexp(h, k)) << "level " << k;
         EXPECT_EQ(g->metaValue<int64_t>(vdbnoise::meta::kLodLevel), k);
-        EXPECT_DOUBLE_EQ(g->metaValue<double>(vdbnoise::meta::kVoxelSize), std::ldexp(1.0 / 64, k));
-        // Each level has its own octave count: one fewer per halving of the resolution, until the
-        // cloud's base FBm has none left to drop.
+        EXPECT_DOUBLE_EQ(g->metaValue<double>(vdbnoise::meta::kVoxelSize), std::ldexp(h, k));
+        // Each level has its own octave count: one fewer per halving of the resolution while the
+        // octave bias applies in full (levels 1 and 2 here), fewer still below one octave.
         const double octaves = g->metaValue<double>(vdbnoise::meta::kOctaves);
         EXPECT_LT(octaves, previousOctaves) << "level " << k;
-        if (k > 0) EXPECT_NEAR(previousOctaves - octaves, 1.0, 1e-9) << "level " << k;
+        if (k == 1 || k == 2) EXPECT_NEAR(previousOctaves - octaves, 1.0, 1e-9) << "level " << k;
         previousOctaves = octaves;
         const auto stats = nlohmann::json::parse(g->metaValue<std::string>(vdbnoise::meta::kStats));
         EXPECT_DOUBLE_EQ(stats["octaves"].get<double>(), octaves);
@@ -138,7 +141,7 @@ TEST_F(CliLod, CloudLevelsAreNamedScaledSparseAndCarryTheirOctaves)
 
 TEST_F(CliLod, LevelsAreTheLibrarysDirectlySampledLevels)
 {
-    cli("cloud --res 32 --lod 1-2 -o '" + path("lod.vdb") + "'");
+    cli("cloud --res 32 --size 1 --lod 1-2 -o '" + path("lod.vdb") + "'");
     const auto grids = vdbnoise::readVdb(path("lod.vdb"));
     ASSERT_EQ(namesOf(grids), (std::vector<std::string>{"density_level_1", "density_level_2"}));
     vdbnoise::SamplerSettings level0;
@@ -156,15 +159,16 @@ TEST_F(CliLod, LevelsAreTheLibrarysDirectlySampledLevels)
 
 TEST_F(CliLod, MarbleAndCurlLevelsHaveColourAndVelocityOnEachLevelsDensity)
 {
-    cli("marble --res 32 --lod 0-2 -o '" + path("marble.vdb") + "'");
-    cli("field --noise curl --res 32 --lod 1-2 -o '" + path("curl.vdb") + "'");
+    cli("marble --res 32 --size 1 --lod 0-2 -o '" + path("marble.vdb") + "'");
+    // Curl at res 32: level 2 (footprint 1/2) has no octave, so no velocity to speak of.
+    cli("field --noise curl --res 32 --lod 1 -o '" + path("curl.vdb") + "'");
     const auto marble = vdbnoise::readVdb(path("marble.vdb"));
     const auto curl = vdbnoise::readVdb(path("curl.vdb"));
     const std::pair<openvdb::GridPtrVecPtr, std::string> volumes[] = {{marble, "color"}, {curl, "velocity"}};
     for (const auto& [grids, vector] : volumes) {
-        const int first = vector == "color" ? 0 : 1;
-        EXPECT_EQ(grids->size(), size_t(2 * (3 - first))) << vector;
-        for (int k = first; k <= 2; ++k) {
+        const int first = vector == "color" ? 0 : 1, last = vector == "color" ? 2 : 1;
+        EXPECT_EQ(grids->size(), size_t(2 * (last - first + 1))) << vector;
+        for (int k = first; k <= last; ++k) {
             const auto d = gridNamed(grids, vdbnoise::lodGridName("density", k));
             const auto v = gridNamed(grids, vdbnoise::lodGridName(vector, k));
             ASSERT_TRUE(d && v) << vector << " level " << k;

@@ -104,6 +104,9 @@ public:
         }
     }
 
+    /// True when the object has key.
+    bool has(const char* key) const { return mObject.contains(key); }
+
     /// A nested object, or nullptr when absent.
     const json* object(const char* key)
     {
@@ -160,6 +163,13 @@ struct JsonRead {
     void operator()(const ParamInfo& i, bool& v) { r.boolean(i.key, v); }
     void operator()(const ParamInfo& i, std::string& v) { r.string(i.key, v); }
     void operator()(const ParamInfo& i, LodLevels& v) { r.levels(i.key, v); }
+    /// Only when present: absent is Default (not given), which no name parses to.
+    void operator()(const ParamInfo& i, NanoEncoding& v)
+    {
+        std::string name;
+        r.string(i.key, name);
+        if (r.has(i.key)) named(r, i.key, [&] { parseParam(name, v); });
+    }
     template <typename Named>
     void operator()(const ParamInfo& i, Named& v)
     {
