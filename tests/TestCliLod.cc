@@ -118,7 +118,9 @@ TEST_F(CliLod, CloudLevelsAreNamedScaledSparseAndCarryTheirOctaves)
         // octave bias applies in full (levels 1 and 2 here), fewer still below one octave.
         const double octaves = g->metaValue<double>(vdbnoise::meta::kOctaves);
         EXPECT_LT(octaves, previousOctaves) << "level " << k;
-        if (k == 1 || k == 2) EXPECT_NEAR(previousOctaves - octaves, 1.0, 1e-9) << "level " << k;
+        if (k == 1 || k == 2) {
+            EXPECT_NEAR(previousOctaves - octaves, 1.0, 1e-9) << "level " << k;
+        }
         previousOctaves = octaves;
         const auto stats = nlohmann::json::parse(g->metaValue<std::string>(vdbnoise::meta::kStats));
         EXPECT_DOUBLE_EQ(stats["octaves"].get<double>(), octaves);
