@@ -45,6 +45,8 @@ add_library(vdbnoise
   src/scene/Params.cc
   src/vdb/Bricks.cc
   src/vdb/Merge.cc
+  src/vdb/Nano.cc
+  src/vdb/Lod.cc
   src/scene/Scene.cc
   src/scene/CloudRecipe.cc
   src/scene/SceneJson.cc

@@ -79,9 +79,16 @@ find_package(nlohmann_json CONFIG REQUIRED)
 vdbnoise_add_test(TestScene SOURCES TestScene.cc LIBS nlohmann_json::nlohmann_json)
 # Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
 vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
+# NanoVDB output; runs Debian's nanovdb_validate and nanovdb_convert (libnanovdb-tools).
+vdbnoise_add_test(TestNano SOURCES TestNano.cc LABELS nanovdb)
+# LOD pyramids; runs OpenVDB's vdb_lod (libopenvdb-tools) for the accuracy comparison.
+vdbnoise_add_test(TestLod SOURCES TestLod.cc LABELS lod)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
+  # --lod and .nvdb outputs; runs nanovdb_validate and nanovdb_convert (libnanovdb-tools).
+  find_package(nlohmann_json CONFIG REQUIRED)
+  vdbnoise_add_test(TestCliLod SOURCES TestCliLod.cc LIBS nlohmann_json::nlohmann_json LABELS cli nanovdb)
 endif()
 # Reliability: the CLI on bad input (one ctest per case), numerical stress, determinism and load.
 if(TARGET vdbnoise_cli)

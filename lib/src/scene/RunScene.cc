@@ -1,4 +1,5 @@
-// Running a scene: sampling its grids (curl noise's velocity too), metadata, writing the file.
+// Running a scene: sampling its grids (curl noise's velocity too; every level of a LOD pyramid),
+// metadata, writing the file (.vdb, or .nvdb for NanoVDB).
 
 #include "vdbnoise/scene/Scene.h"
 
@@ -6,6 +7,8 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Bricks.h"
 #include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Lod.h"
+#include "vdbnoise/vdb/Nano.h"
 #include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/tools/Prune.h>
@@ -94,7 +97,9 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
     else density = constantField(1.0);
-    if (brick) settings = brickSettings(settings, partitionBricks(*density, settings, brick->count), brick->index);
+    if (brick) {
+        settings = brickSettings(settings, partitionBricks(*density, settings, brick->count), brick->index);
+    }
 
     openvdb::FloatGrid::Ptr grid = sampleField(*density, settings, &stats);
     grid->setName("density");
@@ -142,6 +147,63 @@ uint32_t seedOf(const Scene& scene)
     return std::visit([](const auto& p) { return p.fractal.seed; }, scene.params);
 }
 
+/// The scene's grids at one voxel size, scaled to the world size, each stamped with the
+/// statistics of this sampling.
+openvdb::GridPtrVec sampleStamped(const Scene& scene, const SamplerSettings& settings,
+                                  const std::string& parameters, SamplerStats& stats,
+                                  const std::optional<Brick>& brick)
+{
+    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, stats, brick);
+    scaleToWorld(grids, settings, worldSize(scene));
+    for (const auto& g : grids) {
+        stampMetadata(*g, seedOf(scene), stats, parameters);
+        if (brick) g->insertMeta(meta::kBrick, openvdb::StringMetadata(brickName(*brick)));
+    }
+    return grids;
+}
+
+// -------------------------------------------------------------------------------------------------
+// Level-of-detail pyramids (vdb/Lod.h): every grid of the volume at each level, sampled directly.
+
+/// Levels lod.first..lod.last of every grid of the scene, level by level: each sampled at its own
+/// voxel size (lodLevelSettings; colour and velocity on that level's density), scaled to the
+/// world size like a single grid, stamped with its own statistics (octaves), named NAME_level_K
+/// and carrying meta::kLodLevel and kVoxelSize (in world units, as the transform), as
+/// sampleLod's grids do. stats: the counts and time summed over the levels, the octaves of the
+/// finest level.
+openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& level0,
+                                 const std::string& parameters, SamplerStats& stats,
+                                 const std::optional<Brick>& brick)
+{
+    const LodRange range{scene.volume.lod.first, scene.volume.lod.last};
+    checkLodRange(range, level0);
+    const double size = worldSize(scene);
+    openvdb::GridPtrVec all;
+    for (int k = range.first; k <= range.last; ++k) {
+        const SamplerSettings settings = lodLevelSettings(level0, k);
+        SamplerStats s;
+        for (const auto& g : sampleStamped(scene, settings, parameters, s, brick)) {
+            g->setName(lodGridName(g->getName(), k));
+            g->insertMeta(meta::kLodLevel, openvdb::Int64Metadata(k));
+            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(settings.voxelSize * size));
+            all.push_back(g);
+        }
+        if (k == range.first) stats.octaves = s.octaves;
+        stats.voxelsInDomain += s.voxelsInDomain;
+        stats.voxelsEvaluated += s.voxelsEvaluated;
+        stats.voxelsActive += s.voxelsActive;
+        stats.leavesEvaluated += s.leavesEvaluated;
+        stats.leavesSkipped += s.leavesSkipped;
+        stats.tiles += s.tiles;
+        stats.memoryEstimate += s.memoryEstimate;
+        stats.seconds += s.seconds;
+    }
+    return all;
+}
+
+/// The NanoVDB type of a .nvdb output (Default: float).
+NanoType nanoTypeOf(NanoEncoding encoding) { return parseNanoType(paramName(encoding)); }
+
 SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* interrupter)
 {
     const VolumeSettings& v = scene.volume;
@@ -157,22 +219,26 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
-    const std::optional<Brick> brick = sceneBrick(v);
-    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density, brick);
-    scaleToWorld(grids, settings, worldSize(scene));
     Scene resolved = scene;  // the metadata records the world size used, not 0 for "default"
     resolved.volume.size = worldSize(scene);
     const std::string parameters = sceneToJson(resolved);
-    for (const auto& g : grids) {
-        stampMetadata(*g, seedOf(scene), result.density, parameters);
-        if (brick) g->insertMeta(meta::kBrick, openvdb::StringMetadata(brickName(*brick)));
-    }
+    const std::optional<Brick> brick = sceneBrick(v);
+    const openvdb::GridPtrVec grids =
+        v.lod.enabled ? sampleLevels(scene, settings, parameters, result.density, brick)
+                      : sampleStamped(scene, settings, parameters, result.density, brick);
     // A cancel that arrived after sampling still leaves no file.
     if (interrupter && interrupter->wasInterrupted()) throw Cancelled();
+    const openvdb::GridCPtrVec written(grids.begin(), grids.end());
+    if (isNvdbPath(v.output)) {
+        NanoOptions nano;
+        nano.type = nanoTypeOf(v.nanoType);
+        writeNvdb(v.output, written, nano);
+        return result;
+    }
     WriteOptions options;
     options.compression = v.compression;
     options.halfFloat = v.half;
-    writeVdb(v.output, openvdb::GridCPtrVec(grids.begin(), grids.end()), options);
+    writeVdb(v.output, written, options);
     return result;
 }
 
