@@ -35,11 +35,51 @@ double octaveCountPbrt(const glm::dvec3& dpdx, const glm::dvec3& dpdy, int maxOc
     return n;
 }
 
+double nyquistOctaveCount(double footprintLength, double bias)
+{
+    const double len = std::fabs(footprintLength);
+    if (std::isnan(len) || std::isnan(bias)) return 0.0;
+    if (len == 0.0) return kNyquistCountLimit;
+    const double log2Cutoff = -1.0 - std::log2(len) + bias;
+    const double n = (log2Cutoff - kNyquistLog2Low) / std::log2(OctaveRule{}.lacunarity);
+    return std::clamp(n, 0.0, kNyquistCountLimit);
+}
+
 double octaveCount(const glm::dvec3& dpdx, const glm::dvec3& dpdy, const FractalParams& params)
 {
     if (params.compat == Compat::Pbrt) return octaveCountPbrt(dpdx, dpdy, params.maxOctaves);
     const double len = std::max(glm::length(dpdx), glm::length(dpdy));
+    if (params.weighting == OctaveWeighting::Nyquist) return nyquistOctaveCount(len, params.octaveBias);
     return octaveCount(len, params.maxOctaves, params.octaveBias);
+}
+
+namespace {
+
+/// perlinPowerBelow at log2(c) = kNyquistLog2Low + 0.25·i, printed by bench/perlin_spectrum.py
+/// (the first node forced to 0: F(2^−3.25) = 0.0005 is dropped so octaves end continuously).
+constexpr double kNyquistFraction[] = {
+    0.000000, 0.001149, 0.002642, 0.005989, 0.013313, 0.028809, 0.060073, 0.119091,
+    0.220706, 0.374818, 0.571359, 0.769440, 0.913829, 0.979162, 0.992452, 0.995907,
+    0.999502, 0.999850, 0.999933, 0.999990, 0.999995, 0.999999, 1.000000,
+};
+constexpr int kNyquistNodes = int(sizeof kNyquistFraction / sizeof kNyquistFraction[0]);
+
+}  // namespace
+
+double perlinPowerBelowLog2(double log2Cutoff)
+{
+    if (std::isnan(log2Cutoff)) return 0.0;
+    const double x = (log2Cutoff - kNyquistLog2Low) * 4.0;
+    if (x <= 0.0) return 0.0;
+    if (x >= double(kNyquistNodes - 1)) return 1.0;
+    const int i = int(x);
+    const double t = x - double(i);
+    return kNyquistFraction[i] + t * (kNyquistFraction[i + 1] - kNyquistFraction[i]);
+}
+
+double perlinPowerBelow(double cutoff)
+{
+    return cutoff > 0 ? perlinPowerBelowLog2(std::log2(cutoff)) : 0.0;
 }
 
 double fractalWeightSum(double n, double omega)

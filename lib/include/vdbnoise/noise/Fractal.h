@@ -51,6 +51,11 @@ struct FractalParams {
     uint32_t seed = 0;
     /// Definitions to follow (Compat::Pbrt for bit-exact comparison with pbrt).
     Compat compat = Compat::Default;
+    /// How the octaves are weighted: Blend (pbrt's smoothstep; the default) or Nyquist (each
+    /// octave by the fraction of its power below the grid's Nyquist limit; the count n is then
+    /// nyquistOctaveCount's and the bias shifts the limit by that many octaves). Compat::Pbrt
+    /// always blends as pbrt.
+    OctaveWeighting weighting = OctaveWeighting::Blend;
 };
 
 /// Continuous octave count for a footprint of length footprintLength in noise space:
@@ -64,14 +69,28 @@ double octaveCount(double footprintLength, int maxOctaves, double bias = 0.0);
 /// clamp(−1 − 0.5f·Log2(max(|dpdx|², |dpdy|²)), 0, maxOctaves).
 double octaveCountPbrt(const glm::dvec3& dpdx, const glm::dvec3& dpdy, int maxOctaves);
 
+/// Largest count nyquistOctaveCount returns (a point sample): every octave up to kMaxOctaveLimit
+/// then has blend 1.
+inline constexpr double kNyquistCountLimit = 2.0 * kMaxOctaveLimit;
+
+/// The count n of the Nyquist weighting for a footprint of length footprintLength (noise units
+/// per voxel): the grid's Nyquist wavenumber c0 = 2^bias / (2·len) in octave 0's units, encoded
+/// as n = (log2 c0 − kNyquistLog2Low) / log2(1.99), so octave i has a positive weight exactly for
+/// i < n. Clamped to [0, kNyquistCountLimit], not to maxOctaves (the schedule needs the cutoff;
+/// it stops at maxOctaves itself). Zero length gives kNyquistCountLimit, NaN gives 0.
+double nyquistOctaveCount(double footprintLength, double bias = 0.0);
+
 /// Octave count for footprint differentials under the given parameters (pbrt's rule for
-/// Compat::Pbrt, otherwise octaveCount of the longer differential with the parameters' bias).
+/// Compat::Pbrt, nyquistOctaveCount of the longer differential for the Nyquist weighting,
+/// otherwise octaveCount of the longer differential with the parameters' bias).
 double octaveCount(const glm::dvec3& dpdx, const glm::dvec3& dpdy, const FractalParams& params);
 
 /// The octave schedule of FBm and turbulence for a continuous octave count n and parameters.
 inline OctaveSchedule octaveSchedule(double n, const FractalParams& params)
 {
-    return OctaveSchedule(n, params.maxOctaves, params.omega, OctaveRule::of(params.compat));
+    OctaveRule rule = OctaveRule::of(params.compat);
+    if (params.compat != Compat::Pbrt) rule.weighting = params.weighting;
+    return OctaveSchedule(n, params.maxOctaves, params.omega, rule);
 }
 
 namespace detail {

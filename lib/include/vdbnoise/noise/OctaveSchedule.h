@@ -12,6 +12,10 @@
 /// pbrt compatibility (its float literals, the partial octave its turbulence counts twice) is a
 /// property of the schedule's rule, not of the sums.
 ///
+/// OctaveWeighting::Nyquist replaces the smoothstep blend by what the grid can hold: octave i's
+/// blend is the fraction of its power below the grid's Nyquist limit (perlinPowerBelow), and n is
+/// then the count nyquistOctaveCount gives (octaves touched, from the footprint).
+///
 /// @code
 /// const OctaveSchedule schedule(n, 8, 0.5);  // n from octaveCount, 8 octaves at most, ω = 0.5
 /// double sum = 0;
@@ -55,6 +59,29 @@ inline double smoothStep(double a, double b, double x)
 
 }  // namespace detail
 
+/// How the octaves past the resolvable ones are weighted.
+enum class OctaveWeighting {
+    /// pbrt's: floor(n) octaves in full, one faded in by smoothstep(0.3, 0.7, frac(n)).
+    Blend,
+    /// Each octave by the fraction of its power the voxel grid can hold: blend_i = F(c_i), F =
+    /// perlinPowerBelow, c_i = 1/(2h·λⁱ) the grid's Nyquist wavenumber in octave i's units (h the
+    /// footprint, noise units per voxel). The count n encodes h (nyquistOctaveCount).
+    Nyquist,
+};
+
+/// Table range of perlinPowerBelow: F is 0 for log2(c) at or below kNyquistLog2Low.
+inline constexpr double kNyquistLog2Low = -3.25;
+
+/// The fraction of the power of Perlin noise (unit frequency) whose wavenumber lies in the cube
+/// max |k_a| <= c (cycles per unit): the part a grid of voxel size 1/(2c) samples without
+/// aliasing. Tabulated over log2(c) ∈ [−3.25, 2.25] every 0.25 (0 below, 1 above), linear in
+/// between, from the separable spectrum of Perlin's gradient wavelets (bench/perlin_spectrum.py;
+/// TestOctaveWeighting checks it against an FFT of Perlin samples). F(1/2) = 0.375, F(1) = 0.979.
+double perlinPowerBelow(double cutoff);
+
+/// perlinPowerBelow of 2^log2Cutoff.
+double perlinPowerBelowLog2(double log2Cutoff);
+
 /// The constants of an octave schedule.
 struct OctaveRule {
     /// Frequency ratio between successive octaves.
@@ -67,6 +94,8 @@ struct OctaveRule {
     double clampedMean = kPerlinMeanAbs;
     /// Turbulence: pbrt-v3's sum, which adds the partial octave's clamped mean as well.
     bool countPartialTwice = false;
+    /// How octaves are weighted (Blend: pbrt's smoothstep).
+    OctaveWeighting weighting = OctaveWeighting::Blend;
 
     /// The rule of a compatibility mode (Compat::Pbrt: pbrt-v3's float literals and turbulence).
     static OctaveRule of(Compat compat)
@@ -74,7 +103,8 @@ struct OctaveRule {
         if (compat != Compat::Pbrt) return OctaveRule{};
         // pbrt-v3 texture.cpp: lambda *= 1.99f, SmoothStep(.3f, .7f, ·), Lerp(·, 0.2, |N|) for the
         // partial octave (a double literal), then o * 0.2f for octaves nInt..maxOctaves−1.
-        return OctaveRule{double(1.99f), double(.3f), double(.7f), 0.2, double(.2f), true};
+        return OctaveRule{double(1.99f), double(.3f), double(.7f), 0.2, double(.2f), true,
+                          OctaveWeighting::Blend};
     }
 };
 
@@ -84,6 +114,7 @@ struct Octave {
     double frequency;  ///< lacunarityⁱ, as a running product
     double weight;     ///< ωⁱ, as a running product
     double blend;      ///< 1 below floor(n), smoothstep of n − floor(n) at floor(n), 0 past it
+                       ///< (Nyquist: the fraction of the octave's power the grid holds)
 };
 
 /// How turbulence uses an octave (see OctaveSchedule::forEachTurbulenceTerm).
@@ -97,9 +128,22 @@ enum class TurbulenceTerm {
 class OctaveSchedule {
 public:
     /// n is clamped to [0, maxOctaves] (NaN gives 0), maxOctaves to [0, kMaxOctaveLimit].
+    /// Nyquist weighting: n is nyquistOctaveCount's (octave i is touched for i < n, and its
+    /// cutoff is log2 c_i = n·log2(λ) + kNyquistLog2Low − log2(λⁱ)).
     OctaveSchedule(double n, int maxOctaves, double omega, const OctaveRule& rule = OctaveRule{})
         : mRule(rule), mOmega(omega), mMaxOctaves(std::clamp(maxOctaves, 0, kMaxOctaveLimit))
     {
+        if (nyquist()) {
+            mLog2Cutoff0 = (n > 0 ? n : 0.0) * std::log2(mRule.lacunarity) + kNyquistLog2Low;
+            mCount = n > 0 ? std::min(n, double(mMaxOctaves)) : 0.0;
+            mEnd = int(std::ceil(mCount));
+            mFull = 0;
+            forEach(mEnd, [&](const Octave& o) { mFull += o.blend == 1.0 ? 1 : 0; });
+            mPartial = 0;
+            forEach(std::min(mFull + 1, mEnd), [&](const Octave& o) { mPartial = o.blend; });
+            if (mFull == mEnd) mPartial = 0;
+            return;
+        }
         mCount = n > 0 ? std::min(n, double(mMaxOctaves)) : 0.0;
         mFull = int(std::floor(mCount));
         mPartial = detail::smoothStep(mRule.blendLow, mRule.blendHigh, mCount - mFull);
@@ -107,9 +151,11 @@ public:
 
     /// The clamped octave count.
     double count() const { return mCount; }
-    /// Octaves summed in full: floor(n).
+    /// Whether the blends follow the grid's Nyquist limit.
+    bool nyquist() const { return mRule.weighting == OctaveWeighting::Nyquist; }
+    /// Octaves summed in full: floor(n) (Nyquist: the leading octaves of blend 1).
     int fullOctaves() const { return mFull; }
-    /// Blend of octave floor(n).
+    /// Blend of octave floor(n) (Nyquist: of the first octave below 1, or 0).
     double partialBlend() const { return mPartial; }
     /// The clamped maximum octave count.
     int maxOctaves() const { return mMaxOctaves; }
@@ -122,7 +168,12 @@ public:
     {
         double frequency = 1, weight = 1;
         for (int i = 0; i < end; ++i) {
-            const double blend = i < mFull ? 1.0 : i == mFull ? mPartial : 0.0;
+            double blend;
+            if (nyquist()) {
+                blend = i < mEnd ? perlinPowerBelowLog2(mLog2Cutoff0 - std::log2(frequency)) : 0.0;
+            } else {
+                blend = i < mFull ? 1.0 : i == mFull ? mPartial : 0.0;
+            }
             f(Octave{i, frequency, weight, blend});
             frequency *= mRule.lacunarity;
             weight *= mOmega;
@@ -133,6 +184,7 @@ public:
     template <typename F>
     void forEachFbmOctave(F&& f) const
     {
+        if (nyquist()) return forEach(mEnd, f);
         forEach(mFull + (mPartial > 0 ? 1 : 0), f);
     }
 
@@ -146,10 +198,18 @@ public:
     /// Turbulence's terms in order, f(const Octave&, TurbulenceTerm): Abs for the full octaves,
     /// Lerp for octave floor(n) when it is below maxOctaves, Mean for the octaves after it up to
     /// maxOctaves. With rule.countPartialTwice (pbrt) octave floor(n) is a Lerp term even at
-    /// maxOctaves and, below maxOctaves, a Mean term too.
+    /// maxOctaves and, below maxOctaves, a Mean term too. Nyquist: Abs for blend 1, Lerp for a
+    /// blend in (0, 1), Mean for blend 0, each octave up to maxOctaves once.
     template <typename F>
     void forEachTurbulenceTerm(F&& f) const
     {
+        if (nyquist()) {
+            return forEach(mMaxOctaves, [&](const Octave& o) {
+                f(o, o.blend == 1.0  ? TurbulenceTerm::Abs
+                     : o.blend > 0.0 ? TurbulenceTerm::Lerp
+                                     : TurbulenceTerm::Mean);
+            });
+        }
         const bool twice = mRule.countPartialTwice;
         forEach(twice ? std::max(mFull + 1, mMaxOctaves) : mMaxOctaves, [&](const Octave& o) {
             if (o.index < mFull) return f(o, TurbulenceTerm::Abs);
@@ -163,7 +223,7 @@ public:
 
     /// Whether turbulence's Lerp term needs the octave's noise: pbrt always evaluates it, the
     /// default only when the blend is positive (otherwise |N| enters with weight 0).
-    bool lerpUsesNoise() const { return mRule.countPartialTwice || mPartial > 0; }
+    bool lerpUsesNoise() const { return mRule.countPartialTwice || mPartial > 0 || nyquist(); }
 
 private:
     OctaveRule mRule;
@@ -172,6 +232,8 @@ private:
     double mCount = 0;
     int mFull = 0;
     double mPartial = 0;
+    int mEnd = 0;              // Nyquist: octaves touched, ceil(n)
+    double mLog2Cutoff0 = 0;  // Nyquist: log2 of octave 0's cutoff
 };
 
 }  // namespace vdbnoise
