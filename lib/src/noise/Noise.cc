@@ -4,6 +4,7 @@
 
 #include "noise/NameTable.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -57,7 +58,54 @@ double resolvedOctaveBias(const NoiseSpec& spec, bool inGrid)
 {
     const double bias = spec.fractal.octaveBias;
     if (!isAutoOctaveBias(bias)) return bias;
+    // The Nyquist weighting follows the grid's limit itself: no bias.
+    if (spec.fractal.weighting == OctaveWeighting::Nyquist) return 0.0;
     return inGrid ? gridOctaveBias(spec.type) : 0.0;
+}
+
+ValueRange naturalRange(const NoiseSpec& spec, double octaves)
+{
+    constexpr double kFbmK = 3.5, kTurbulenceK = 4.0;
+    switch (spec.type) {
+    case NoiseType::Perlin: return {-kFbmK * kPerlinStd, kFbmK * kPerlinStd};
+    case NoiseType::FBm: {
+        double w2 = 0;
+        octaveSchedule(octaves, spec.fractal).forEachFbmOctave([&](const Octave& o) {
+            w2 += (o.weight * o.blend) * (o.weight * o.blend);
+        });
+        const double b = kFbmK * kPerlinStd * std::sqrt(w2);
+        return b > 0 ? ValueRange{-b, b} : ValueRange{-kFbmK * kPerlinStd, kFbmK * kPerlinStd};
+    }
+    case NoiseType::Turbulence:
+    case NoiseType::Wrinkled: {
+        const OctaveSchedule schedule = octaveSchedule(octaves, spec.fractal);
+        const OctaveRule& rule = schedule.rule();
+        const double varAbs = kPerlinStd * kPerlinStd - kPerlinMeanAbs * kPerlinMeanAbs;
+        double mean = 0, var = 0;
+        schedule.forEachTurbulenceTerm([&](const Octave& o, TurbulenceTerm term) {
+            switch (term) {
+            case TurbulenceTerm::Abs:
+                mean += o.weight * kPerlinMeanAbs;
+                var += o.weight * o.weight * varAbs;
+                break;
+            case TurbulenceTerm::Lerp:
+                mean += o.weight * (rule.partialMean + o.blend * (kPerlinMeanAbs - rule.partialMean));
+                var += o.weight * o.weight * o.blend * o.blend * varAbs;
+                break;
+            case TurbulenceTerm::Mean: mean += o.weight * rule.clampedMean; break;
+            }
+        });
+        const double sd = std::sqrt(var);
+        if (!(sd > 0)) return {0.0, std::max(1.0, 2 * mean)};
+        return {std::max(0.0, mean - kTurbulenceK * sd), mean + kTurbulenceK * sd};
+    }
+    case NoiseType::Windy: return {-0.15, 0.15};
+    case NoiseType::Worley:
+    case NoiseType::Dots:
+    case NoiseType::Dots3D:
+    case NoiseType::Marble: return {0.0, 1.0};
+    }
+    return {0.0, 1.0};
 }
 
 const char* noiseTypeName(NoiseType type) { return detail::nameOf(kNoiseNames, type); }

@@ -67,6 +67,23 @@ double gridOctaveBias(NoiseType type);
 /// gridOctaveBias(spec.type) in a grid (inGrid) and 0 at points.
 double resolvedOctaveBias(const NoiseSpec& spec, bool inGrid);
 
+/// A default value range [low, high], mapped to density [0, 1].
+struct ValueRange {
+    double low = 0, high = 1;
+};
+
+/// Standard deviation of Perlin noise over space (docs/NOISE.md).
+inline constexpr double kPerlinStd = 0.268;
+
+/// The default value range of spec sampled with the continuous octave count `octaves` (the n of
+/// octaveCount for the grid's footprint and spec.fractal, with the resolved bias), so that at
+/// most 0.1% of voxels fall outside it: FBm ±3.5·σ with σ = 0.268·sqrt(Σ (ωⁱ·blendᵢ)²) over the
+/// schedule's octaves (Perlin: one octave); turbulence and wrinkled mean ± 4·σ (low at least 0),
+/// mean Σ ωⁱ·E|N| and σ² = Σ (ωⁱ·blendᵢ)²·Var|N|. k measured on 4·10⁵ points for ω 0.5–0.85
+/// and 1–8 octaves: at most 3.2 for FBm, 3.73 (upper) / 2.64 (lower) for turbulence. Windy
+/// ±0.15, Worley, dots and marble [0, 1] as before.
+ValueRange naturalRange(const NoiseSpec& spec, double octaves);
+
 /// Names of the output channels of a noise ("value"; marble "r,g,b"; dots "inside").
 std::vector<std::string> channelNames(NoiseType type);
 
