@@ -48,6 +48,7 @@ cmake_language(DEFER CALL vdbnoise_write_test_targets)
 
 vdbnoise_add_test(TestPerlin SOURCES TestPerlin.cc)
 vdbnoise_add_test(TestFractal SOURCES TestFractal.cc)
+vdbnoise_add_test(TestOctaveWeighting SOURCES TestOctaveWeighting.cc)
 vdbnoise_add_test(TestTextures SOURCES TestTextures.cc)
 # One translation unit per public header, each including only that header.
 file(GLOB_RECURSE VDBNOISE_PUBLIC_HEADERS RELATIVE "${PROJECT_SOURCE_DIR}/lib/include"
