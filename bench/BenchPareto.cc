@@ -3,7 +3,10 @@
 // biased rules, fewer octaves, 1/8/27 samples per voxel), ns per voxel and the errors (a)
 // against the double kernel, (b) the alias error (AliasError.h; docs/NOISE.md, "Alias error"),
 // (c) against a box filter of each voxel, with the Pareto front; and the octave-count bias
-// −0.5 … +2.5 for ω ∈ {0.5, 0.7, 0.85} (docs/NOISE.md, "Octave clamping in grids").
+// −0.5 … +2.5 for ω ∈ {0.5, 0.7, 0.85} (docs/NOISE.md, "Octave clamping in grids"). With pareto,
+// the accuracy table: FBm alias error as written (clamped to the density range: the old ±0.6
+// and naturalRange) for the blended default, the Nyquist weighting and point sampling, ω 0.5 /
+// 0.7 / 0.85, footprints 1/16, 1/32, 1/64 -> accuracy.csv.
 
 #include "AliasError.h"
 #include "Bench.h"
@@ -12,6 +15,7 @@
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -30,6 +34,7 @@ struct Config {
     int supersample = 1;       // samples per voxel and axis
     bool pointApi = false;     // Worley: the per-voxel search instead of the leaf search
     bool isDefault = false;
+    bool nyquist = false;      // OctaveWeighting::Nyquist (bias 0)
 };
 
 /// The field a configuration samples (noise space = world, frequency 1).
@@ -53,6 +58,7 @@ FieldPtr configField(const Scenario& s, const Config& c)
     spec.fractal.omega = s.omega;
     spec.fractal.maxOctaves = c.octaves;
     spec.fractal.octaveBias = c.clampOff ? 1000.0 : c.bias;
+    if (c.nyquist) spec.fractal.weighting = OctaveWeighting::Nyquist;
     return noiseField(spec, 1.0, glm::dvec3(0.0), c.precision);
 }
 
@@ -155,6 +161,10 @@ std::vector<Config> configsFor(const Scenario& s, KernelIsa widest)
         add(c);
     }
     if (worley || s.mode == "perlin") return v;
+    c = variant("nyquist", "nyquist weights");
+    c.nyquist = true;
+    c.bias = 0.0;
+    add(c);
     c = variant("clamp_off", "8 octaves (no clamping)");
     c.clampOff = true;
     add(c);
@@ -188,9 +198,11 @@ std::vector<Scenario> paretoScenarios(const Options& o, bool pareto, bool bias)
     std::vector<Scenario> scenarios;
     for (const char* mode : {"fbm", "turbulence"})
         for (double omega : {0.5, 0.7, 0.85})
-            for (double fp : {1.0 / 16, 1.0 / 64}) {
+            for (double fp : {1.0 / 16, 1.0 / 32, 1.0 / 64}) {
                 if (o.quick && (omega != 0.5 || fp != 1.0 / 16)) continue;
                 if (std::string(mode) == "turbulence" && !bias && omega != 0.5) continue;
+                // 1/32: the accuracy table only (FBm).
+                if (fp == 1.0 / 32 && (std::string(mode) != "fbm" || !pareto)) continue;
                 scenarios.push_back({mode, omega, fp, 8});
             }
     if (pareto) {
@@ -242,6 +254,8 @@ std::vector<ParetoRow> paretoRows(const Scenario& s, const ErrorGrid& g, const T
         gridErrors(v, truth, r.alias, r.box);
         r.n = s.mode == "perlin" || s.mode == "worley_f1"
                   ? 1.0
+              : c.nyquist
+                  ? nyquistOctaveCount(s.footprint / c.supersample, c.bias)
                   : octaveCount(s.footprint / c.supersample, c.octaves, c.clampOff ? 1000.0 : c.bias);
         if (noiseMode || s.mode == "perlin") {
             Config dc = c;
@@ -276,6 +290,58 @@ void reportFront(const Scenario& s, const std::vector<ParetoRow>& rows, Csv& csv
     }
 }
 
+/// The grid values as written, back in noise units: clamped to [low, high].
+std::vector<double> asWritten(std::vector<double> v, ValueRange range)
+{
+    for (double& x : v) x = std::clamp(x, range.low, range.high);
+    return v;
+}
+
+/// The accuracy table of one FBm scenario: alias error unclamped and as written (±0.6, the old
+/// default, and naturalRange) of the default, the Nyquist weighting and point sampling.
+void runAccuracy(const Scenario& s, const ErrorGrid& g, const Truth& truth, KernelIsa widest,
+                 Csv& csv)
+{
+    detail::setKernelIsa(widest);
+    struct Row {
+        const char* name;
+        Config c;
+    };
+    Config def, nyq, point;
+    def.bias = kGridOctaveBias;
+    nyq.nyquist = true;
+    nyq.bias = 0.0;
+    point.clampOff = true;
+    double pointAlias[3] = {0, 0, 0};
+    for (const Row& row : {Row{"point", point}, Row{"default", def}, Row{"nyquist", nyq}}) {
+        NoiseSpec spec;
+        spec.fractal.omega = s.omega;
+        spec.fractal.maxOctaves = row.c.octaves;
+        spec.fractal.octaveBias = row.c.clampOff ? 1000.0 : row.c.bias;
+        if (row.c.nyquist) spec.fractal.weighting = OctaveWeighting::Nyquist;
+        const FieldPtr f = configField(s, row.c);
+        const std::vector<double> v = sampleGrid(*f, g.x0, s.footprint, g.G);
+        const double n = f->octavesUsed(s.footprint);
+        const ValueRange range = naturalRange(spec, n);
+        double alias[3];
+        alias[0] = rmsDiff(v, truth.lowpass) / truth.rms;
+        alias[1] = rmsDiff(asWritten(v, ValueRange{-0.6, 0.6}), truth.lowpass) / truth.rms;
+        alias[2] = rmsDiff(asWritten(v, range), truth.lowpass) / truth.rms;
+        long clamped = 0;
+        for (double x : v) clamped += x < range.low || x > range.high ? 1 : 0;
+        if (row.c.clampOff) std::copy(alias, alias + 3, pointAlias);
+        const double ns = fieldNs(*f, s.footprint, 32, 0.05);
+        std::printf("   accuracy %-8s n=%-5.2f range ±%.3f (%.3f%% clamped) %6.2f ns  alias %.4f "
+                    "(%.2fx point)  written ±0.6 %.4f (%.2fx)  written natural %.4f (%.2fx point "
+                    "unclamped, %.2fx point written)\n",
+                    row.name, n, range.high, 100.0 * double(clamped) / double(v.size()), ns,
+                    alias[0], alias[0] / pointAlias[0], alias[1], alias[1] / pointAlias[1],
+                    alias[2], alias[2] / pointAlias[0], alias[2] / pointAlias[2]);
+        csv.row(s.omega, s.footprint, row.name, n, range.low, range.high, ns, alias[0], alias[1],
+                alias[2], pointAlias[0], pointAlias[2]);
+    }
+}
+
 }  // namespace
 
 void runPareto(const Options& o, bool pareto, bool bias)
@@ -288,8 +354,12 @@ void runPareto(const Options& o, bool pareto, bool bias)
     const int timeRes = o.quick ? 16 : 64;
     const double minTime = o.quick ? 0.005 : 0.15;
     const KernelIsa saved = detail::activeKernelIsa(), widest = isas().front();
-    std::unique_ptr<Csv> paretoCsv, biasCsv;
+    std::unique_ptr<Csv> paretoCsv, biasCsv, accuracyCsv;
     if (pareto) {
+        accuracyCsv = std::make_unique<Csv>(
+            o.out + "/accuracy.csv",
+            "omega,footprint,weights,octaves,low,high,ns_per_voxel,alias_err,alias_err_written_0.6,"
+            "alias_err_written,point_alias_err,point_alias_err_written");
         paretoCsv = std::make_unique<Csv>(
             o.out + "/pareto.csv",
             "mode,omega,footprint,family,label,precision,isa,bias,octaves,supersample,ns_per_voxel,"
@@ -309,7 +379,8 @@ void runPareto(const Options& o, bool pareto, bool bias)
                     1.0 / s.footprint, now() - t0);
         const bool noiseMode = s.mode == "fbm" || s.mode == "turbulence";
         if (bias && noiseMode) runBiasSearch(s, g, truth, widest, *biasCsv);
-        if (!pareto || (s.mode == "turbulence" && s.omega != 0.5) ||
+        if (pareto && s.mode == "fbm") runAccuracy(s, g, truth, widest, *accuracyCsv);
+        if (!pareto || (s.mode == "turbulence" && s.omega != 0.5) || s.footprint == 1.0 / 32 ||
             (s.mode == "fbm" && s.omega != 0.5 && s.footprint != 1.0 / 64)) {
             continue;
         }
