@@ -100,11 +100,14 @@ TEST(LeafKernels, FractalLeafEqualsPointBitForBitOnEveryPath)
     struct Mode {
         NoiseType type;
         Compat compat;
+        OctaveWeighting weighting = OctaveWeighting::Blend;
     };
     const Mode modes[] = {{NoiseType::Perlin, Compat::Default},
                           {NoiseType::FBm, Compat::Default},
                           {NoiseType::Turbulence, Compat::Default},
-                          {NoiseType::Turbulence, Compat::Pbrt}};
+                          {NoiseType::Turbulence, Compat::Pbrt},
+                          {NoiseType::FBm, Compat::Default, OctaveWeighting::Nyquist},
+                          {NoiseType::Turbulence, Compat::Default, OctaveWeighting::Nyquist}};
     size_t compared = 0, leaves = 0;
     // Voxels per lattice cell from 1/5 (the per-voxel path) to 1000 (one cell per leaf).
     for (double cellsPerVoxel : {1e-3, 0.01, 0.13, 0.26, 0.5, 0.99, 1.0, 1.7, 5.0}) {
@@ -120,6 +123,7 @@ TEST(LeafKernels, FractalLeafEqualsPointBitForBitOnEveryPath)
                 params.omega = 0.4 + 0.15 * trial;
                 params.seed = uint32_t(trial * 7);
                 params.compat = mode.compat;
+                params.weighting = mode.weighting;
                 const double n = trial == 2 ? 0.0 : 1.3 + 1.1 * trial;  // 0: clamped octaves
                 const detail::FractalPlan plan = detail::makeFractalPlan(mode.type, n, params);
                 double point[kVoxels];
@@ -152,10 +156,12 @@ TEST(LeafKernels, FractalPlanMatchesTheTemplatesWithinFloatRounding)
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<double> u(-20.0, 20.0);
     double maxErr = 0;
-    for (Compat compat : {Compat::Default, Compat::Pbrt}) {
-        for (double n : {0.0, 0.4, 1.0, 2.55, 5.0, 7.9, 8.0}) {
+    for (int mode = 0; mode < 3; ++mode) {
+        const Compat compat = mode == 1 ? Compat::Pbrt : Compat::Default;
+        for (double n : {0.0, 0.4, 1.0, 2.55, 5.0, 7.9, 8.0, 12.3}) {
             FractalParams params;
             params.compat = compat;
+            if (mode == 2) params.weighting = OctaveWeighting::Nyquist;
             params.seed = 3;
             const auto fbmPlan = detail::makeFractalPlan(NoiseType::FBm, n, params);
             const auto turbPlan = detail::makeFractalPlan(NoiseType::Turbulence, n, params);
