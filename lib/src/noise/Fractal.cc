@@ -41,7 +41,8 @@ double octaveCountPbrt(const glm::dvec3& dpdx, const glm::dvec3& dpdy, int maxOc
 double nyquistOctaveCount(double footprintLength, double bias)
 {
     const double len = std::fabs(footprintLength);
-    if (std::isnan(len) || std::isnan(bias)) return 0.0;
+    if (std::isnan(len)) return 0.0;
+    if (std::isnan(bias)) bias = 0.0;  // kAutoOctaveBias, as in octaveCount
     if (len == 0.0) return kNyquistCountLimit;
     const double log2Cutoff = -1.0 - std::log2(len) + bias;
     const double n = (log2Cutoff - kNyquistLog2Low) / std::log2(OctaveRule{}.lacunarity);
