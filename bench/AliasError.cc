@@ -71,9 +71,12 @@ void fft3(std::vector<std::complex<double>>& data, int n, bool inverse)
                 // The line's other two indices.
                 const size_t a = l / N, b = l % N;
                 size_t base;
-                if (axis == 0) base = a * N + b;
-                else if (axis == 1) base = a * N * N + b;
-                else base = (a * N + b) * N;
+                if (axis == 0)
+                    base = a * N + b;
+                else if (axis == 1)
+                    base = a * N * N + b;
+                else
+                    base = (a * N + b) * N;
                 for (size_t i = 0; i < N; ++i) line[i] = data[base + i * stride];
                 fft(line.data(), inverse);
                 for (size_t i = 0; i < N; ++i) data[base + i * stride] = line[i];
@@ -88,17 +91,20 @@ FieldPtr fullField(const Scenario& s)
 {
     if (s.mode == "worley_f1") return worleyField(WorleyParams{}, 1.0);
     NoiseSpec spec;
-    spec.type = s.mode == "perlin" ? NoiseType::Perlin : s.mode == "fbm" ? NoiseType::FBm : NoiseType::Turbulence;
+    spec.type = s.mode == "perlin" ? NoiseType::Perlin
+                : s.mode == "fbm"  ? NoiseType::FBm
+                                   : NoiseType::Turbulence;
     spec.fractal.omega = s.omega;
     spec.fractal.maxOctaves = s.maxOctaves;
     spec.fractal.octaveBias = 1000.0;
     return noiseField(spec, 1.0);
 }
 
-Truth makeTruth(const Scenario& s, const ErrorGrid& g)
+/// The full-octave field at the fine samples of the error grid (with its margin), as complex
+/// values for the FFT.
+std::vector<std::complex<double>> sampleFine(const Scenario& s, const ErrorGrid& g)
 {
-    const int n = g.n();
-    const size_t N = size_t(n);
+    const size_t N = size_t(g.n());
     const double d = s.footprint / g.fine;  // fine spacing
     const glm::dvec3 start = g.x0 - double(g.M) * s.footprint;
     std::vector<std::complex<double>> data(N * N * N);
@@ -108,12 +114,22 @@ Truth makeTruth(const Scenario& s, const ErrorGrid& g)
         double values[kLeafVoxels];
         for (size_t l = r.begin(); l != r.end(); ++l) {
             const size_t a = 8 * (l / (L * L)), b = 8 * ((l / L) % L), c = 8 * (l % L);
-            field->evaluateLeaf(LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
+            field->evaluateLeaf(
+                LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
             for (int v = 0; v < kLeafVoxels; ++v) {
-                data[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c + size_t(v & 7)] = values[v];
+                data[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c +
+                     size_t(v & 7)] = values[v];
             }
         }
     });
+    return data;
+}
+
+Truth makeTruth(const Scenario& s, const ErrorGrid& g)
+{
+    const int n = g.n();
+    const size_t N = size_t(n);
+    std::vector<std::complex<double>> data = sampleFine(s, g);
     Truth t;
     const size_t G = size_t(g.G);
     t.box.resize(G * G * G);
@@ -128,9 +144,12 @@ Truth makeTruth(const Scenario& s, const ErrorGrid& g)
                 for (int u = -half; u <= half; ++u)
                     for (int v = -half; v <= half; ++v)
                         for (int w = -half; w <= half; ++w) {
-                            const double wt = (std::abs(u) == half ? 0.5 : 1.0) * (std::abs(v) == half ? 0.5 : 1.0) *
+                            const double wt = (std::abs(u) == half ? 0.5 : 1.0) *
+                                              (std::abs(v) == half ? 0.5 : 1.0) *
                                               (std::abs(w) == half ? 0.5 : 1.0);
-                            sum += wt * data[((centre(a) + u) * N + centre(b) + v) * N + centre(c) + w].real();
+                            sum +=
+                                wt * data[((centre(a) + u) * N + centre(b) + v) * N + centre(c) + w]
+                                         .real();
                             wsum += wt;
                         }
                 t.box[(a * G + b) * G + c] = sum / wsum;
@@ -158,7 +177,8 @@ Truth makeTruth(const Scenario& s, const ErrorGrid& g)
     for (size_t i = 0; i < N; ++i)
         for (size_t j = 0; j < N; ++j)
             for (size_t k = 0; k < N; ++k) {
-                if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist || std::abs(wave(k)) > nyquist) {
+                if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist ||
+                    std::abs(wave(k)) > nyquist) {
                     data[(i * N + j) * N + k] = 0.0;
                 }
             }
@@ -185,7 +205,8 @@ std::vector<double> sampleGrid(const Field& field, const glm::dvec3& x0, double 
             for (int z = 0; z < G; z += 8) {
                 field.evaluateLeaf(LeafPoints{x0 + h * glm::dvec3(x, y, z), h}, values);
                 for (int n = 0; n < kLeafVoxels; ++n) {
-                    out[(size_t(x + (n >> 6)) * NG + size_t(y + ((n >> 3) & 7))) * NG + size_t(z + (n & 7))] = values[n];
+                    out[(size_t(x + (n >> 6)) * NG + size_t(y + ((n >> 3) & 7))) * NG +
+                        size_t(z + (n & 7))] = values[n];
                 }
             }
     return out;

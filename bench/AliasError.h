@@ -25,9 +25,9 @@ struct Scenario {
 
 /// The geometry of the error grids.
 struct ErrorGrid {
-    int G = 32;       // voxels per axis of the measured grid
-    int M = 16;       // margin voxels per side for the FFT
-    int fine = 4;     // truth samples per voxel and axis
+    int G = 32;                         // voxels per axis of the measured grid
+    int M = 16;                         // margin voxels per side for the FFT
+    int fine = 4;                       // truth samples per voxel and axis
     glm::dvec3 x0{10.37, -3.61, 5.13};  // noise-space centre of voxel (0, 0, 0)
     int n() const { return fine * (G + 2 * M); }
 };
@@ -37,7 +37,6 @@ struct Truth {
     std::vector<double> lowpass, box;
     double rms = 0;
 };
-
 
 /// The full-octave field of a scenario (every octave up to maxOctaves, whatever the footprint),
 /// on the float grid kernel (within 2.5e-6 of the double kernel, far below any alias error).

@@ -28,7 +28,8 @@ using detail::KernelIsa;
 /// Wall-clock seconds (steady clock).
 inline double now()
 {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 /// CPU time of the calling thread: single-threaded timings on a shared machine count only the
@@ -98,7 +99,10 @@ private:
     std::unique_ptr<Leaves> mLeaves;
 };
 
-inline double nsPerVoxel(double seconds, size_t voxels) { return 1e9 * seconds / double(voxels); }
+inline double nsPerVoxel(double seconds, size_t voxels)
+{
+    return 1e9 * seconds / double(voxels);
+}
 
 /// A naive scalar baseline: the point API voxel by voxel into a float array.
 struct Naive {

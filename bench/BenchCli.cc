@@ -16,16 +16,16 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <map>
 #include <spawn.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <thread>
 #include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <thread>
 
 extern char** environ;
 
@@ -47,7 +47,8 @@ double runProcess(const std::vector<std::string>& args)
     int status = 0;
     waitpid(pid, &status, 0);
     const double t = now() - t0;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error(args[0] + " failed");
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        throw std::runtime_error(args[0] + " failed");
     return t;
 }
 
@@ -144,7 +145,8 @@ std::map<std::string, double> childBreakdown(const char* self, int res, const st
     std::map<std::string, double> child;
     const std::string outFile = dir + "/child.txt";
     const std::string cmd = std::string(tuned ? "" : "VDBNOISE_HEAP_TUNING=0 ") + "'" + self +
-                            "' --cli-child " + std::to_string(res) + " '" + dir + "' > '" + outFile + "'";
+                            "' --cli-child " + std::to_string(res) + " '" + dir + "' > '" +
+                            outFile + "'";
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the breakdown child failed");
     std::ifstream in(outFile);
     std::string key;
@@ -173,35 +175,48 @@ void reportCli(const Options& o, CliTimes& t, Csv& csv)
     const double faultSeconds = child["touch"];
     const double tree = std::max(0.0, child["sampler"] - child["noise"] - faultSeconds / threads);
     std::printf("naive scalar loop (1 thread, FBm float point API into memory)  %8.3f s\n", naive);
-    std::printf("vdbnoise field, wall time of the binary (median of %d)           %8.3f s   -> %.1fx faster\n",
-                reps, cliWall, cliWall > 0 ? naive / cliWall : 0.0);
-    std::printf("  fresh process: noise (2 threads)                               %8.3f s\n", child["noise"]);
-    std::printf("                 sampler (noise + tree + page faults)            %8.3f s\n", child["sampler"]);
-    std::printf("                 page faults: first touch of %.0f MiB, one thread   %8.3f s (%.0f faults)\n",
-                child["memory"] / (1 << 20), faultSeconds, child["faults"]);
-    std::printf("                 tree building (sampler - noise - faults/threads) %8.3f s\n", tree);
+    std::printf(
+        "vdbnoise field, wall time of the binary (median of %d)           %8.3f s   -> %.1fx "
+        "faster\n",
+        reps, cliWall, cliWall > 0 ? naive / cliWall : 0.0);
+    std::printf("  fresh process: noise (2 threads)                               %8.3f s\n",
+                child["noise"]);
+    std::printf("                 sampler (noise + tree + page faults)            %8.3f s\n",
+                child["sampler"]);
+    std::printf(
+        "                 page faults: first touch of %.0f MiB, one thread   %8.3f s (%.0f "
+        "faults)\n",
+        child["memory"] / (1 << 20), faultSeconds, child["faults"]);
+    std::printf("                 tree building (sampler - noise - faults/threads) %8.3f s\n",
+                tree);
     const double untunedFaults = untuned["touch"];
-    std::printf("                 (glibc's default heap: sampler %.3f s; first touch %.3f s, %.0f faults"
-                " of %.1f us)\n",
-                untuned["sampler"], untunedFaults, untuned["faults"], untuned["per_fault"] * 1e6);
+    std::printf(
+        "                 (glibc's default heap: sampler %.3f s; first touch %.3f s, %.0f faults"
+        " of %.1f us)\n",
+        untuned["sampler"], untunedFaults, untuned["faults"], untuned["per_fault"] * 1e6);
     std::printf("                 file writing (%.1f MiB, uncompressed, fsync)     %8.3f s\n",
                 child["bytes"] / (1 << 20), child["write"]);
     std::printf("vdbnoise cloud (default, res %s), wall time                     %8.3f s\n",
                 o.quick ? "32" : "128", cloudWall);
-    csv.row("naive_scalar_loop", naive, "1 thread, fbmOctaves<float> per voxel into std::vector<float>");
-    csv.row("cli_field_wall", cliWall, "vdbnoise field --noise fbm --octaves 6 --res N --frequency 2 --compression none (median)");
+    csv.row("naive_scalar_loop", naive,
+            "1 thread, fbmOctaves<float> per voxel into std::vector<float>");
+    csv.row(
+        "cli_field_wall", cliWall,
+        "vdbnoise field --noise fbm --octaves 6 --res N --frequency 2 --compression none (median)");
     csv.row("speedup_vs_naive", cliWall > 0 ? naive / cliWall : 0.0, "ratio");
     csv.row("noise", child["noise"], "leaf evaluation only, 2 threads, fresh process");
     csv.row("sampler_total", child["sampler"], "sampleField on fresh memory, 2 threads");
     csv.row("page_faults", faultSeconds,
-            "first touch of the sampler's memory, one thread (" + std::to_string(long(child["faults"])) +
-                " minor faults in the sampler)");
+            "first touch of the sampler's memory, one thread (" +
+                std::to_string(long(child["faults"])) + " minor faults in the sampler)");
     csv.row("tree_building", tree, "sampler - noise - page faults / threads");
-    csv.row("sampler_default_heap", untuned["sampler"], "sampleField with glibc's default heap settings");
+    csv.row("sampler_default_heap", untuned["sampler"],
+            "sampleField with glibc's default heap settings");
     csv.row("page_faults_default_heap", untunedFaults,
             "first touch with glibc's default heap (" + std::to_string(long(untuned["faults"])) +
                 " minor faults in the sampler)");
-    csv.row("file_writing", child["write"], "writeVdb uncompressed (serialise, content hash, fsync, rename)");
+    csv.row("file_writing", child["write"],
+            "writeVdb uncompressed (serialise, content hash, fsync, rename)");
     csv.row("cli_cloud_wall", cloudWall, "vdbnoise cloud --res 128 (defaults, median)");
 }
 
@@ -229,7 +244,8 @@ int cliChild(int res, const std::string& dir)
             for (size_t i = r.begin(); i != r.end(); ++i) {
                 const openvdb::Coord& c = origins[i];
                 field->evaluateLeafAbove(
-                    LeafPoints{(glm::dvec3(c.x(), c.y(), c.z()) + 0.5) * settings.voxelSize, settings.voxelSize},
+                    LeafPoints{(glm::dvec3(c.x(), c.y(), c.z()) + 0.5) * settings.voxelSize,
+                               settings.voxelSize},
                     double(settings.cutoff), values);
             }
         });
@@ -266,9 +282,11 @@ int cliChild(int res, const std::string& dir)
     struct stat st {};
     stat(scene.volume.output.c_str(), &st);
     const double perFault = pageFaultSeconds();
-    std::printf("noise %.6f\nsampler %.6f\nfaults %ld\nper_fault %.9f\ntouch %.6f\nmemory %lld\nwrite %.6f\nbytes %lld\n",
-                noise, sampler, faults, perFault, touch, (long long)stats.memoryEstimate, write,
-                (long long)st.st_size);
+    std::printf(
+        "noise %.6f\nsampler %.6f\nfaults %ld\nper_fault %.9f\ntouch %.6f\nmemory %lld\nwrite "
+        "%.6f\nbytes %lld\n",
+        noise, sampler, faults, perFault, touch, (long long)stats.memoryEstimate, write,
+        (long long)st.st_size);
     return 0;
 }
 
@@ -278,7 +296,10 @@ void runCli(const Options& o, const char* self)
     CliTimes t;
     t.reps = o.quick ? 1 : 5;
     const std::string dir = tempDir();
-    std::printf("\n== cli: vdbnoise field --noise fbm --octaves 6 --res %d --frequency 2 --compression none\n", res);
+    std::printf(
+        "\n== cli: vdbnoise field --noise fbm --octaves 6 --res %d --frequency 2 --compression "
+        "none\n",
+        res);
     Csv csv(o.out + "/cli.csv", "item,seconds,note");
     t.naive = naiveFieldSeconds(res);
     // The real binary, wall time (median).
@@ -286,14 +307,15 @@ void runCli(const Options& o, const char* self)
         t.cliWall = medianWall(t.reps, {o.cli, "field", "--noise", "fbm", "--octaves", "6", "--res",
                                         std::to_string(res), "--frequency", "2", "--compression",
                                         "none", "--quiet", "-o", dir + "/field.vdb"});
-        t.cloudWall = medianWall(t.reps, {o.cli, "cloud", "--quiet", "--res", o.quick ? "32" : "128",
-                                          "-o", dir + "/cloud.vdb"});
+        t.cloudWall = medianWall(t.reps, {o.cli, "cloud", "--quiet", "--res",
+                                          o.quick ? "32" : "128", "-o", dir + "/cloud.vdb"});
     }
     // The breakdown, in a fresh child process, with the CLI's heap settings and without.
     t.child = childBreakdown(self, res, dir, true);
     t.untuned = childBreakdown(self, res, dir, false);
     reportCli(o, t, csv);
-    if (std::system(("rm -rf '" + dir + "'").c_str()) != 0) std::fprintf(stderr, "cannot remove %s\n", dir.c_str());
+    if (std::system(("rm -rf '" + dir + "'").c_str()) != 0)
+        std::fprintf(stderr, "cannot remove %s\n", dir.c_str());
 }
 
 }  // namespace vdbnoise::bench

@@ -19,7 +19,7 @@ namespace {
 struct CloudLook {
     uint64_t histogram[10] = {};  ///< active voxels per tenth of the peak density
     uint64_t active = 0;
-    double boundaryWidth = 0;     ///< voxels with 0.05 < d/peak < 0.95 per face of the d ≥ ½ region
+    double boundaryWidth = 0;  ///< voxels with 0.05 < d/peak < 0.95 per face of the d ≥ ½ region
 };
 
 CloudLook measureLook(const openvdb::FloatGrid& grid, double peak)
@@ -50,13 +50,15 @@ CloudLook measureLook(const openvdb::FloatGrid& grid, double peak)
 
 void runCloud(const Options& o)
 {
-    std::printf("\n== cloud: the default cloud (vdbnoise cloud), sampled in this process, all threads\n");
+    std::printf(
+        "\n== cloud: the default cloud (vdbnoise cloud), sampled in this process, all threads\n");
     Csv csv(o.out + "/cloud.csv",
             "res,seconds,active_voxels,tiles,leaves_evaluated,boundary_width_voxels,"
             "hist_0,hist_1,hist_2,hist_3,hist_4,hist_5,hist_6,hist_7,hist_8,hist_9");
     std::printf("%6s %9s %12s %8s %9s %10s  %s\n", "res", "seconds", "active", "tiles", "leaves",
                 "edge vox", "histogram of density/peak (tenths, % of active voxels)");
-    const std::vector<int> resolutions = o.quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 512};
+    const std::vector<int> resolutions =
+        o.quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 512};
     for (int res : resolutions) {
         const CloudParams params;
         const FieldPtr field = makeCloudField(params);
@@ -65,20 +67,24 @@ void runCloud(const Options& o)
         s.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
         SamplerStats stats;
         openvdb::FloatGrid::Ptr grid;
-        const double seconds = bestTime([&] { grid = sampleField(*field, s, &stats); }, o.quick ? 0 : 1.0);
+        const double seconds =
+            bestTime([&] { grid = sampleField(*field, s, &stats); }, o.quick ? 0 : 1.0);
         const CloudLook look = measureLook(*grid, params.density);
         std::printf("%6d %9.3f %12llu %8llu %9llu %10.2f ", res, seconds,
                     (unsigned long long)look.active, (unsigned long long)stats.tiles,
                     (unsigned long long)stats.leavesEvaluated, look.boundaryWidth);
-        for (uint64_t h : look.histogram) std::printf(" %4.1f", 100.0 * double(h) / double(look.active));
+        for (uint64_t h : look.histogram)
+            std::printf(" %4.1f", 100.0 * double(h) / double(look.active));
         std::printf("\n");
         csv.row(res, seconds, look.active, stats.tiles, stats.leavesEvaluated, look.boundaryWidth,
                 look.histogram[0], look.histogram[1], look.histogram[2], look.histogram[3],
                 look.histogram[4], look.histogram[5], look.histogram[6], look.histogram[7],
                 look.histogram[8], look.histogram[9]);
     }
-    std::printf("(edge vox: voxels between 5%% and 95%% of the peak per face of the half-peak region: the\n"
-                " boundary's thickness in voxels; histogram: a dense interior puts most voxels in the last tenth)\n");
+    std::printf(
+        "(edge vox: voxels between 5%% and 95%% of the peak per face of the half-peak region: the\n"
+        " boundary's thickness in voxels; histogram: a dense interior puts most voxels in the last "
+        "tenth)\n");
 }
 
 }  // namespace vdbnoise::bench

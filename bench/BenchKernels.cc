@@ -42,19 +42,32 @@ void runKernels(const Options& o)
     const auto perlinCase = [&](double f, const char* regime) {
         NoiseSpec s;
         s.type = NoiseType::Perlin;
-        cases.push_back({"perlin", regime, noiseField(s, f), {[](const glm::dvec3& p) { return perlin<float>(p); }}, f, 1});
+        cases.push_back({"perlin",
+                         regime,
+                         noiseField(s, f),
+                         {[](const glm::dvec3& p) { return perlin<float>(p); }},
+                         f,
+                         1});
     };
     const auto fbmCase = [&](double f, const char* regime) {
         // Six octaves whatever the footprint (bias 10 saturates the count at --octaves 6).
         const NoiseSpec s = fbmSpec(6, 10.0);
         const FractalParams fp = s.fractal;
-        cases.push_back({"fbm6", regime, noiseField(s, f),
-                         {[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }}, f, 6});
+        cases.push_back({"fbm6",
+                         regime,
+                         noiseField(s, f),
+                         {[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }},
+                         f,
+                         6});
     };
     const auto worleyCase = [&](double f, const char* regime) {
         WorleyParams w;
-        cases.push_back({"worley_f1", regime, worleyField(w, f),
-                         {[w](const glm::dvec3& p) { return float(worley(p, w)); }}, f, 1});
+        cases.push_back({"worley_f1",
+                         regime,
+                         worleyField(w, f),
+                         {[w](const glm::dvec3& p) { return float(worley(p, w)); }},
+                         f,
+                         1});
     };
     perlinCase(2.0, "many: 128 voxels/cell");
     perlinCase(128.0, "few: 2 voxels/cell");
@@ -63,14 +76,17 @@ void runKernels(const Options& o)
     worleyCase(4.0, "many: 64 voxels/cube");
     worleyCase(64.0, "few: 4 voxels/cube");
 
-    Csv csv(o.out + "/kernels.csv",
-            "noise,regime,frequency,octaves,isa,ns_per_voxel,naive_ns_per_voxel,speedup_vs_naive,res");
-    std::printf("\n== kernels: ns/voxel/core into VDB leaves, %d^3 (naive: point API per voxel, %d^3)\n",
-                res, naiveRes);
-    std::printf("%-10s %-26s %-7s %10s %10s %8s  %s\n", "noise", "regime", "isa", "ns/voxel", "naive", "ratio",
-                "issue target (widest isa)");
+    Csv csv(
+        o.out + "/kernels.csv",
+        "noise,regime,frequency,octaves,isa,ns_per_voxel,naive_ns_per_voxel,speedup_vs_naive,res");
+    std::printf(
+        "\n== kernels: ns/voxel/core into VDB leaves, %d^3 (naive: point API per voxel, %d^3)\n",
+        res, naiveRes);
+    std::printf("%-10s %-26s %-7s %10s %10s %8s  %s\n", "noise", "regime", "isa", "ns/voxel",
+                "naive", "ratio", "issue target (widest isa)");
     // The issue's targets, ns per voxel per core on the widest instruction set.
-    const std::map<std::string, double> targets = {{"perlin", 0.5}, {"fbm6", 2.5}, {"worley_f1", 8.0}};
+    const std::map<std::string, double> targets = {
+        {"perlin", 0.5}, {"fbm6", 2.5}, {"worley_f1", 8.0}};
     LeafSet leaves(res, h);
     const size_t voxels = leaves.voxels();
     const KernelIsa saved = detail::activeKernelIsa();
@@ -85,11 +101,13 @@ void runKernels(const Options& o)
             if (isa == order.front() && targets.count(c.name)) {
                 const double goal = targets.at(c.name);
                 char text[64];
-                std::snprintf(text, sizeof text, "<= %.1f: %s", goal, ns <= goal ? "met" : "missed");
+                std::snprintf(text, sizeof text, "<= %.1f: %s", goal,
+                              ns <= goal ? "met" : "missed");
                 target = text;
             }
-            std::printf("%-10s %-26s %-7s %10.3f %10.2f %7.1fx  %s\n", c.name.c_str(), c.regime.c_str(),
-                        detail::kernelIsaName(isa), ns, naive, naive / ns, target.c_str());
+            std::printf("%-10s %-26s %-7s %10.3f %10.2f %7.1fx  %s\n", c.name.c_str(),
+                        c.regime.c_str(), detail::kernelIsaName(isa), ns, naive, naive / ns,
+                        target.c_str());
             csv.row(c.name, c.regime, c.frequency, c.octaves, detail::kernelIsaName(isa), ns, naive,
                     naive / ns, res);
         }

@@ -33,11 +33,11 @@
 
 #include "Bench.h"
 
+#include <sys/stat.h>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
 #include <thread>
 
 using namespace vdbnoise::bench;
@@ -48,7 +48,8 @@ int main(int argc, char** argv)
 #ifdef VDBNOISE_CLI
     o.cli = VDBNOISE_CLI;
 #endif
-    if (argc == 4 && std::string(argv[1]) == "--cli-child") return cliChild(std::atoi(argv[2]), argv[3]);
+    if (argc == 4 && std::string(argv[1]) == "--cli-child")
+        return cliChild(std::atoi(argv[2]), argv[3]);
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") {
@@ -63,7 +64,8 @@ int main(int argc, char** argv)
             for (std::string s; std::getline(ss, s, ',');) o.sections.insert(s);
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections kernels,cli,pareto,bias,sparse,cloud]\n",
+                         "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections "
+                         "kernels,cli,pareto,bias,sparse,cloud]\n",
                          argv[0]);
             return 2;
         }
@@ -78,8 +80,8 @@ int main(int argc, char** argv)
     const std::string compiler = "unknown compiler";
 #endif
     std::printf("vdbnoise_bench: kernels %s (widest supported), %u hardware threads, %s%s\n",
-                vdbnoise::detail::kernelIsaName(vdbnoise::detail::activeKernelIsa()), std::thread::hardware_concurrency(),
-                compiler.c_str(), o.quick ? ", quick" : "");
+                vdbnoise::detail::kernelIsaName(vdbnoise::detail::activeKernelIsa()),
+                std::thread::hardware_concurrency(), compiler.c_str(), o.quick ? ", quick" : "");
     try {
         const double t0 = now();
         if (o.sections.count("kernels")) runKernels(o);
@@ -96,4 +98,3 @@ int main(int argc, char** argv)
     }
     return 0;
 }
-

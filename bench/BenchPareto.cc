@@ -29,12 +29,12 @@ struct Config {
     Precision precision = Precision::Float;
     KernelIsa isa = KernelIsa::Avx512;
     double bias = kGridOctaveBias;
-    int octaves = 8;           // maxOctaves
-    bool clampOff = false;     // every octave up to `octaves`, whatever the footprint
-    int supersample = 1;       // samples per voxel and axis
-    bool pointApi = false;     // Worley: the per-voxel search instead of the leaf search
+    int octaves = 8;        // maxOctaves
+    bool clampOff = false;  // every octave up to `octaves`, whatever the footprint
+    int supersample = 1;    // samples per voxel and axis
+    bool pointApi = false;  // Worley: the per-voxel search instead of the leaf search
     bool isDefault = false;
-    bool nyquist = false;      // OctaveWeighting::Nyquist (bias 0)
+    bool nyquist = false;  // OctaveWeighting::Nyquist (bias 0)
 };
 
 /// The field a configuration samples (noise space = world, frequency 1).
@@ -46,7 +46,10 @@ FieldPtr configField(const Scenario& s, const Config& c)
         // The per-voxel search (Field's default evaluateLeaf).
         struct PointWorley final : Field {
             FieldPtr inner;
-            double evaluate(const glm::dvec3& p, double h) const override { return inner->evaluate(p, h); }
+            double evaluate(const glm::dvec3& p, double h) const override
+            {
+                return inner->evaluate(p, h);
+            }
             Interval bound(const Box& b, double h) const override { return inner->bound(b, h); }
         };
         auto p = std::make_shared<PointWorley>();
@@ -54,7 +57,9 @@ FieldPtr configField(const Scenario& s, const Config& c)
         return p;
     }
     NoiseSpec spec;
-    spec.type = s.mode == "perlin" ? NoiseType::Perlin : s.mode == "fbm" ? NoiseType::FBm : NoiseType::Turbulence;
+    spec.type = s.mode == "perlin" ? NoiseType::Perlin
+                : s.mode == "fbm"  ? NoiseType::FBm
+                                   : NoiseType::Turbulence;
     spec.fractal.omega = s.omega;
     spec.fractal.maxOctaves = c.octaves;
     spec.fractal.octaveBias = c.clampOff ? 1000.0 : c.bias;
@@ -89,7 +94,8 @@ public:
         for (int u = 0; u < mS; ++u)
             for (int v = 0; v < mS; ++v)
                 for (int w = 0; w < mS; ++w) {
-                    mInner->evaluateLeaf(LeafPoints{fine0 + 8.0 * hs * glm::dvec3(u, v, w), hs}, values);
+                    mInner->evaluateLeaf(LeafPoints{fine0 + 8.0 * hs * glm::dvec3(u, v, w), hs},
+                                         values);
                     for (int n = 0; n < kLeafVoxels; ++n) {
                         const int i = coarse[8 * u + (n >> 6)], j = coarse[8 * v + ((n >> 3) & 7)],
                                   k = coarse[8 * w + (n & 7)];
@@ -106,7 +112,10 @@ private:
     int mS;
 };
 
-FieldPtr withSupersampling(FieldPtr f, int s) { return s == 1 ? f : std::make_shared<SupersampleField>(f, s); }
+FieldPtr withSupersampling(FieldPtr f, int s)
+{
+    return s == 1 ? f : std::make_shared<SupersampleField>(f, s);
+}
 
 /// ns per voxel (thread CPU time) of a field into VDB leaves of a (timeRes)³ grid.
 double fieldNs(const Field& field, double h, int timeRes, double minTime)
@@ -252,16 +261,15 @@ std::vector<ParetoRow> paretoRows(const Scenario& s, const ErrorGrid& g, const T
         const std::vector<double> v = sampleGrid(*f, g.x0, s.footprint, g.G);
         ParetoRow r{c, fieldNs(*f, s.footprint, timeRes, minTime), 0, 0, 0, 0, 0};
         gridErrors(v, truth, r.alias, r.box);
-        r.n = s.mode == "perlin" || s.mode == "worley_f1"
-                  ? 1.0
-              : c.nyquist
-                  ? nyquistOctaveCount(s.footprint / c.supersample, c.bias)
-                  : octaveCount(s.footprint / c.supersample, c.octaves, c.clampOff ? 1000.0 : c.bias);
+        r.n = s.mode == "perlin" || s.mode == "worley_f1" ? 1.0
+              : c.nyquist ? nyquistOctaveCount(s.footprint / c.supersample, c.bias)
+                          : octaveCount(s.footprint / c.supersample, c.octaves,
+                                        c.clampOff ? 1000.0 : c.bias);
         if (noiseMode || s.mode == "perlin") {
             Config dc = c;
             dc.precision = Precision::Double;
-            const std::vector<double> dv =
-                sampleGrid(*withSupersampling(configField(s, dc), dc.supersample), g.x0, s.footprint, g.G);
+            const std::vector<double> dv = sampleGrid(
+                *withSupersampling(configField(s, dc), dc.supersample), g.x0, s.footprint, g.G);
             r.errMax = maxDiff(v, dv);
             r.errRms = rmsDiff(v, dv);
         }
@@ -278,15 +286,20 @@ void reportFront(const Scenario& s, const std::vector<ParetoRow>& rows, Csv& csv
         bool dominated = false;
         for (const ParetoRow& q : rows) {
             if (&q == &r) continue;
-            if (q.ns <= r.ns && q.alias <= r.alias && (q.ns < r.ns || q.alias < r.alias)) dominated = true;
+            if (q.ns <= r.ns && q.alias <= r.alias && (q.ns < r.ns || q.alias < r.alias))
+                dominated = true;
         }
-        std::printf("   %-14s %-24s %-7s n=%-5.2f %8.2f ns/voxel  alias %.4f  box %.4f  vs double %.2g%s%s\n",
-                    r.c.family.c_str(), r.c.label.c_str(), detail::kernelIsaName(r.c.isa), r.n, r.ns,
-                    r.alias, r.box, r.errMax, dominated ? "" : "  [front]", r.c.isDefault ? "  <- default" : "");
+        std::printf(
+            "   %-14s %-24s %-7s n=%-5.2f %8.2f ns/voxel  alias %.4f  box %.4f  vs double "
+            "%.2g%s%s\n",
+            r.c.family.c_str(), r.c.label.c_str(), detail::kernelIsaName(r.c.isa), r.n, r.ns,
+            r.alias, r.box, r.errMax, dominated ? "" : "  [front]",
+            r.c.isDefault ? "  <- default" : "");
         csv.row(s.mode, s.omega, s.footprint, r.c.family, r.c.label,
-                r.c.precision == Precision::Double ? "double" : "float", detail::kernelIsaName(r.c.isa),
-                r.c.bias, r.n, r.c.supersample * r.c.supersample * r.c.supersample, r.ns, r.errMax,
-                r.errRms, r.alias, r.box, r.c.isDefault ? 1 : 0, dominated ? 0 : 1);
+                r.c.precision == Precision::Double ? "double" : "float",
+                detail::kernelIsaName(r.c.isa), r.c.bias, r.n,
+                r.c.supersample * r.c.supersample * r.c.supersample, r.ns, r.errMax, r.errRms,
+                r.alias, r.box, r.c.isDefault ? 1 : 0, dominated ? 0 : 1);
     }
 }
 
@@ -331,12 +344,13 @@ void runAccuracy(const Scenario& s, const ErrorGrid& g, const Truth& truth, Kern
         for (double x : v) clamped += x < range.low || x > range.high ? 1 : 0;
         if (row.c.clampOff) std::copy(alias, alias + 3, pointAlias);
         const double ns = fieldNs(*f, s.footprint, 32, 0.05);
-        std::printf("   accuracy %-8s n=%-5.2f range ±%.3f (%.3f%% clamped) %6.2f ns  alias %.4f "
-                    "(%.2fx point)  written ±0.6 %.4f (%.2fx)  written natural %.4f (%.2fx point "
-                    "unclamped, %.2fx point written)\n",
-                    row.name, n, range.high, 100.0 * double(clamped) / double(v.size()), ns,
-                    alias[0], alias[0] / pointAlias[0], alias[1], alias[1] / pointAlias[1],
-                    alias[2], alias[2] / pointAlias[0], alias[2] / pointAlias[2]);
+        std::printf(
+            "   accuracy %-8s n=%-5.2f range ±%.3f (%.3f%% clamped) %6.2f ns  alias %.4f "
+            "(%.2fx point)  written ±0.6 %.4f (%.2fx)  written natural %.4f (%.2fx point "
+            "unclamped, %.2fx point written)\n",
+            row.name, n, range.high, 100.0 * double(clamped) / double(v.size()), ns, alias[0],
+            alias[0] / pointAlias[0], alias[1], alias[1] / pointAlias[1], alias[2],
+            alias[2] / pointAlias[0], alias[2] / pointAlias[2]);
         csv.row(s.omega, s.footprint, row.name, n, range.low, range.high, ns, alias[0], alias[1],
                 alias[2], pointAlias[0], pointAlias[2]);
     }
@@ -370,8 +384,10 @@ void runPareto(const Options& o, bool pareto, bool bias)
                                         "mode,omega,footprint,bias,octaves,alias_err,box_err");
     }
     const std::vector<Scenario> scenarios = paretoScenarios(o, pareto, bias);
-    std::printf("\n== pareto/bias: %d^3 grids, truth %d^3 (4x finer, margin %d voxels), alias error = "
-                "RMS(grid - lowpassed truth)/RMS(truth)\n", g.G, g.n(), g.M);
+    std::printf(
+        "\n== pareto/bias: %d^3 grids, truth %d^3 (4x finer, margin %d voxels), alias error = "
+        "RMS(grid - lowpassed truth)/RMS(truth)\n",
+        g.G, g.n(), g.M);
     for (const Scenario& s : scenarios) {
         const double t0 = now();
         const Truth truth = makeTruth(s, g);

@@ -25,7 +25,8 @@ LeafSet::LeafSet(int res, double h, const glm::dvec3& offset) : mLeaves(std::mak
     for (int x = 0; x < res; x += 8)
         for (int y = 0; y < res; y += 8)
             for (int z = 0; z < res; z += 8) {
-                mLeaves->leaves.push_back(std::make_unique<LeafT>(openvdb::Coord(x, y, z), 0.0f, false));
+                mLeaves->leaves.push_back(
+                    std::make_unique<LeafT>(openvdb::Coord(x, y, z), 0.0f, false));
                 mLeaves->origins.push_back(offset + (glm::dvec3(x, y, z) + 0.5) * h);
             }
 }
@@ -43,12 +44,16 @@ double LeafSet::fill(const Field& field)
         uint64_t words[8];
         LeafT& leaf = *set.leaves[i];
         k.packLeaf(values, -3.0e38f, leaf.buffer().data(), words);
-        for (openvdb::Index w = 0; w < 8; ++w) leaf.getValueMask().getWord<openvdb::Index64>(w) = words[w];
+        for (openvdb::Index w = 0; w < 8; ++w)
+            leaf.getValueMask().getWord<openvdb::Index64>(w) = words[w];
     }
     return threadCpu() - t0;
 }
 
-size_t LeafSet::voxels() const { return mLeaves->leaves.size() * kLeafVoxels; }
+size_t LeafSet::voxels() const
+{
+    return mLeaves->leaves.size() * kLeafVoxels;
+}
 
 double naiveNsPerVoxel(const Naive& naive, int res, double h, double frequency, double minSeconds)
 {
@@ -78,6 +83,9 @@ std::vector<KernelIsa> isas()
     return v;
 }
 
-void initializeOpenVdb() { openvdb::initialize(); }
+void initializeOpenVdb()
+{
+    openvdb::initialize();
+}
 
 }  // namespace vdbnoise::bench

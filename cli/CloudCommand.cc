@@ -20,7 +20,8 @@ struct CloudOptions {
 void addCloudCommand(CLI::App& app)
 {
     auto o = std::make_shared<CloudOptions>();
-    CLI::App* cmd = app.add_subcommand("cloud", "write a cloud density volume (.vdb) for renderers");
+    CLI::App* cmd =
+        app.add_subcommand("cloud", "write a cloud density volume (.vdb) for renderers");
     addVolumeOptions(*cmd, o->volume, o->report, "cloud.vdb");
     addParamOptions(*cmd, o->cloud);
     cmd->callback([o] { runSceneFromCli(Scene{o->volume, o->cloud}, o->report); });

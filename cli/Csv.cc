@@ -31,8 +31,8 @@ std::vector<std::string> splitCsvLine(const std::string& line)
     size_t start = 0;
     while (true) {
         const size_t comma = line.find(',', start);
-        std::string f = line.substr(start, comma == std::string::npos ? std::string::npos
-                                                                      : comma - start);
+        std::string f =
+            line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
         const size_t b = f.find_first_not_of(" \t\r");
         const size_t e = f.find_last_not_of(" \t\r");
         fields.push_back(b == std::string::npos ? std::string() : f.substr(b, e - b + 1));
@@ -74,8 +74,8 @@ bool CsvReader::next(std::vector<double>& values)
         const std::vector<std::string> fields = splitCsvLine(mBuffer);
         const std::string where = "line " + std::to_string(mLine);
         if (fields.size() != mHeader.size()) {
-            throw UserError(where + ": " + std::to_string(fields.size()) + " fields, but the header has " +
-                            std::to_string(mHeader.size()));
+            throw UserError(where + ": " + std::to_string(fields.size()) +
+                            " fields, but the header has " + std::to_string(mHeader.size()));
         }
         values.resize(fields.size());
         for (size_t i = 0; i < fields.size(); ++i) {

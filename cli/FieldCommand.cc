@@ -23,7 +23,8 @@ struct FieldOptions {
 void addFieldCommand(CLI::App& app)
 {
     auto o = std::make_shared<FieldOptions>();
-    CLI::App* cmd = app.add_subcommand("field", "write one noise over the unit cube as a density volume");
+    CLI::App* cmd =
+        app.add_subcommand("field", "write one noise over the unit cube as a density volume");
     addVolumeOptions(*cmd, o->volume, o->report, "field.vdb");
     FieldVolumeParams& f = o->field;
     f.fractal.octaveBias = kGridOctaveBias;  // shown as the default; applyFieldDefaults resolves it
@@ -38,8 +39,10 @@ void addFieldCommand(CLI::App& app)
     CLI::Option* omega = cmd->get_option("--omega");
     cmd->callback([o, amplitude, bias, omega] {
         FieldVolumeParams& f = o->field;
-        if (CurlNoise* curl = std::get_if<CurlNoise>(&f.noise)) *curl = o->curl;
-        else if (amplitude->count() > 0) throw UserError("--amplitude applies to --noise curl only");
+        if (CurlNoise* curl = std::get_if<CurlNoise>(&f.noise))
+            *curl = o->curl;
+        else if (amplitude->count() > 0)
+            throw UserError("--amplitude applies to --noise curl only");
         NoiseSpec spec = noiseSpec(f);
         checkNoiseOptions(spec);
         applyFieldDefaults(f, bias->count() > 0, omega->count() > 0);

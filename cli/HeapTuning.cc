@@ -14,7 +14,8 @@ namespace vdbnoise::cli {
 void tuneHeapForVolumes()
 {
 #if defined(__linux__) && defined(__GLIBC__) && defined(M_ARENA_MAX) && defined(MADV_HUGEPAGE)
-    if (const char* off = std::getenv("VDBNOISE_HEAP_TUNING"); off && std::strcmp(off, "0") == 0) return;
+    if (const char* off = std::getenv("VDBNOISE_HEAP_TUNING"); off && std::strcmp(off, "0") == 0)
+        return;
     // Every thread allocates from the main arena (brk heap), which grows 256 MiB at a time (address
     // space only until touched), keeps what it freed, and serves blocks up to 32 MiB itself.
     mallopt(M_ARENA_MAX, 1);

@@ -21,7 +21,8 @@ struct InfoArgs {
 
 /// The grids of a .nvdb file (by name or by magic number), validated and described like a
 /// .vdb's: the value type is NanoVDB's ("fp8", "vec3f", ...), the memory its buffer's size.
-std::vector<GridInfo> inspectNvdb(const std::string& path) {
+std::vector<GridInfo> inspectNvdb(const std::string& path)
+{
     const std::vector<NanoGridInfo> nano = readNvdbInfo(path);
     const openvdb::GridPtrVecPtr grids = readNvdb(path);
     std::vector<GridInfo> infos;
@@ -34,7 +35,8 @@ std::vector<GridInfo> inspectNvdb(const std::string& path) {
     return infos;
 }
 
-void runInfo(const InfoArgs& args) {
+void runInfo(const InfoArgs& args)
+{
     const bool nano = isNvdbPath(args.input) || isNvdbFile(args.input);
     const std::vector<GridInfo> grids = nano ? inspectNvdb(args.input) : inspectVdb(args.input);
     if (args.json) {
@@ -47,7 +49,8 @@ void runInfo(const InfoArgs& args) {
 
 }  // namespace
 
-void addInfoCommand(CLI::App& app) {
+void addInfoCommand(CLI::App& app)
+{
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand(
         "info",

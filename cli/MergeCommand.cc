@@ -27,7 +27,8 @@ void addMergeCommand(CLI::App& app)
     auto args = std::make_shared<MergeArgs>();
     CLI::App* cmd = app.add_subcommand(
         "merge", "join the bricks of a volume (written with --brick K/N) into one .vdb file");
-    cmd->add_option("parts", args->parts, "every brick file of the volume, in any order")->required();
+    cmd->add_option("parts", args->parts, "every brick file of the volume, in any order")
+        ->required();
     cmd->add_option("-o,--output", args->output, "the merged .vdb file")->required();
     cmd->add_option("--compression", args->compression, "none|blosc|zip")->capture_default_str();
     cmd->add_flag("--half", args->half, "store floats as 16-bit halves");

@@ -15,7 +15,8 @@ void addNoiseOptions(CLI::App& cmd, NoiseSpec& spec)
     // is refused by the range check instead of meaning "automatic").
     spec.fractal.octaveBias = 0.0;
     OptionBinder bind(cmd);
-    bind(ParamInfo{"noise", {}, "perlin|fbm|turbulence|windy|wrinkled|dots|dots3d|marble|worley"}, spec.type);
+    bind(ParamInfo{"noise", {}, "perlin|fbm|turbulence|windy|wrinkled|dots|dots3d|marble|worley"},
+         spec.type);
     visitNoiseParams(spec.fractal, spec.scale, spec.variation, spec.worley, bind);
 }
 

@@ -23,8 +23,7 @@ public:
     /// Binds only the parameter with this key, under flag (for an option a command adds alone).
     OptionBinder(CLI::App& cmd, const char* onlyKey, std::string flag)
         : mCmd(cmd), mOnly(onlyKey), mFlag(std::move(flag))
-    {
-    }
+    {}
 
     void operator()(const ParamInfo& info, bool& value)
     {
@@ -48,7 +47,8 @@ public:
             },
             "");
         mCmd.add_option_function<std::string>(
-                flag, [&value](const std::string& text) { value = parseLodLevels(text); }, info.help)
+                flag, [&value](const std::string& text) { value = parseLodLevels(text); },
+                info.help)
             ->check(range)
             ->type_name("A-B");
     }

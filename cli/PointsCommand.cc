@@ -109,8 +109,8 @@ void runPoints(const PointsOptions& options)
                 process->forEachOffset(cube, [&](const glm::dvec3& o) {
                     const glm::dvec3 p = corner + o;
                     std::snprintf(row, sizeof(row),
-                                  "%" PRId64 ",%" PRId64 ",%" PRId64 ",%.17g,%.17g,%.17g\n",
-                                  cube.x, cube.y, cube.z, p.x, p.y, p.z);
+                                  "%" PRId64 ",%" PRId64 ",%" PRId64 ",%.17g,%.17g,%.17g\n", cube.x,
+                                  cube.y, cube.z, p.x, p.y, p.z);
                     out += row;
                 });
                 writeCsvChunk(out);

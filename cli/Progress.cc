@@ -1,8 +1,8 @@
 #include "Progress.h"
 
+#include <unistd.h>
 #include <csignal>
 #include <cstdio>
-#include <unistd.h>
 
 namespace vdbnoise::cli {
 
@@ -10,7 +10,10 @@ namespace {
 
 volatile std::sig_atomic_t gInterrupted = 0;
 
-extern "C" void onInterrupt(int) { gInterrupted = 1; }
+extern "C" void onInterrupt(int)
+{
+    gInterrupted = 1;
+}
 
 }  // namespace
 
@@ -22,7 +25,10 @@ void installInterruptHandler()
     sigaction(SIGINT, &action, nullptr);
 }
 
-bool interruptRequested() { return gInterrupted != 0; }
+bool interruptRequested()
+{
+    return gInterrupted != 0;
+}
 
 ProgressBar::ProgressBar(bool quiet) : mEnabled(!quiet && ::isatty(STDERR_FILENO)) {}
 

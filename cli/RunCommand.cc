@@ -5,10 +5,10 @@
 
 #include "vdbnoise/Errors.h"
 
+#include <sys/stat.h>
 #include <fstream>
 #include <memory>
 #include <sstream>
-#include <sys/stat.h>
 
 namespace vdbnoise::cli {
 
@@ -23,7 +23,8 @@ struct RunOptions {
 std::string readSceneFile(const std::string& path)
 {
     struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) throw UserError("cannot open scene '" + path + "': no such file");
+    if (::stat(path.c_str(), &st) != 0)
+        throw UserError("cannot open scene '" + path + "': no such file");
     if (S_ISDIR(st.st_mode)) throw UserError("scene '" + path + "' is a directory");
     if (st.st_size > (64 << 20)) throw UserError("scene '" + path + "' is larger than 64 MiB");
     std::ifstream in(path);
@@ -39,7 +40,8 @@ void addRunCommand(CLI::App& app)
 {
     auto o = std::make_shared<RunOptions>();
     CLI::App* cmd = app.add_subcommand("run", "write the volume a scene file describes (JSON)");
-    cmd->add_option("scene", o->path, "scene file (JSON, as stored in a file's vdbnoise_parameters)")
+    cmd->add_option("scene", o->path,
+                    "scene file (JSON, as stored in a file's vdbnoise_parameters)")
         ->required();
     cmd->add_option("-o,--output", o->output, "output file (overrides the scene's)");
     cmd->add_flag("--quiet", o->report.quiet, "no progress bar or summary");
@@ -52,7 +54,8 @@ void addRunCommand(CLI::App& app)
             throw UserError(o->path + ": " + e.what());
         }
         if (!o->output.empty()) scene.volume.output = o->output;
-        if (scene.volume.output.empty()) throw UserError(o->path + ": the scene names no \"output\" (or give -o)");
+        if (scene.volume.output.empty())
+            throw UserError(o->path + ": the scene names no \"output\" (or give -o)");
         runSceneFromCli(scene, o->report, /*fromFile=*/true);
     });
 }

@@ -27,8 +27,7 @@ void runSample(const SampleOptions& options)
 {
     NoiseSpec spec = options.noise;
     checkNoiseOptions(spec);
-    const Precision precision =
-        options.precision == "float" ? Precision::Float : Precision::Double;
+    const Precision precision = options.precision == "float" ? Precision::Float : Precision::Double;
 
     CsvReader csv(std::cin);
     // Coordinates: x,y,z; 2D dots also take s,t (pbrt's texture coordinates) and need no z.

@@ -24,7 +24,8 @@ struct SliceArgs {
     CLI::Option* worldOption = nullptr;
 };
 
-void runSlice(const SliceArgs& args) {
+void runSlice(const SliceArgs& args)
+{
     SliceOptions options;
     options.axis = parseSliceAxis(args.axis);
     if (args.indexOption->count() > 0) options.index = args.index;
@@ -37,12 +38,14 @@ void runSlice(const SliceArgs& args) {
 
 }  // namespace
 
-void addSliceCommand(CLI::App& app) {
+void addSliceCommand(CLI::App& app)
+{
     auto args = std::make_shared<SliceArgs>();
-    CLI::App* cmd = app.add_subcommand(
-        "slice",
-        "write an axis-aligned slice of a .vdb or .nvdb file as an OpenEXR image (one float channel "
-        "per scalar grid, NAME.R/G/B per vector grid, metadata as attributes)");
+    CLI::App* cmd =
+        app.add_subcommand("slice",
+                           "write an axis-aligned slice of a .vdb or .nvdb file as an OpenEXR "
+                           "image (one float channel "
+                           "per scalar grid, NAME.R/G/B per vector grid, metadata as attributes)");
     cmd->add_option("input", args->input, "the .vdb or .nvdb file to slice")->required();
     cmd->add_option("-o,--output", args->output, "the .exr file to write")->required();
     cmd->add_option("--grid", args->grid, "grid name, or 'all' for every scalar and vector grid")

@@ -5,9 +5,9 @@
 
 #include "vdbnoise/Errors.h"
 
+#include <sys/resource.h>
 #include <algorithm>
 #include <cstdio>
-#include <sys/resource.h>
 
 namespace vdbnoise::cli {
 
@@ -45,25 +45,30 @@ void runSceneFromCli(const Scene& scene, const ReportOptions& report, bool fromF
     const SamplerStats& s = result.density;
     if (report.stats) {
         std::printf("voxels in domain   %llu\n", (unsigned long long)s.voxelsInDomain);
-        std::printf("voxels evaluated   %llu (%.1f%% of the domain)\n", (unsigned long long)s.voxelsEvaluated,
-                    100.0 * double(s.voxelsEvaluated) / double(std::max<uint64_t>(s.voxelsInDomain, 1)));
+        std::printf(
+            "voxels evaluated   %llu (%.1f%% of the domain)\n",
+            (unsigned long long)s.voxelsEvaluated,
+            100.0 * double(s.voxelsEvaluated) / double(std::max<uint64_t>(s.voxelsInDomain, 1)));
         std::printf("voxels active      %llu\n", (unsigned long long)s.voxelsActive);
         std::printf("leaves evaluated   %llu\n", (unsigned long long)s.leavesEvaluated);
-        std::printf("leaves skipped     %llu (by interval bounds)\n", (unsigned long long)s.leavesSkipped);
+        std::printf("leaves skipped     %llu (by interval bounds)\n",
+                    (unsigned long long)s.leavesSkipped);
         std::printf("tiles              %llu\n", (unsigned long long)s.tiles);
         std::printf("octaves used       %.3f\n", s.octaves);
         std::printf("memory estimate    %.1f MiB\n", double(s.memoryEstimate) / (1 << 20));
         std::printf("sampling seconds   %.3f\n", s.seconds);
         struct rusage usage {};
         if (::getrusage(RUSAGE_SELF, &usage) == 0) {  // ru_maxrss: KiB on Linux
-            std::printf("peak memory        %.1f MiB (resident, whole run)\n", double(usage.ru_maxrss) / 1024);
+            std::printf("peak memory        %.1f MiB (resident, whole run)\n",
+                        double(usage.ru_maxrss) / 1024);
         }
     }
     if (!report.quiet) {
-        std::fprintf(stderr, "vdbnoise: wrote %s (%llu active voxels, %.1f%% of %llu evaluated, %.2f s)\n",
-                     scene.volume.output.c_str(), (unsigned long long)s.voxelsActive,
-                     100.0 * double(s.voxelsEvaluated) / double(std::max<uint64_t>(s.voxelsInDomain, 1)),
-                     (unsigned long long)s.voxelsInDomain, s.seconds);
+        std::fprintf(
+            stderr, "vdbnoise: wrote %s (%llu active voxels, %.1f%% of %llu evaluated, %.2f s)\n",
+            scene.volume.output.c_str(), (unsigned long long)s.voxelsActive,
+            100.0 * double(s.voxelsEvaluated) / double(std::max<uint64_t>(s.voxelsInDomain, 1)),
+            (unsigned long long)s.voxelsInDomain, s.seconds);
     }
 }
 

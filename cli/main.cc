@@ -21,13 +21,17 @@ int fail(const std::string& message)
     // start with their type name ("IoError: cannot write ..."), which says nothing to a user.
     std::string line = message;
     const size_t colon = line.find("Error: ");
-    if (colon != std::string::npos && colon > 0 && std::isupper(static_cast<unsigned char>(line[0])) &&
-        std::all_of(line.begin(), line.begin() + colon, [](char c) { return std::isalpha(static_cast<unsigned char>(c)); })) {
+    if (colon != std::string::npos && colon > 0 &&
+        std::isupper(static_cast<unsigned char>(line[0])) &&
+        std::all_of(line.begin(), line.begin() + colon,
+                    [](char c) { return std::isalpha(static_cast<unsigned char>(c)); })) {
         line.erase(0, colon + 7);
     }
     for (char& c : line) {
-        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
-        else if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';
+        if (c == '\n' || c == '\r' || c == '\t')
+            c = ' ';
+        else if ((unsigned char)c < 0x20 || c == 0x7f)
+            c = '?';
     }
     std::cerr << "vdbnoise: error: " << line << std::endl;
     return 1;
@@ -68,7 +72,8 @@ int main(int argc, char** argv)
             known = known || sub->get_name() == argv[1];
             valid += (valid.empty() ? "" : ", ") + sub->get_name();
         }
-        if (!known) return fail(std::string("unknown subcommand '") + argv[1] + "' (valid: " + valid + ")");
+        if (!known)
+            return fail(std::string("unknown subcommand '") + argv[1] + "' (valid: " + valid + ")");
     }
 
     try {

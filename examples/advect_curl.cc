@@ -5,8 +5,8 @@
 //
 //   advect_curl            prints a few lines ending in "advect_curl: OK"
 
-#include <vdbnoise/noise/Batch.h>
 #include <vdbnoise/field/Field.h>
+#include <vdbnoise/noise/Batch.h>
 #include <vdbnoise/vdb/Sampler.h>
 
 #include <openvdb/openvdb.h>
@@ -38,7 +38,8 @@ constexpr int kSteps = 50;
 constexpr double kEpsilon = 1e-5;  // offset of the neighbours that measure the flow map's Jacobian
 
 /// The exact world-space velocity at points: curlBatch in noise space, chain rule back.
-Points curlVelocity(const Points& world) {
+Points curlVelocity(const Points& world)
+{
     Points q(world.size());
     for (size_t i = 0; i < world.size(); ++i) q[i] = world[i] * kFrequency;
     Points v = vdbnoise::curlBatch(q, kOctaves, kFractal, vdbnoise::Precision::Double);
@@ -47,7 +48,8 @@ Points curlVelocity(const Points& world) {
 }
 
 /// A compressible flow for comparison: the gradient of the same FBm, scaled by `scale`.
-Points gradientVelocity(const Points& world, double scale) {
+Points gradientVelocity(const Points& world, double scale)
+{
     Points q(world.size());
     for (size_t i = 0; i < world.size(); ++i) q[i] = world[i] * kFrequency;
     const auto g = vdbnoise::fbmGradientBatch(q, kOctaves, kFractal, vdbnoise::Precision::Double);
@@ -57,7 +59,8 @@ Points gradientVelocity(const Points& world, double scale) {
 }
 
 /// Classical RK4 over [0, kDuration] for all points at once.
-Points advect(Points x, const Velocity& velocity) {
+Points advect(Points x, const Velocity& velocity)
+{
     const double dt = kDuration / kSteps;
     for (int step = 0; step < kSteps; ++step) {
         const Points k1 = velocity(x);
@@ -76,7 +79,8 @@ Points advect(Points x, const Velocity& velocity) {
 }
 
 /// Each particle followed by six neighbours at ±ε along x, y, z: 7 points per particle.
-Points withNeighbours(const Points& particles) {
+Points withNeighbours(const Points& particles)
+{
     Points all;
     for (const auto& p : particles) {
         all.push_back(p);
@@ -92,7 +96,8 @@ Points withNeighbours(const Points& particles) {
 }
 
 /// The flow map's Jacobian ∂X(T)/∂X(0) at particle i, by central differences of its neighbours.
-glm::dmat3 flowJacobian(const Points& advected, size_t i) {
+glm::dmat3 flowJacobian(const Points& advected, size_t i)
+{
     const glm::dvec3* x = &advected[7 * i];
     return glm::dmat3((x[1] - x[2]) / (2 * kEpsilon), (x[3] - x[4]) / (2 * kEpsilon),
                       (x[5] - x[6]) / (2 * kEpsilon));
@@ -102,7 +107,8 @@ struct VolumeStats {
     double mean = 0, meanDeviation = 0, maxDeviation = 0, stretch = 0;
 };
 
-VolumeStats volumeStats(const Points& advected, size_t particles) {
+VolumeStats volumeStats(const Points& advected, size_t particles)
+{
     VolumeStats s;
     for (size_t i = 0; i < particles; ++i) {
         const glm::dmat3 j = flowJacobian(advected, i);
@@ -118,7 +124,8 @@ VolumeStats volumeStats(const Points& advected, size_t particles) {
     return s;
 }
 
-double meanSpeed(const Points& v) {
+double meanSpeed(const Points& v)
+{
     double sum = 0;
     for (const auto& x : v) sum += glm::length(x);
     return sum / double(v.size());
@@ -126,7 +133,8 @@ double meanSpeed(const Points& v) {
 
 }  // namespace
 
-int main() {
+int main()
+{
     try {
         openvdb::initialize();
 

@@ -27,14 +27,16 @@ namespace {
 using namespace vdbnoise;
 
 /// Names a sampled grid as a fog volume and attaches the library's metadata.
-void finish(openvdb::FloatGrid& grid, const char* name, uint32_t seed, const SamplerStats& stats) {
+void finish(openvdb::FloatGrid& grid, const char* name, uint32_t seed, const SamplerStats& stats)
+{
     grid.setName(name);
     grid.setGridClass(openvdb::GRID_FOG_VOLUME);
     stampMetadata(grid, seed, stats);
 }
 
 /// True when b holds the same active voxels and values as a, and the same metadata.
-bool sameGrid(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b) {
+bool sameGrid(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b)
+{
     if (a.activeVoxelCount() != b.activeVoxelCount() || a.getGridClass() != b.getGridClass())
         return false;
     auto acc = b.getConstAccessor();
@@ -53,7 +55,8 @@ bool sameGrid(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv)
+{
     const std::string dir = argc > 1 ? argv[1] : ".";
     try {
         openvdb::initialize();

@@ -7,8 +7,8 @@
 //   sample_into_topology [OUT_DIR]     writes OUT_DIR/noisy_sphere.vdb, ends with "... OK"
 
 #include <vdbnoise/field/Field.h>
-#include <vdbnoise/vdb/Io.h>
 #include <vdbnoise/noise/Noise.h>
+#include <vdbnoise/vdb/Io.h>
 #include <vdbnoise/vdb/Sampler.h>
 #include <vdbnoise/version.h>
 
@@ -22,7 +22,8 @@
 #include <exception>
 #include <string>
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv)
+{
     const std::string dir = argc > 1 ? argv[1] : ".";
     try {
         openvdb::initialize();

@@ -15,14 +15,14 @@
 
 #include <gtest/gtest.h>
 
+#include <dirent.h>
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <iostream>
 #include <set>
-#include <unistd.h>
 
 using namespace vdbnoise;
 using namespace vdbnoise::test;
@@ -47,7 +47,8 @@ public:
         std::vector<std::string> names;
         if (DIR* d = opendir(mPath.c_str())) {
             while (dirent* e = readdir(d))
-                if (std::strcmp(e->d_name, ".") && std::strcmp(e->d_name, "..")) names.push_back(e->d_name);
+                if (std::strcmp(e->d_name, ".") && std::strcmp(e->d_name, ".."))
+                    names.push_back(e->d_name);
             closedir(d);
         }
         return names;
@@ -108,11 +109,13 @@ void checkCase(const BrickCase& c, int n)
         for (const Coord& b : part.blocks(k)) all.insert(b), ++total;
     }
     const Coord lo = c.settings.domain.min() & ~127, hi = c.settings.domain.max() & ~127;
-    const size_t expected = size_t((hi.x() - lo.x()) / 128 + 1) * size_t((hi.y() - lo.y()) / 128 + 1) *
+    const size_t expected = size_t((hi.x() - lo.x()) / 128 + 1) *
+                            size_t((hi.y() - lo.y()) / 128 + 1) *
                             size_t((hi.z() - lo.z()) / 128 + 1);
     EXPECT_EQ(total, expected);
     EXPECT_EQ(all.size(), expected);
-    for (const Coord& b : all) EXPECT_TRUE(c.settings.domain.hasOverlap(CoordBBox(b, b.offsetBy(127))));
+    for (const Coord& b : all)
+        EXPECT_TRUE(c.settings.domain.hasOverlap(CoordBBox(b, b.offsetBy(127))));
 
     uint64_t work = 0, most = 0;
     for (int k = 0; k < n; ++k) work += part.work(k), most = std::max(most, part.work(k));
@@ -309,7 +312,8 @@ TEST_F(BricksTest, MergeRefusesBadParts)
     {
         std::ifstream in(parts[1], std::ios::binary);
         const std::string bytes((std::istreambuf_iterator<char>(in)), {});
-        std::ofstream(dir.file("truncated.vdb"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+        std::ofstream(dir.file("truncated.vdb"), std::ios::binary)
+            << bytes.substr(0, bytes.size() / 2);
     }
     expectMergeFails<openvdb::IoError>(dir, {parts[0], dir.file("truncated.vdb"), parts[2]},
                                        "truncated.vdb");

@@ -12,9 +12,11 @@
 
 #include <gtest/gtest.h>
 
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
-#include <dirent.h>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -22,8 +24,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 using vdbnoise::test::RunResult;
@@ -76,11 +76,12 @@ const std::string& fixtureVdb(const std::string& compression)
     char tmpl[] = "/tmp/vdbnoise_badinput_XXXXXX";
     const std::string dir = mkdtemp(tmpl);
     const std::string path = dir + "/fixture.vdb";
-    const RunResult r = vdbnoise::test::runCli("cloud --res 32 --quiet --compression " + compression +
-                                              " -o '" + path + "'");
+    const RunResult r = vdbnoise::test::runCli("cloud --res 32 --quiet --compression " +
+                                               compression + " -o '" + path + "'");
     std::string bytes = readBytes(path);
     runShell("rm -rf '" + dir + "'");
-    if (r.exitCode != 0 || bytes.empty()) throw std::runtime_error("cannot write the fixture: " + r.err);
+    if (r.exitCode != 0 || bytes.empty())
+        throw std::runtime_error("cannot write the fixture: " + r.err);
     return files[compression] = bytes;
 }
 
@@ -92,10 +93,12 @@ const std::string& fixtureNvdb()
     char tmpl[] = "/tmp/vdbnoise_badinput_XXXXXX";
     const std::string dir = mkdtemp(tmpl);
     const std::string path = dir + "/fixture.nvdb";
-    const RunResult r = vdbnoise::test::runCli("cloud --res 32 --lod 0-1 --quiet -o '" + path + "'");
+    const RunResult r =
+        vdbnoise::test::runCli("cloud --res 32 --lod 0-1 --quiet -o '" + path + "'");
     bytes = readBytes(path);
     runShell("rm -rf '" + dir + "'");
-    if (r.exitCode != 0 || bytes.empty()) throw std::runtime_error("cannot write the fixture: " + r.err);
+    if (r.exitCode != 0 || bytes.empty())
+        throw std::runtime_error("cannot write the fixture: " + r.err);
     return bytes;
 }
 
@@ -114,10 +117,13 @@ using Setup = std::function<bool(const std::string& dir)>;
 struct BadInput {
     BadInput(std::string name_, std::string args_, std::string mention_, Setup setup_ = {},
              std::string input_ = "", std::string prefix_ = "")
-        : name(std::move(name_)), args(std::move(args_)), mention(std::move(mention_)),
-          setup(std::move(setup_)), input(std::move(input_)), prefix(std::move(prefix_))
-    {
-    }
+        : name(std::move(name_)),
+          args(std::move(args_)),
+          mention(std::move(mention_)),
+          setup(std::move(setup_)),
+          input(std::move(input_)),
+          prefix(std::move(prefix_))
+    {}
 
     std::string name;     ///< the test's name
     std::string args;     ///< CLI arguments; "{dir}" is the case's scratch directory
@@ -127,7 +133,10 @@ struct BadInput {
     std::string prefix;   ///< shell commands before the CLI (e.g. a ulimit)
 };
 
-std::ostream& operator<<(std::ostream& os, const BadInput& c) { return os << c.name; }
+std::ostream& operator<<(std::ostream& os, const BadInput& c)
+{
+    return os << c.name;
+}
 
 Setup file(const std::string& name, const std::string& bytes)
 {
@@ -175,7 +184,8 @@ Setup tinyMount(const std::string& options)
     return [=](const std::string& dir) {
         const std::string mnt = dir + "/mnt";
         mkdir(mnt.c_str(), 0755);
-        return runShell("mount -t tmpfs -o " + options + " vdbnoise_test '" + mnt + "'").exitCode == 0;
+        return runShell("mount -t tmpfs -o " + options + " vdbnoise_test '" + mnt + "'").exitCode ==
+               0;
     };
 }
 
@@ -210,8 +220,10 @@ std::vector<BadInput> cases()
         {"OctavesMillion", "field --octaves 1000000" + out, "--octaves must be at most 64"},
         {"OctavesNegative", "field --octaves -1" + out, "octaves must be >= 0"},
         {"CloudOctavesMillion", "cloud --octaves 1000000" + out, "octaves must be in [0, 64]"},
-        {"WorleyDensityZero", "field --noise worley --density 0" + out, "--density must be in [0.01, 64]"},
-        {"WorleyDensityInf", "sample --noise worley --density inf", "--density must be in [0.01, 64]"},
+        {"WorleyDensityZero", "field --noise worley --density 0" + out,
+         "--density must be in [0.01, 64]"},
+        {"WorleyDensityInf", "sample --noise worley --density inf",
+         "--density must be in [0.01, 64]"},
         {"VoxelSizeBelowOpenVdbLimit", "field --voxel-size 1e-6" + out, "is below 1.5e-05"},
         {"VoxelSizeNaN", "field --voxel-size nan" + out, "voxel size"},
         {"MaxMemoryNegative", "cloud --max-memory -1" + out, "--max-memory"},
@@ -229,7 +241,8 @@ std::vector<BadInput> cases()
         {"PointsBlockHuge", "points --block 0,0,0,1000,1000,1000", "more than 1000000 cubes"},
         {"SliceIndexNotANumber", "slice '{dir}/in.vdb' --index abc" + exr, "--index",
          vdbInput([](std::string&) {})},
-        {"SliceAxisUnknown", "slice '{dir}/in.vdb' --axis w" + exr, "--axis", vdbInput([](std::string&) {})},
+        {"SliceAxisUnknown", "slice '{dir}/in.vdb' --axis w" + exr, "--axis",
+         vdbInput([](std::string&) {})},
 
         // Unknown subcommands and options.
         {"UnknownSubcommand", "frobnicate", "unknown subcommand 'frobnicate'"},
@@ -246,32 +259,37 @@ std::vector<BadInput> cases()
         {"InfoMissingFile", "info '{dir}/missing.vdb'", "does not exist"},
         {"InfoDirectory", "info '{dir}'", "is a directory"},
         {"SliceMissingInput", "slice '{dir}/missing.vdb'" + exr, "does not exist"},
-        {"OutputInMissingDirectory", "cloud --res 8 -o '{dir}/no/such/dir/out.vdb'", "cannot write to directory"},
+        {"OutputInMissingDirectory", "cloud --res 8 -o '{dir}/no/such/dir/out.vdb'",
+         "cannot write to directory"},
         {"OutputIsDirectory", "cloud --res 8 -o '{dir}/sub'", "is a directory",
          [](const std::string& dir) { return mkdir((dir + "/sub").c_str(), 0755) == 0; }},
         {"OutputTrailingSlash", "cloud --res 8 -o '{dir}/'", "is a directory"},
         {"OutputParentIsAFile", "cloud --res 8 -o '{dir}/plain.txt/out.vdb'", "Not a directory",
          file("plain.txt", "text\n")},
-        {"OutputInProcFs", "cloud --res 8 -o /proc/vdbnoise_test.vdb", "cannot write to directory '/proc'"},
-        {"OutputReadOnlyFileSystem", "cloud --res 8 -o '{dir}/mnt/out.vdb'", "Read-only file system",
-         tinyMount("ro,size=64k")},
+        {"OutputInProcFs", "cloud --res 8 -o /proc/vdbnoise_test.vdb",
+         "cannot write to directory '/proc'"},
+        {"OutputReadOnlyFileSystem", "cloud --res 8 -o '{dir}/mnt/out.vdb'",
+         "Read-only file system", tinyMount("ro,size=64k")},
         {"OutputFileSizeLimit", "cloud --res 64" + out, "File too large", {}, "", "ulimit -f 8; "},
-        {"OutputDiskFull", "cloud --res 64 -o '{dir}/mnt/out.vdb'", "No space left on device",
-         tinyMount("size=64k")},
-        {"SliceOutputInMissingDirectory", "slice '{dir}/in.vdb' -o '{dir}/no/dir/out.exr'", "no/dir",
-         vdbInput([](std::string&) {})},
-        {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr, "File too large",
-         vdbInput([](std::string&) {}), "", "ulimit -f 2; "},
+        {"OutputDiskFull", "cloud --res 64 --compression none -o '{dir}/mnt/out.vdb'",
+         "No space left on device", tinyMount("size=64k")},
+        {"SliceOutputInMissingDirectory", "slice '{dir}/in.vdb' -o '{dir}/no/dir/out.exr'",
+         "no/dir", vdbInput([](std::string&) {})},
+        {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr,
+         "File too large", vdbInput([](std::string&) {}), "", "ulimit -f 2; "},
 
         // Scene files.
         {"SceneEmpty", "run '{dir}/scene.json'", "not valid JSON", scene("")},
         {"SceneNotJson", "run '{dir}/scene.json'", "not valid JSON", scene("this is not json\n")},
-        {"SceneBinary", "run '{dir}/scene.json'", "not valid JSON", scene(std::string("\0\x01\x02{", 4))},
-        {"SceneInvalidUtf8", "run '{dir}/scene.json'", "not valid JSON", scene("{\"output\": \"\xff\x01\"}")},
+        {"SceneBinary", "run '{dir}/scene.json'", "not valid JSON",
+         scene(std::string("\0\x01\x02{", 4))},
+        {"SceneInvalidUtf8", "run '{dir}/scene.json'", "not valid JSON",
+         scene("{\"output\": \"\xff\x01\"}")},
         {"SceneNotAnObject", "run '{dir}/scene.json'", "must be an object", scene("[1, 2, 3]")},
         {"SceneWrongType", "run '{dir}/scene.json'", "'cloud.coverage' must be a number",
          scene(R"({"command": "cloud", "output": "x.vdb", "cloud": {"coverage": "lots"}})")},
-        {"SceneFloatForInteger", "run '{dir}/scene.json'", "'res' must be an integer", scene(R"({"res": 3.5})")},
+        {"SceneFloatForInteger", "run '{dir}/scene.json'", "'res' must be an integer",
+         scene(R"({"res": 3.5})")},
         {"SceneUnknownKey", "run '{dir}/scene.json'", "'colour' is not a known key",
          scene(R"({"command": "cloud", "output": "x.vdb", "colour": 1})")},
         {"SceneUnknownNestedKey", "run '{dir}/scene.json'", "'field.noize' is not a known key",
@@ -280,11 +298,15 @@ std::vector<BadInput> cases()
          scene("{\"res\": [" + repeat("0,", 1000000) + "0]}")},
         {"SceneDeepNesting", "run '{dir}/scene.json'", "must be an object",
          scene(repeat("[", 100000) + repeat("]", 100000))},
-        {"SceneNumberOverflow", "run '{dir}/scene.json'", "number overflow", scene(R"({"res": 1e400})")},
+        {"SceneNumberOverflow", "run '{dir}/scene.json'", "number overflow",
+         scene(R"({"res": 1e400})")},
         {"SceneNaNLiteral", "run '{dir}/scene.json'", "not valid JSON", scene(R"({"res": NaN})")},
-        {"SceneResOutOfRange", "run '{dir}/scene.json'", "'res' must be in [1, 65536]", scene(R"({"res": 0})")},
-        {"SceneUnknownCommand", "run '{dir}/scene.json'", "'command' must be", scene(R"({"command": "explode"})")},
-        {"SceneNoOutput", "run '{dir}/scene.json'", "names no \"output\"", scene(R"({"command": "cloud"})")},
+        {"SceneResOutOfRange", "run '{dir}/scene.json'", "'res' must be in [1, 65536]",
+         scene(R"({"res": 0})")},
+        {"SceneUnknownCommand", "run '{dir}/scene.json'", "'command' must be",
+         scene(R"({"command": "explode"})")},
+        {"SceneNoOutput", "run '{dir}/scene.json'", "names no \"output\"",
+         scene(R"({"command": "cloud"})")},
         {"SceneOutputUnwritable", "run '{dir}/scene.json'", "cannot write to directory",
          scene(R"({"command": "cloud", "res": 8, "output": "/nonexistent/dir/x.vdb"})")},
         {"SceneTooLarge", "run '{dir}/scene.json'", "larger than 64 MiB",
@@ -296,26 +318,47 @@ std::vector<BadInput> cases()
         // CSV on standard input.
         {"SampleNoHeader", "sample", "no CSV header"},
         {"SampleMissingColumn", "sample", "no column 'z'", {}, "x,y\n1,2\n"},
-        {"SampleNotANumber", "sample", "line 3, column 'y': 'abc' is not a number", {}, "x,y,z\n1,2,3\n1,abc,3\n"},
-        {"SampleFieldCount", "sample", "line 2: 4 fields, but the header has 3", {}, "x,y,z\n1,2,3,4\n"},
-        {"SampleNulByte", "sample", "line 2, column 'y': '?' is not a number", {}, std::string("x,y,z\n1,\0,3\n", 12)},
+        {"SampleNotANumber",
+         "sample",
+         "line 3, column 'y': 'abc' is not a number",
+         {},
+         "x,y,z\n1,2,3\n1,abc,3\n"},
+        {"SampleFieldCount",
+         "sample",
+         "line 2: 4 fields, but the header has 3",
+         {},
+         "x,y,z\n1,2,3,4\n"},
+        {"SampleNulByte",
+         "sample",
+         "line 2, column 'y': '?' is not a number",
+         {},
+         std::string("x,y,z\n1,\0,3\n", 12)},
         {"SampleEmptyHeaderName", "sample", "header column 2 has no name", {}, "x,,z\n"},
-        {"SampleIncompleteFootprint", "sample", "footprint columns are incomplete", {}, "x,y,z,dpdx_x\n1,2,3,4\n"},
+        {"SampleIncompleteFootprint",
+         "sample",
+         "footprint columns are incomplete",
+         {},
+         "x,y,z,dpdx_x\n1,2,3,4\n"},
 
         // VDB inputs: empty, not VDB, truncated, bit-flipped, no density grid.
         {"VdbEmpty", "info '{dir}/in.vdb'", "is empty", file("in.vdb", "")},
-        {"VdbNotVdb", "info '{dir}/in.vdb'", "is not a VDB file", file("in.vdb", "just some text, not a VDB\n")},
-        {"VdbOnlyMagic", "info '{dir}/in.vdb'", "corrupt or truncated", truncatedVdb([](size_t) { return 8; })},
-        {"SliceOfNotVdb", "slice '{dir}/in.vdb'" + exr, "is not a VDB file", file("in.vdb", "text\n")},
+        {"VdbNotVdb", "info '{dir}/in.vdb'", "is not a VDB file",
+         file("in.vdb", "just some text, not a VDB\n")},
+        {"VdbOnlyMagic", "info '{dir}/in.vdb'", "corrupt or truncated",
+         truncatedVdb([](size_t) { return 8; })},
+        {"SliceOfNotVdb", "slice '{dir}/in.vdb'" + exr, "is not a VDB file",
+         file("in.vdb", "text\n")},
         {"SliceNoDensityGrid", "slice '{dir}/in.vdb'" + exr, "no grid 'density'",
          vdbInput([](std::string& b) {
-             for (size_t at = b.find("density"); at != std::string::npos; at = b.find("density", at)) {
+             for (size_t at = b.find("density"); at != std::string::npos;
+                  at = b.find("density", at)) {
                  b[at + 1] = 'u';  // the grid (and a metadata string) becomes "dunsity"
              }
          })},
-        {"SliceUnknownGrid", "slice '{dir}/in.vdb' --grid temperature" + exr, "no grid 'temperature'",
-         vdbInput([](std::string&) {})},
-        {"VdbFlipMagic", "info '{dir}/in.vdb'", "is not a VDB file", flippedVdb([] { return size_t(0); }, 0x01)},
+        {"SliceUnknownGrid", "slice '{dir}/in.vdb' --grid temperature" + exr,
+         "no grid 'temperature'", vdbInput([](std::string&) {})},
+        {"VdbFlipMagic", "info '{dir}/in.vdb'", "is not a VDB file",
+         flippedVdb([] { return size_t(0); }, 0x01)},
         {"VdbFlipGridCount", "info '{dir}/in.vdb'", "corrupt or truncated",
          flippedVdb([] { return offsetOf("density") - 8; }, 0x80)},
         {"VdbFlipGridNameLength", "info '{dir}/in.vdb'", "corrupt or truncated",
@@ -330,11 +373,16 @@ std::vector<BadInput> cases()
     // Truncations at several offsets: in the header, the UUID, the grid descriptor, the
     // metadata, the voxel data, one byte short; for each compression.
     const std::vector<std::pair<std::string, std::function<size_t(size_t)>>> cuts = {
-        {"12", [](size_t) { return 12; }},     {"21", [](size_t) { return 21; }},
-        {"40", [](size_t) { return 40; }},     {"64", [](size_t) { return 64; }},
-        {"100", [](size_t) { return 100; }},   {"200", [](size_t) { return 200; }},
-        {"1000", [](size_t) { return 1000; }}, {"Half", [](size_t n) { return n / 2; }},
-        {"Minus100", [](size_t n) { return n - 100; }}, {"Minus1", [](size_t n) { return n - 1; }},
+        {"12", [](size_t) { return 12; }},
+        {"21", [](size_t) { return 21; }},
+        {"40", [](size_t) { return 40; }},
+        {"64", [](size_t) { return 64; }},
+        {"100", [](size_t) { return 100; }},
+        {"200", [](size_t) { return 200; }},
+        {"1000", [](size_t) { return 1000; }},
+        {"Half", [](size_t n) { return n / 2; }},
+        {"Minus100", [](size_t n) { return n - 100; }},
+        {"Minus1", [](size_t n) { return n - 1; }},
     };
     // Levels of detail and NanoVDB outputs.
     const std::string nvdb = " -o '{dir}/out.nvdb'";
@@ -346,7 +394,8 @@ std::vector<BadInput> cases()
         {"LodNotANumber", "marble --lod all" + out, "non-negative integer levels"},
         {"LodCoarserThanOneVoxel", "field --res 16 --lod 0-5" + out, "coarser than one voxel"},
         {"LodCoarserThanOneVoxelNvdb", "cloud --res 16 --lod 2-9" + nvdb, "coarser than one voxel"},
-        {"LodBeyondDeepest", "cloud --lod 0-99" + out, "--lod must be levels A-B with 0 <= A <= B <= 24"},
+        {"LodBeyondDeepest", "cloud --lod 0-99" + out,
+         "--lod must be levels A-B with 0 <= A <= B <= 24"},
         {"SceneLodReversed", "run '{dir}/scene.json'", "'lod' must be [first, last]",
          scene(R"({"command": "cloud", "output": "x.vdb", "lod": [2, 1]})")},
         {"SceneLodFractional", "run '{dir}/scene.json'", "'lod' must be [first, last]",
@@ -356,33 +405,42 @@ std::vector<BadInput> cases()
         {"SceneLodCoarserThanOneVoxel", "run '{dir}/scene.json'", "coarser than one voxel",
          scene(R"({"command": "cloud", "res": 8, "output": "x.vdb", "lod": [0, 4]})")},
         {"NanoTypeUnknown", "cloud --nano-type fp12" + nvdb, "unknown NanoVDB type 'fp12'"},
-        {"NanoTypeWithVdbOutput", "cloud --nano-type fp8" + out, "--nano-type applies to .nvdb outputs only"},
-        {"NanoTypeFloatWithVdbOutput", "field --nano-type float" + out, "--nano-type applies to .nvdb"},
+        {"NanoTypeWithVdbOutput", "cloud --nano-type fp8" + out,
+         "--nano-type applies to .nvdb outputs only"},
+        {"NanoTypeFloatWithVdbOutput", "field --nano-type float" + out,
+         "--nano-type applies to .nvdb"},
         {"NanoHalf", "marble --half" + nvdb, "--half applies to .vdb outputs only"},
         {"SceneNanoTypeUnknown", "run '{dir}/scene.json'", "unknown NanoVDB type 'half'",
          scene(R"({"command": "cloud", "output": "x.nvdb", "nano_type": "half"})")},
-        {"SceneNanoTypeWithVdbOutput", "run '{dir}/scene.json'", "nano type applies to .nvdb outputs only",
+        {"SceneNanoTypeWithVdbOutput", "run '{dir}/scene.json'",
+         "nano type applies to .nvdb outputs only",
          scene(R"({"command": "cloud", "output": "x.vdb", "nano_type": "fp4"})")},
         {"NvdbEmpty", "info '{dir}/in.nvdb'", "is empty", file("in.nvdb", "")},
-        {"NvdbNotNano", "info '{dir}/in.nvdb'", "is not a NanoVDB file", file("in.nvdb", "not NanoVDB at all\n")},
+        {"NvdbNotNano", "info '{dir}/in.nvdb'", "is not a NanoVDB file",
+         file("in.nvdb", "not NanoVDB at all\n")},
         {"NvdbMissing", "slice '{dir}/missing.nvdb'" + exr, "does not exist"},
         {"NvdbFlippedData", "info '{dir}/in.nvdb'", "is not a valid NanoVDB file",
          nvdbInput([](std::string& b) { b[b.size() - 1000] = char(b[b.size() - 1000] ^ 0x10); })},
-        {"SliceOfFlippedNvdb", "slice '{dir}/in.nvdb' --grid density_level_0" + exr, "is not a valid NanoVDB file",
+        {"SliceOfFlippedNvdb", "slice '{dir}/in.nvdb' --grid density_level_0" + exr,
+         "is not a valid NanoVDB file",
          nvdbInput([](std::string& b) { b[b.size() / 2] = char(b[b.size() / 2] ^ 0x01); })},
-        {"SliceNvdbUnknownGrid", "slice '{dir}/in.nvdb'" + exr, "no grid 'density'", nvdbInput([](std::string&) {})},
+        {"SliceNvdbUnknownGrid", "slice '{dir}/in.nvdb'" + exr, "no grid 'density'",
+         nvdbInput([](std::string&) {})},
     };
     c.insert(c.end(), lod.begin(), lod.end());
     for (const auto& [label, length] : cuts) {
         const auto cut = [length = length](std::string& b) { b.resize(length(b.size())); };
-        c.push_back({"NvdbTruncated" + label, "info '{dir}/in.nvdb'", "is not a valid NanoVDB file", nvdbInput(cut)});
+        c.push_back({"NvdbTruncated" + label, "info '{dir}/in.nvdb'", "is not a valid NanoVDB file",
+                     nvdbInput(cut)});
     }
     c.push_back({"SliceOfTruncatedNvdb", "slice '{dir}/in.nvdb' --grid density_level_1 --png" + exr,
-                 "is not a valid NanoVDB file", nvdbInput([](std::string& b) { b.resize(b.size() / 2); })});
+                 "is not a valid NanoVDB file",
+                 nvdbInput([](std::string& b) { b.resize(b.size() / 2); })});
     for (const char* compression : {"blosc", "none", "zip"}) {
         for (const auto& [label, length] : cuts) {
             std::string name = std::string("VdbTruncated") + label + "_" + compression;
-            c.push_back({name, "info '{dir}/in.vdb'", "corrupt or truncated", truncatedVdb(length, compression)});
+            c.push_back({name, "info '{dir}/in.vdb'", "corrupt or truncated",
+                         truncatedVdb(length, compression)});
         }
     }
     c.push_back({"SliceOfTruncatedVdb", "slice '{dir}/in.vdb' --png" + exr, "corrupt or truncated",
@@ -408,7 +466,8 @@ protected:
 
 std::string substitute(std::string text, const std::string& dir)
 {
-    for (size_t at = text.find("{dir}"); at != std::string::npos; at = text.find("{dir}", at + dir.size())) {
+    for (size_t at = text.find("{dir}"); at != std::string::npos;
+         at = text.find("{dir}", at + dir.size())) {
         text.replace(at, 5, dir);
     }
     return text;
@@ -419,9 +478,11 @@ std::string substitute(std::string text, const std::string& dir)
 TEST_P(CliBadInput, FailsWithOneLineAndNoFile)
 {
     const BadInput& c = GetParam();
-    if (c.setup && !c.setup(mDir)) GTEST_SKIP() << "cannot prepare " << c.name << " here (mount not permitted)";
+    if (c.setup && !c.setup(mDir))
+        GTEST_SKIP() << "cannot prepare " << c.name << " here (mount not permitted)";
     const std::set<std::string> before = listTree(mDir);
-    const std::string command = c.prefix + "exec '" + std::string(VDBNOISE_CLI) + "' " + substitute(c.args, mDir);
+    const std::string command =
+        c.prefix + "exec '" + std::string(VDBNOISE_CLI) + "' " + substitute(c.args, mDir);
     const RunResult r = runShell(command, c.input);
     std::string firstLine = r.err.substr(0, r.err.find('\n'));
     std::printf("%-32s exit %3d  %s\n", c.name.c_str(), r.exitCode, firstLine.c_str());
@@ -440,16 +501,17 @@ TEST_P(CliBadInput, FailsWithOneLineAndNoFile)
 
     const std::set<std::string> after = listTree(mDir);
     std::vector<std::string> left;
-    std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(left));
+    std::set_difference(after.begin(), after.end(), before.begin(), before.end(),
+                        std::back_inserter(left));
     EXPECT_TRUE(left.empty()) << "left behind: " << (left.empty() ? "" : left.front());
 }
 
 // Numbered instances whose printed value is the case's name: ctest shows them by name.
 INSTANTIATE_TEST_SUITE_P(Case, CliBadInput, ::testing::ValuesIn(cases()));
 
-// Single bit flips all over a file (40 places spread over it, for each compression). The VDB format has no
-// checksum, so a flip inside voxel data may decode to other valid values and `info` succeeds;
-// what must hold is: never a signal, and either exit 0 or one error line; no output file.
+// Single bit flips all over a file (40 places spread over it, for each compression). The VDB format
+// has no checksum, so a flip inside voxel data may decode to other valid values and `info`
+// succeeds; what must hold is: never a signal, and either exit 0 or one error line; no output file.
 TEST(CliBadInputSweep, BitFlipsNeverCrash)
 {
     char tmpl[] = "/tmp/vdbnoise_flip_XXXXXX";

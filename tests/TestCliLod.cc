@@ -19,11 +19,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <regex>
-#include <unistd.h>
 
 using vdbnoise::test::runCli;
 using vdbnoise::test::runShell;
@@ -70,7 +70,8 @@ std::vector<std::string> namesOf(const openvdb::GridPtrVecPtr& grids)
 
 /// Same topology and the same bits at every active voxel.
 template <typename GridT>
-void expectSameVoxels(const openvdb::GridBase& a, const openvdb::GridBase& b, const std::string& what)
+void expectSameVoxels(const openvdb::GridBase& a, const openvdb::GridBase& b,
+                      const std::string& what)
 {
     const auto* ga = dynamic_cast<const GridT*>(&a);
     const auto* gb = dynamic_cast<const GridT*>(&b);
@@ -86,13 +87,16 @@ void expectSameVoxels(const openvdb::GridBase& a, const openvdb::GridBase& b, co
     EXPECT_TRUE(ga->transform() == gb->transform()) << what;
 }
 
-void expectSameGrids(const openvdb::GridPtrVecPtr& a, const openvdb::GridPtrVecPtr& b, const std::string& what)
+void expectSameGrids(const openvdb::GridPtrVecPtr& a, const openvdb::GridPtrVecPtr& b,
+                     const std::string& what)
 {
     ASSERT_EQ(namesOf(a), namesOf(b)) << what;
     for (size_t i = 0; i < a->size(); ++i) {
         const std::string name = what + " " + (*a)[i]->getName();
-        if ((*a)[i]->isType<openvdb::FloatGrid>()) expectSameVoxels<openvdb::FloatGrid>(*(*a)[i], *(*b)[i], name);
-        else expectSameVoxels<openvdb::Vec3SGrid>(*(*a)[i], *(*b)[i], name);
+        if ((*a)[i]->isType<openvdb::FloatGrid>())
+            expectSameVoxels<openvdb::FloatGrid>(*(*a)[i], *(*b)[i], name);
+        else
+            expectSameVoxels<openvdb::Vec3SGrid>(*(*a)[i], *(*b)[i], name);
     }
 }
 
@@ -127,8 +131,8 @@ TEST_F(CliLod, CloudLevelsAreNamedScaledSparseAndCarryTheirOctaves)
         // Sparse at every level: the cloud fills about the same fraction of each level's box.
         const double cells = std::pow(64.0 / double(1 << k), 3);
         const double fraction = double(g->activeVoxelCount()) / cells;
-        std::printf("level %d: %llu active voxels (%.1f%% of the box), %llu leaves, %.3f octaves\n", k,
-                    (unsigned long long)g->activeVoxelCount(), 100 * fraction,
+        std::printf("level %d: %llu active voxels (%.1f%% of the box), %llu leaves, %.3f octaves\n",
+                    k, (unsigned long long)g->activeVoxelCount(), 100 * fraction,
                     (unsigned long long)g->tree().leafCount(), octaves);
         if (k == 0) fraction0 = fraction;
         EXPECT_GT(fraction, 0.0) << "level " << k;
@@ -153,7 +157,8 @@ TEST_F(CliLod, LevelsAreTheLibrarysDirectlySampledLevels)
     const auto levels = vdbnoise::sampleLod(*field, level0, {1, 2});
     ASSERT_EQ(levels.size(), 2u);
     for (size_t i = 0; i < 2; ++i) {
-        expectSameVoxels<openvdb::FloatGrid>(*levels[i].grid, *(*grids)[i], levels[i].grid->getName());
+        expectSameVoxels<openvdb::FloatGrid>(*levels[i].grid, *(*grids)[i],
+                                             levels[i].grid->getName());
         EXPECT_DOUBLE_EQ((*grids)[i]->metaValue<double>(vdbnoise::meta::kOctaves),
                          levels[i].grid->metaValue<double>(vdbnoise::meta::kOctaves));
     }
@@ -166,7 +171,8 @@ TEST_F(CliLod, MarbleAndCurlLevelsHaveColourAndVelocityOnEachLevelsDensity)
     cli("field --noise curl --res 32 --lod 1 -o '" + path("curl.vdb") + "'");
     const auto marble = vdbnoise::readVdb(path("marble.vdb"));
     const auto curl = vdbnoise::readVdb(path("curl.vdb"));
-    const std::pair<openvdb::GridPtrVecPtr, std::string> volumes[] = {{marble, "color"}, {curl, "velocity"}};
+    const std::pair<openvdb::GridPtrVecPtr, std::string> volumes[] = {{marble, "color"},
+                                                                      {curl, "velocity"}};
     for (const auto& [grids, vector] : volumes) {
         const int first = vector == "color" ? 0 : 1, last = vector == "color" ? 2 : 1;
         EXPECT_EQ(grids->size(), size_t(2 * (last - first + 1))) << vector;
@@ -181,7 +187,8 @@ TEST_F(CliLod, MarbleAndCurlLevelsHaveColourAndVelocityOnEachLevelsDensity)
             EXPECT_GT(d->activeVoxelCount(), 0u);
             if (vector == "color") {
                 const auto& dt = openvdb::gridPtrCast<openvdb::FloatGrid>(d)->tree();
-                EXPECT_TRUE(openvdb::gridPtrCast<openvdb::Vec3SGrid>(v)->tree().hasSameTopology(dt));
+                EXPECT_TRUE(
+                    openvdb::gridPtrCast<openvdb::Vec3SGrid>(v)->tree().hasSameTopology(dt));
             }
         }
     }
@@ -196,8 +203,9 @@ TEST_F(CliLod, ScenesTakeLodAsAPairAndStoreIt)
     // Without --lod the scene has no "lod" key (its JSON is as before).
     cli("cloud --res 8 -o '" + path("plain.vdb") + "'");
     const auto plain = vdbnoise::readVdb(path("plain.vdb"));
-    EXPECT_FALSE(nlohmann::json::parse((*plain)[0]->metaValue<std::string>(vdbnoise::meta::kParameters))
-                     .contains("lod"));
+    EXPECT_FALSE(
+        nlohmann::json::parse((*plain)[0]->metaValue<std::string>(vdbnoise::meta::kParameters))
+            .contains("lod"));
     // The stored scene, run again, gives the same grids.
     std::ofstream(path("scene.json")) << stored;
     cli("run '" + path("scene.json") + "' -o '" + path("run.vdb") + "'");
@@ -221,11 +229,12 @@ TEST_F(CliLod, NvdbOfCloudMarbleAndCurlIsValidAndConvertsBackToTheSameVoxels)
         const auto validate = runShell("nanovdb_validate -v '" + path(name + ".nvdb") + "'");
         EXPECT_EQ(validate.exitCode, 0) << name << ": " << validate.out << validate.err;
         EXPECT_EQ(validate.out.find("fail"), std::string::npos) << validate.out;
-        const auto convert =
-            runShell("nanovdb_convert -f '" + path(name + ".nvdb") + "' '" + path(name + "_back.vdb") + "'");
+        const auto convert = runShell("nanovdb_convert -f '" + path(name + ".nvdb") + "' '" +
+                                      path(name + "_back.vdb") + "'");
         ASSERT_EQ(convert.exitCode, 0) << name << ": " << convert.out << convert.err;
         const auto vdb = vdbnoise::readVdb(path(name + ".vdb"));
-        expectSameGrids(vdb, vdbnoise::readVdb(path(name + "_back.vdb")), name + " via nanovdb_convert");
+        expectSameGrids(vdb, vdbnoise::readVdb(path(name + "_back.vdb")),
+                        name + " via nanovdb_convert");
         expectSameGrids(vdb, vdbnoise::readNvdb(path(name + ".nvdb")), name + " via readNvdb");
     }
     // Quantised types are valid files too (their accuracy is TestNano's).
@@ -245,7 +254,8 @@ TEST_F(CliLod, NvdbOfCloudMarbleAndCurlIsValidAndConvertsBackToTheSameVoxels)
 std::string withoutPaths(std::string text, const std::vector<std::string>& paths)
 {
     for (const std::string& p : paths) {
-        for (size_t at = text.find(p); at != std::string::npos; at = text.find(p)) text.replace(at, p.size(), "FILE");
+        for (size_t at = text.find(p); at != std::string::npos; at = text.find(p))
+            text.replace(at, p.size(), "FILE");
     }
     return text;
 }
@@ -271,7 +281,8 @@ TEST_F(CliLod, InfoAndSliceReadNvdbLikeVdb)
         EXPECT_EQ(ga["min"], gb["min"]);
         EXPECT_EQ(ga["max"], gb["max"]);
         // The same keys, less the metadata a .nvdb cannot hold.
-        for (auto it = gb.begin(); it != gb.end(); ++it) EXPECT_TRUE(ga.contains(it.key())) << it.key();
+        for (auto it = gb.begin(); it != gb.end(); ++it)
+            EXPECT_TRUE(ga.contains(it.key())) << it.key();
     }
     EXPECT_EQ(b["grids"][0]["type"], "float");
     EXPECT_EQ(b["grids"][1]["type"], "vec3f");
@@ -289,12 +300,14 @@ TEST_F(CliLod, InfoAndSliceReadNvdbLikeVdb)
             // The two levels have different transforms: refused alike.
             EXPECT_NE(sv.exitCode, 0);
             EXPECT_NE(sn.exitCode, 0);
-            EXPECT_EQ(withoutPaths(sv.err, {path("m.vdb")}), withoutPaths(sn.err, {path("m.nvdb")}));
+            EXPECT_EQ(withoutPaths(sv.err, {path("m.vdb")}),
+                      withoutPaths(sn.err, {path("m.nvdb")}));
             continue;
         }
         ASSERT_EQ(sv.exitCode, 0) << sv.err;
         ASSERT_EQ(sn.exitCode, 0) << sn.err;
-        EXPECT_EQ(withoutPaths(sv.out, {path("v.exr")}), withoutPaths(sn.out, {path("n.exr")})) << grid;
+        EXPECT_EQ(withoutPaths(sv.out, {path("v.exr")}), withoutPaths(sn.out, {path("n.exr")}))
+            << grid;
     }
 }
 

@@ -31,7 +31,8 @@ std::vector<std::vector<double>> parseOutput(const std::string& out, std::string
     for (std::string line; std::getline(in, line);) {
         std::vector<double> row;
         std::stringstream ls(line);
-        for (std::string f; std::getline(ls, f, ',');) row.push_back(std::strtod(f.c_str(), nullptr));
+        for (std::string f; std::getline(ls, f, ',');)
+            row.push_back(std::strtod(f.c_str(), nullptr));
         rows.push_back(row);
     }
     return rows;
@@ -76,17 +77,20 @@ TEST(CliSample, FBmAndTurbulenceWithCompatPbrt)
                 std::vector<double> expected;
                 char buf[512];
                 for (size_t i = 0; i < t.rows.size(); ++i) {
-                    if (std::fabs(t.at(i, "omega") - omega) > 1e-6 || int(t.at(i, "maxOctaves")) != oct)
+                    if (std::fabs(t.at(i, "omega") - omega) > 1e-6 ||
+                        int(t.at(i, "maxOctaves")) != oct)
                         continue;
                     const auto& row = t.rows[i];
-                    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                                  row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8]);
+                    std::snprintf(buf, sizeof buf,
+                                  "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", row[0],
+                                  row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8]);
                     in += buf;
                     expected.push_back(t.at(i, "value_double"));
                 }
                 if (expected.empty()) continue;
-                std::snprintf(buf, sizeof buf, "sample --noise %s --compat pbrt --omega %.17g --octaves %d",
-                              name, omega == 0.6 ? 0.59999999999999998 : omega, oct);
+                std::snprintf(buf, sizeof buf,
+                              "sample --noise %s --compat pbrt --omega %.17g --octaves %d", name,
+                              omega == 0.6 ? 0.59999999999999998 : omega, oct);
                 const auto r = runCli(buf, in);
                 ASSERT_EQ(r.exitCode, 0) << r.err;
                 std::string header;
@@ -108,8 +112,8 @@ TEST(CliSample, MarbleDefaultsAndDots)
     char buf[512];
     for (size_t i = 0; i < t.rows.size(); i += 4) {  // every 4th row uses the defaults
         const auto& row = t.rows[i];
-        std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", row[0],
-                      row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8]);
+        std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                      row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8]);
         in += buf;
         used.push_back(i);
     }
@@ -137,9 +141,11 @@ TEST(CliSample, MarbleDefaultsAndDots)
 TEST(CliSample, FloatPrecisionAndEveryNoiseRuns)
 {
     const std::string in = "x,y,z\n0.5,1.25,3.75\n1e9,-2e9,3.5\nnan,1,2\n";
-    for (const char* noise : {"perlin", "fbm", "turbulence", "windy", "wrinkled", "dots", "dots3d", "marble"}) {
+    for (const char* noise :
+         {"perlin", "fbm", "turbulence", "windy", "wrinkled", "dots", "dots3d", "marble"}) {
         for (const char* prec : {"double", "float"}) {
-            const auto r = runCli(std::string("sample --noise ") + noise + " --precision " + prec, in);
+            const auto r =
+                runCli(std::string("sample --noise ") + noise + " --precision " + prec, in);
             ASSERT_EQ(r.exitCode, 0) << noise << " " << r.err;
             std::string header;
             const auto rows = parseOutput(r.out, header);

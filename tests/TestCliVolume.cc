@@ -8,11 +8,11 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <dirent.h>
-#include <fstream>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <cmath>
+#include <fstream>
 
 using vdbnoise::test::runCli;
 using vdbnoise::test::runShell;
@@ -78,7 +78,7 @@ void expectFogDensity(const openvdb::GridBase::Ptr& base)
     size_t bad = 0;
     for (auto it = grid->cbeginValueAll(); it; ++it) {
         const float v = *it;
-        bad += !(v >= 0.0f && v <= 1.0f);  // also false for NaN
+        bad += !(v >= 0.0f && v <= 1.0f);         // also false for NaN
         if (it.isValueOn()) bad += !(v > 1e-4f);  // pruned: tiny values are inactive
     }
     EXPECT_EQ(bad, 0u);
@@ -151,9 +151,11 @@ TEST_F(CliVolume, MarbleWritesDensityAndColor)
 
 TEST_F(CliVolume, FieldForEveryNoise)
 {
-    for (const char* noise : {"perlin", "fbm", "turbulence", "windy", "wrinkled", "dots3d", "worley"}) {
+    for (const char* noise :
+         {"perlin", "fbm", "turbulence", "windy", "wrinkled", "dots3d", "worley"}) {
         const std::string out = path(std::string(noise) + ".vdb");
-        const auto r = runCli(std::string("field --noise ") + noise + " --res 32 --quiet -o '" + out + "'");
+        const auto r =
+            runCli(std::string("field --noise ") + noise + " --res 32 --quiet -o '" + out + "'");
         ASSERT_EQ(r.exitCode, 0) << noise << ": " << r.err;
         auto grids = readAll(out);
         expectFogDensity((*grids)[0]);
@@ -163,7 +165,8 @@ TEST_F(CliVolume, FieldForEveryNoise)
 TEST_F(CliVolume, RunRegeneratesAFileFromItsOwnMetadata)
 {
     const std::string first = path("first.vdb"), second = path("second.vdb");
-    ASSERT_EQ(runCli("cloud --res 40 --seed 7 --coverage 0.7 --quiet -o '" + first + "'").exitCode, 0);
+    ASSERT_EQ(runCli("cloud --res 40 --seed 7 --coverage 0.7 --quiet -o '" + first + "'").exitCode,
+              0);
     auto grids = readAll(first);
     const std::string scene = (*grids)[0]->metaValue<std::string>("vdbnoise_parameters");
     std::ofstream(path("scene.json")) << scene;
@@ -194,7 +197,10 @@ TEST_F(CliVolume, CompressionAndHalfFloatOptions)
 {
     for (const char* c : {"none", "blosc", "zip"}) {
         const std::string out = path(std::string("c_") + c + ".vdb");
-        ASSERT_EQ(runCli(std::string("cloud --res 32 --quiet --compression ") + c + " -o '" + out + "'").exitCode, 0);
+        ASSERT_EQ(
+            runCli(std::string("cloud --res 32 --quiet --compression ") + c + " -o '" + out + "'")
+                .exitCode,
+            0);
         expectFogDensity((*readAll(out))[0]);
     }
     const std::string half = path("half.vdb");
@@ -219,10 +225,11 @@ TEST_F(CliVolume, BadInputFailsCleanlyWithoutAFile)
     expectFailure(runCli("field --noise nosuch -o '" + out + "'"), "nosuch");
     expectFailure(runCli("marble --scale 0 -o '" + out + "'"), "scale");
 
-    std::ofstream(path("wrongtype.json")) << R"({"command": "cloud", "output": ")" << out
-                                          << R"(", "cloud": {"coverage": "lots"}})";
+    std::ofstream(path("wrongtype.json"))
+        << R"({"command": "cloud", "output": ")" << out << R"(", "cloud": {"coverage": "lots"}})";
     expectFailure(runCli("run '" + path("wrongtype.json") + "'"), "cloud.coverage");
-    std::ofstream(path("unknown.json")) << R"({"command": "cloud", "output": "x.vdb", "colour": 1})";
+    std::ofstream(path("unknown.json"))
+        << R"({"command": "cloud", "output": "x.vdb", "colour": 1})";
     expectFailure(runCli("run '" + path("unknown.json") + "'"), "colour");
     std::ofstream(path("notjson.json")) << "this is not json";
     expectFailure(runCli("run '" + path("notjson.json") + "'"), "JSON");
@@ -230,7 +237,9 @@ TEST_F(CliVolume, BadInputFailsCleanlyWithoutAFile)
 
     std::vector<std::string> left = files();
     left.erase(std::remove_if(left.begin(), left.end(),
-                              [](const std::string& n) { return n.size() > 5 && n.substr(n.size() - 5) == ".json"; }),
+                              [](const std::string& n) {
+                                  return n.size() > 5 && n.substr(n.size() - 5) == ".json";
+                              }),
                left.end());
     EXPECT_TRUE(left.empty()) << "left behind: " << (left.empty() ? "" : left[0]);
 }

@@ -155,8 +155,8 @@ TEST(TestCliWorley, SampleMatchesLibrary)
             const Csv csv = parseCsv(r.out);
             ASSERT_EQ(csv.header, std::vector<std::string>{"value"});
             ASSERT_EQ(csv.rows.size(), points.size());
-            const WorleyParams params{0.3, parseWorleyMetric(metric),
-                                      parseWorleyFeature(feature), 5};
+            const WorleyParams params{0.3, parseWorleyMetric(metric), parseWorleyFeature(feature),
+                                      5};
             for (size_t n = 0; n < points.size(); ++n) {
                 const double expected = worley(points[n], params);
                 const double got = toDouble(csv.rows[n][0]);

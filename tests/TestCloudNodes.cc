@@ -21,7 +21,8 @@ void expectLeafEqualsPoints(const Field& f, const LeafPoints& leaf)
     f.evaluateLeaf(leaf, out);
     for (int n = 0; n < kLeafVoxels; ++n) {
         const double v = f.evaluate(leaf.point(n), leaf.voxelSize);
-        ASSERT_EQ(std::memcmp(&v, &out[n], sizeof v), 0) << "voxel " << n << ": " << v << " vs " << out[n];
+        ASSERT_EQ(std::memcmp(&v, &out[n], sizeof v), 0)
+            << "voxel " << n << ": " << v << " vs " << out[n];
     }
 }
 
@@ -69,7 +70,8 @@ TEST(CloudNodes, ErodeRemovesThinDensityAndKeepsTheSaturatedInterior)
     EXPECT_DOUBLE_EQ(erodeField(constantField(0.3), a)->evaluate(glm::dvec3(0.0), 0.01), 0.0);
     EXPECT_DOUBLE_EQ(erodeField(constantField(1.0), a)->evaluate(glm::dvec3(0.0), 0.01), 1.0);
     EXPECT_DOUBLE_EQ(erodeField(constantField(0.0), a)->evaluate(glm::dvec3(0.0), 0.01), 0.0);
-    EXPECT_DOUBLE_EQ(erodeField(constantField(0.7), constantField(1.0))->evaluate(glm::dvec3(0.0), 0.01), 0.0);
+    EXPECT_DOUBLE_EQ(
+        erodeField(constantField(0.7), constantField(1.0))->evaluate(glm::dvec3(0.0), 0.01), 0.0);
 
     // A density that saturates inside a sphere, eroded by noise: interior bound exactly [1, 1].
     const FieldPtr density =

@@ -4,13 +4,13 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/noise/Gradient.h"
+#include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
-#include "vdbnoise/scene/Scene.h"
 
 #include <openvdb/openvdb.h>
 
@@ -33,7 +33,8 @@ protected:
 };
 
 /// Settings for a grid of voxel size h over the index box [lo, hi]³.
-SamplerSettings gridSettings(double h, int lo, int hi, const glm::dvec3& origin = glm::dvec3(0.0)) {
+SamplerSettings gridSettings(double h, int lo, int hi, const glm::dvec3& origin = glm::dvec3(0.0))
+{
     SamplerSettings s;
     s.voxelSize = h;
     s.origin = origin;
@@ -42,16 +43,19 @@ SamplerSettings gridSettings(double h, int lo, int hi, const glm::dvec3& origin 
 }
 
 /// A vector field sampled at every voxel of the settings' domain (a constant-1 block topology).
-openvdb::Vec3SGrid::Ptr sampleEverywhere(const VectorField& field, const SamplerSettings& s) {
+openvdb::Vec3SGrid::Ptr sampleEverywhere(const VectorField& field, const SamplerSettings& s)
+{
     const openvdb::FloatGrid::Ptr block = sampleField(*constantField(1.0), s);
     return sampleVectorField(field, *block, s);
 }
 
-glm::dvec3 toGlm(const openvdb::Vec3d& v) {
+glm::dvec3 toGlm(const openvdb::Vec3d& v)
+{
     return {v.x(), v.y(), v.z()};
 }
 
-double octavesFor(const FractalParams& fractal, double voxelSize, double frequency) {
+double octavesFor(const FractalParams& fractal, double voxelSize, double frequency)
+{
     return octaveCount(glm::dvec3(voxelSize * frequency, 0.0, 0.0), glm::dvec3(0.0), fractal);
 }
 
@@ -60,7 +64,8 @@ double octavesFor(const FractalParams& fractal, double voxelSize, double frequen
 class GradientFlow final : public VectorField {
 public:
     GradientFlow(const FractalParams& f, double frequency) : mF(f), mFrequency(frequency) {}
-    glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override {
+    glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
         const double n = octavesFor(mF, voxelSize, mFrequency);
         return mFrequency * fbmWithGradient<double>(p * mFrequency, n, mF).gradient;
     }
@@ -77,7 +82,8 @@ struct DivergenceStats {
     size_t voxels = 0;
 };
 
-DivergenceStats divergence(const openvdb::Vec3SGrid& grid) {
+DivergenceStats divergence(const openvdb::Vec3SGrid& grid)
+{
     const double h = grid.voxelSize()[0];
     auto acc = grid.getConstAccessor();
     double div2 = 0, grad2 = 0, speed2 = 0;
@@ -115,7 +121,8 @@ DivergenceStats divergence(const openvdb::Vec3SGrid& grid) {
 
 }  // namespace
 
-TEST_F(CurlField, VelocityEqualsCurlNoiseAtActiveVoxels) {
+TEST_F(CurlField, VelocityEqualsCurlNoiseAtActiveVoxels)
+{
     // An unaligned domain with a shifted origin, so leaves are partial and offsets matter.
     const FractalParams fractal{0.5, 6, kGridOctaveBias, 7, Compat::Default};
     const double frequency = 3.0, amplitude = 0.25, h = 1.0 / 32;
@@ -150,7 +157,8 @@ TEST_F(CurlField, VelocityEqualsCurlNoiseAtActiveVoxels) {
     }
 }
 
-TEST_F(CurlField, EvaluateLeafMatchesEvaluateAndRejectsBadParameters) {
+TEST_F(CurlField, EvaluateLeafMatchesEvaluateAndRejectsBadParameters)
+{
     const FractalParams fractal{0.6, 5, 1.0, 3, Compat::Default};
     const auto field = curlVelocityField(fractal, 2.5, 1.5, Precision::Double);
     const LeafPoints leaf{glm::dvec3(0.3, -0.7, 1.1), 1.0 / 40};
@@ -171,7 +179,8 @@ TEST_F(CurlField, EvaluateLeafMatchesEvaluateAndRejectsBadParameters) {
     EXPECT_EQ(field->evaluate(inf, 0.01), glm::dvec3(0.0));
 }
 
-TEST_F(CurlField, GridDivergenceIsSmallAndFallsAtSecondOrder) {
+TEST_F(CurlField, GridDivergenceIsSmallAndFallsAtSecondOrder)
+{
     // Measure: RMS(div_h v) / RMS(|grad_h v|_F) over interior voxels of [0, 0.5]³ (finest octave
     // 2·1.99³ ≈ 15.8 cells per unit: 2, 4, 8 voxels per cell at h = 1/32, 1/64, 1/128), central
     // differences of the stored float grid. ≈ 0 for a solenoidal field up to the O(h²) error of
@@ -229,7 +238,8 @@ using test::runShell;
 
 class CliCurl : public CurlField {
 protected:
-    void SetUp() override {
+    void SetUp() override
+    {
         char tmpl[] = "/tmp/vdbnoise_curl_XXXXXX";
         mDir = mkdtemp(tmpl);
     }
@@ -238,7 +248,8 @@ protected:
     std::string mDir;
 };
 
-openvdb::GridPtrVecPtr readAll(const std::string& file) {
+openvdb::GridPtrVecPtr readAll(const std::string& file)
+{
     openvdb::io::File f(file);
     f.open();
     auto grids = f.getGrids();
@@ -246,13 +257,15 @@ openvdb::GridPtrVecPtr readAll(const std::string& file) {
     return grids;
 }
 
-bool exists(const std::string& file) {
+bool exists(const std::string& file)
+{
     struct stat st {};
     return ::stat(file.c_str(), &st) == 0;
 }
 
 template <typename T>
-T metaValue(const openvdb::GridBase& g, const char* name) {
+T metaValue(const openvdb::GridBase& g, const char* name)
+{
     const auto m = g.getMetadata<openvdb::TypedMetadata<T>>(name);
     if (!m)
         throw std::runtime_error(std::string("missing metadata ") + name + " on " + g.getName());
@@ -261,7 +274,8 @@ T metaValue(const openvdb::GridBase& g, const char* name) {
 
 }  // namespace
 
-TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
+TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata)
+{
     const std::string out = path("curl.vdb");
     const auto r = runCli(
         "field --noise curl --res 24 --octaves 5 --omega 0.5 --seed 11 --frequency 3 "
@@ -337,7 +351,9 @@ TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
     EXPECT_NEAR(metaValue<double>(*density, meta::kMaxSpeed), maxSpeed, 1e-12 * maxSpeed);
 
     // `vdbnoise run` on the stored parameters regenerates the velocity voxel for voxel.
-    { std::ofstream(path("scene.json")) << metaValue<std::string>(*density, meta::kParameters); }
+    {
+        std::ofstream(path("scene.json")) << metaValue<std::string>(*density, meta::kParameters);
+    }
     const auto rerun =
         runCli("run '" + path("scene.json") + "' --quiet -o '" + path("again.vdb") + "'");
     ASSERT_EQ(rerun.exitCode, 0) << rerun.err;
@@ -356,20 +372,23 @@ TEST_F(CliCurl, WritesVelocityAndDensityWithMetadata) {
     EXPECT_NE(info.out.find("density: float, fog volume"), std::string::npos) << info.out;
 }
 
-TEST_F(CliCurl, DefaultPotentialOmegaIsKolmogorovUnlessGiven) {
+TEST_F(CliCurl, DefaultPotentialOmegaIsKolmogorovUnlessGiven)
+{
     // Without --omega the potential's FBm uses kCurlPotentialOmega (0.4), with it the value given.
     for (const auto& [args, omega] : {std::pair<std::string, double>{"", kCurlPotentialOmega},
                                       std::pair<std::string, double>{" --omega 0.5", 0.5}}) {
         const std::string out = path("omega.vdb");
         const auto r = runCli("field --noise curl --res 8 --quiet" + args + " -o '" + out + "'");
         ASSERT_EQ(r.exitCode, 0) << r.err;
-        const Scene scene = parseScene(metaValue<std::string>(*(*readAll(out))[0], meta::kParameters));
+        const Scene scene =
+            parseScene(metaValue<std::string>(*(*readAll(out))[0], meta::kParameters));
         EXPECT_EQ(std::get<FieldVolumeParams>(scene.params).fractal.omega, omega) << args;
     }
     EXPECT_EQ(kCurlPotentialOmega, 0.4);
 }
 
-TEST_F(CliCurl, RejectsWhatDoesNotApplyAndLeavesNoFile) {
+TEST_F(CliCurl, RejectsWhatDoesNotApplyAndLeavesNoFile)
+{
     const std::string out = path("bad.vdb");
     for (const std::string args :
          {"field --noise curl --low 0 --quiet", "field --noise curl --high 2 --quiet",
@@ -388,7 +407,8 @@ TEST_F(CliCurl, RejectsWhatDoesNotApplyAndLeavesNoFile) {
 
 #endif  // VDBNOISE_CLI
 
-TEST_F(CurlField, SceneJsonRoundTripsCurl) {
+TEST_F(CurlField, SceneJsonRoundTripsCurl)
+{
     Scene scene;
     scene.volume.output = "x.vdb";
     FieldVolumeParams field;

@@ -14,10 +14,12 @@
 #include "vdbnoise/vdb/Slice.h"
 #include "vdbnoise/vdb/VdbFile.h"
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
+#include <glm/geometric.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,8 +29,6 @@
 #include <iterator>
 #include <limits>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -77,7 +77,7 @@ private:
 vdbnoise::FieldPtr fieldExample(double* value = nullptr, vdbnoise::Interval* bound = nullptr)
 {
     using namespace vdbnoise;
-    NoiseSpec spec;                                          // FBm, ω 0.5, at most 8 octaves
+    NoiseSpec spec;  // FBm, ω 0.5, at most 8 octaves
     spec.fractal.octaveBias = kGridOctaveBias;
     FieldPtr noise = noiseField(spec, 4.0);                  // noise space = 4 × world
     FieldPtr ball = sphereField(glm::dvec3(0.5), 0.4, 0.1);  // 1 inside, 0.1 soft edge
@@ -93,8 +93,8 @@ vdbnoise::FieldPtr fieldExample(double* value = nullptr, vdbnoise::Interval* bou
 openvdb::FloatGrid::Ptr samplerExample(vdbnoise::SamplerStats* statsOut = nullptr)
 {
     const vdbnoise::FieldPtr density = fieldExample();
-    vdbnoise::SamplerSettings settings;               // default: 128³ voxels over [0, 1]³
-    settings.voxelSize = 1.0 / 64;                    // here 64³
+    vdbnoise::SamplerSettings settings;  // default: 128³ voxels over [0, 1]³
+    settings.voxelSize = 1.0 / 64;       // here 64³
     settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(63));
     vdbnoise::SamplerStats stats;
     openvdb::FloatGrid::Ptr grid = vdbnoise::sampleField(*density, settings, &stats);
@@ -109,7 +109,7 @@ openvdb::FloatGrid::Ptr samplerExample(vdbnoise::SamplerStats* statsOut = nullpt
 openvdb::FloatGrid::Ptr ioExample()
 {
     openvdb::FloatGrid::Ptr grid = samplerExample();
-    vdbnoise::WriteOptions options;                   // Blosc, full floats
+    vdbnoise::WriteOptions options;  // Blosc, full floats
     options.compression = vdbnoise::Compression::Zip;
     vdbnoise::writeVdb("noise.vdb", {grid}, options);  // temporary file, then rename
     return grid;
@@ -135,11 +135,11 @@ TEST_F(DocExamples, PerlinAtAPoint)
 
 TEST_F(DocExamples, FbmWithAFootprint)
 {
-    vdbnoise::FractalParams params;                   // ω 0.5, at most 8 octaves, bias 0 (pbrt)
+    vdbnoise::FractalParams params;  // ω 0.5, at most 8 octaves, bias 0 (pbrt)
     const glm::dvec3 p(0.5, 1.25, 2.0);
     const glm::dvec3 dpdx(1.0 / 64, 0, 0), dpdy(0, 1.0 / 64, 0);  // a footprint of 1/64
-    double n = vdbnoise::octaveCount(dpdx, dpdy, params);  // −1 − log2(1/64) = 5 octaves
-    double v = vdbnoise::fbm(p, dpdx, dpdy, params);       // == fbmOctaves(p, n, params)
+    double n = vdbnoise::octaveCount(dpdx, dpdy, params);         // −1 − log2(1/64) = 5 octaves
+    double v = vdbnoise::fbm(p, dpdx, dpdy, params);              // == fbmOctaves(p, n, params)
     double t = vdbnoise::turbulence(p, dpdx, dpdy, params);
 
     EXPECT_EQ(n, 5.0);
@@ -153,10 +153,10 @@ TEST_F(DocExamples, FbmWithAFootprint)
 
 TEST_F(DocExamples, WorleyAtAPoint)
 {
-    vdbnoise::WorleyParams params;                    // density 1, Euclidean, F1, seed 0
+    vdbnoise::WorleyParams params;  // density 1, Euclidean, F1, seed 0
     params.feature = vdbnoise::WorleyFeature::F2MinusF1;
     const glm::dvec3 p(0.3, 1.7, -2.2);
-    double v = vdbnoise::worley(p, params);           // F2 − F1 at p
+    double v = vdbnoise::worley(p, params);  // F2 − F1 at p
     vdbnoise::WorleyResult r = vdbnoise::worleyNearest(p, 2, params);
     // v == r.distance[1] − r.distance[0]; r.nearestCube is the cell id of the nearest point.
     std::vector<glm::dvec3> pts = vdbnoise::worleyFeaturePoints(r.nearestCube, 1.0, 0);
@@ -186,10 +186,9 @@ TEST_F(DocExamples, WorleyAtAPoint)
 
 TEST_F(DocExamples, BatchAtPoints)
 {
-    vdbnoise::NoiseSpec spec;                         // FBm with pbrt's defaults
+    vdbnoise::NoiseSpec spec;  // FBm with pbrt's defaults
     const std::vector<glm::dvec3> points = {{0.1, 0.2, 0.3}, {4.5, 6.7, 8.9}};
-    std::vector<double> values =
-        vdbnoise::evaluateBatch(spec, points, vdbnoise::Precision::Double);
+    std::vector<double> values = vdbnoise::evaluateBatch(spec, points, vdbnoise::Precision::Double);
     // values[i] == vdbnoise::fbm(points[i], glm::dvec3(0), glm::dvec3(0), spec.fractal)
 
     ASSERT_EQ(values.size(), points.size());
@@ -268,11 +267,11 @@ TEST_F(DocExamples, SlicingAFile)
 {
     ioExample();
 
-    vdbnoise::SliceOptions options;                   // grid "density", middle of its box
+    vdbnoise::SliceOptions options;  // grid "density", middle of its box
     options.axis = vdbnoise::SliceAxis::Y;
-    options.png = true;                               // also noise.png
+    options.png = true;  // also noise.png
     vdbnoise::SliceResult r = vdbnoise::writeSlice("noise.vdb", "noise.exr", options);
-    std::cout << vdbnoise::describeSlice(r) << "\n";   // r.channels == {"density"}
+    std::cout << vdbnoise::describeSlice(r) << "\n";  // r.channels == {"density"}
 
     EXPECT_EQ(r.channels, std::vector<std::string>{"density"});
     EXPECT_EQ(r.axis, vdbnoise::SliceAxis::Y);
@@ -284,7 +283,7 @@ TEST_F(DocExamples, SlicingAFile)
 
 TEST_F(DocExamples, RunningAScene)
 {
-    vdbnoise::Scene scene;                            // the default cloud (cumulus, 128³)
+    vdbnoise::Scene scene;  // the default cloud (cumulus, 128³)
     scene.volume.output = "cloud.vdb";
     scene.volume.res = 64;
     std::get<vdbnoise::CloudParams>(scene.params).coverage = 0.7;

@@ -77,8 +77,8 @@ TEST(Fractal, FloatKernelsWithinOneEMinus5OfDoubleTruth)
 {
     expectRowsMatch(
         readFractalRows("fbm.csv", Compat::Pbrt),
-        [](const FractalRow& r) { return double(fbm<float>(r.p, r.dpdx, r.dpdy, r.params)); },
-        1e-5, "fbm.csv, float kernel");
+        [](const FractalRow& r) { return double(fbm<float>(r.p, r.dpdx, r.dpdy, r.params)); }, 1e-5,
+        "fbm.csv, float kernel");
     expectRowsMatch(
         readFractalRows("turbulence.csv", Compat::Pbrt),
         [](const FractalRow& r) {
@@ -117,11 +117,11 @@ TEST(Fractal, OctaveCountIsPbrtsFormula)
         EXPECT_NEAR(octaveCountPbrt(glm::dvec3(len, 0, 0), glm::dvec3(0, len * 0.5, 0), 12),
                     expected, 1e-12);
     }
-    EXPECT_EQ(octaveCount(0.0, 8), 8.0);      // zero footprint: the maximum
-    EXPECT_EQ(octaveCount(1e-30, 8), 8.0);    // clamps to maxOctaves
+    EXPECT_EQ(octaveCount(0.0, 8), 8.0);    // zero footprint: the maximum
+    EXPECT_EQ(octaveCount(1e-30, 8), 8.0);  // clamps to maxOctaves
     EXPECT_EQ(octaveCount(1.0 / 64, 4), 4.0);
     EXPECT_EQ(octaveCount(1.0 / 64, 8), 5.0);
-    EXPECT_EQ(octaveCount(0.5, 8), 0.0);      // half a cell: nothing resolvable
+    EXPECT_EQ(octaveCount(0.5, 8), 0.0);  // half a cell: nothing resolvable
     EXPECT_EQ(octaveCount(0.75, 8), 0.0);
     EXPECT_EQ(octaveCount(1e30, 8), 0.0);
     EXPECT_EQ(octaveCount(std::numeric_limits<double>::quiet_NaN(), 8), 0.0);
@@ -152,9 +152,9 @@ TEST(Fractal, CorrectedTurbulenceIsContinuousAcrossIntegerOctaveCounts)
                 const double above = turbulenceOctaves<double>(p, k + 1e-9, params);
                 maxJumpDefault = std::max(maxJumpDefault, std::fabs(above - below));
                 params.compat = Compat::Pbrt;
-                maxJumpPbrt = std::max(
-                    maxJumpPbrt, std::fabs(turbulenceOctaves<double>(p, k + 1e-9, params) -
-                                           turbulenceOctaves<double>(p, k - 1e-9, params)));
+                maxJumpPbrt = std::max(maxJumpPbrt,
+                                       std::fabs(turbulenceOctaves<double>(p, k + 1e-9, params) -
+                                                 turbulenceOctaves<double>(p, k - 1e-9, params)));
             }
         }
     }
@@ -188,7 +188,8 @@ TEST(Fractal, ClampedTurbulenceOctavesUseTheMeasuredMeanOfAbsNoise)
     for (double nOct : {0.0, 1.5, 3.0, 5.0}) {
         double s = 0;
         std::mt19937_64 r2(4);
-        for (int i = 0; i < 200000; ++i) s += turbulenceOctaves<double>({u(r2), u(r2), u(r2)}, nOct, params);
+        for (int i = 0; i < 200000; ++i)
+            s += turbulenceOctaves<double>({u(r2), u(r2), u(r2)}, nOct, params);
         EXPECT_NEAR(s / 200000, expected, 3e-3) << "n = " << nOct;
     }
 }
@@ -216,7 +217,8 @@ TEST(Fractal, SeedsDecorrelateOctavesAndSeedZeroIsPbrt)
     EXPECT_NE(fbmOctaves<double>(p, 6, a), fbmOctaves<double>(p, 6, b));
     // Seed 0 equals the plain octave sum of pbrt's noise.
     double expected = 0, lambda = 1, o = 1;
-    for (int i = 0; i < 6; ++i, lambda *= 1.99, o *= 0.5) expected += o * perlin<double>(lambda * p);
+    for (int i = 0; i < 6; ++i, lambda *= 1.99, o *= 0.5)
+        expected += o * perlin<double>(lambda * p);
     EXPECT_EQ(fbmOctaves<double>(p, 6, a), expected);
 }
 

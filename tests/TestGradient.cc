@@ -2,9 +2,9 @@
 // values bit-identical to the plain kernels, divergence of curl noise, and batch results
 // identical for any thread count.
 
+#include "vdbnoise/Errors.h"
 #include "vdbnoise/noise/Batch.h"
 #include "vdbnoise/noise/Curl.h"
-#include "vdbnoise/Errors.h"
 #include "vdbnoise/noise/Gradient.h"
 #include "vdbnoise/noise/Noise.h"
 
@@ -361,11 +361,12 @@ void expectBatchesMatchPointwise(const std::vector<glm::dvec3>& points, bool thr
             compared += 7;
         }
     }
-    std::printf("batch (threaded=%d, TBB max parallelism %zu, %zu points): %zu values "
-                "bit-identical to pointwise\n",
-                int(threaded),
-                tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism),
-                points.size(), compared);
+    std::printf(
+        "batch (threaded=%d, TBB max parallelism %zu, %zu points): %zu values "
+        "bit-identical to pointwise\n",
+        int(threaded),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism),
+        points.size(), compared);
 }
 
 }  // namespace

@@ -4,11 +4,11 @@
 
 #include "TestUtil.h"
 
+#include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/noise/Noise.h"
-#include "vdbnoise/vdb/Sampler.h"
 #include "vdbnoise/scene/Scene.h"
-#include "vdbnoise/detail/LeafKernels.h"
+#include "vdbnoise/vdb/Sampler.h"
 
 #include <gtest/gtest.h>
 
@@ -41,7 +41,10 @@ struct IsaGuard {
     ~IsaGuard() { detail::setKernelIsa(saved); }
 };
 
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b)
+{
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 /// A leaf's per-axis noise-space coordinates: (origin + h·t)·frequency, as the fields compute.
 struct LeafCoords {
@@ -56,7 +59,10 @@ LeafCoords leafCoords(const glm::dvec3& origin, double h, double frequency)
     return c;
 }
 
-glm::dvec3 voxel(const LeafCoords& c, int n) { return {c.q[0][n >> 6], c.q[1][(n >> 3) & 7], c.q[2][n & 7]}; }
+glm::dvec3 voxel(const LeafCoords& c, int n)
+{
+    return {c.q[0][n >> 6], c.q[1][(n >> 3) & 7], c.q[2][n & 7]};
+}
 
 }  // namespace
 
@@ -77,7 +83,8 @@ TEST(LeafKernels, GridPerlinWithinOneEMinus5OfDoubleAtEveryMagnitude)
     for (int e = 0; e <= 9; ++e) {
         double maxErr = 0, maxFloat = 0;
         for (int i = 0; i < 20000; ++i) {
-            const glm::dvec3 p(u(rng) * std::pow(10.0, e), u(rng) * std::pow(10.0, e), u(rng) * std::pow(10.0, e));
+            const glm::dvec3 p(u(rng) * std::pow(10.0, e), u(rng) * std::pow(10.0, e),
+                               u(rng) * std::pow(10.0, e));
             const double g = detail::gridPerlin(p, glm::ivec3(0));
             maxErr = std::max(maxErr, std::fabs(g - perlin<double>(p)));
             maxFloat = std::max(maxFloat, std::fabs(g - double(perlin<float>(p))));
@@ -138,9 +145,9 @@ TEST(LeafKernels, FractalLeafEqualsPointBitForBitOnEveryPath)
                     for (int v = 0; v < kVoxels; ++v) {
                         ++compared;
                         ASSERT_TRUE(sameBits(leaf[v], point[v]))
-                            << detail::kernelIsaName(isa) << " type " << int(mode.type) << " cells/voxel "
-                            << cellsPerVoxel << " trial " << trial << " voxel " << v << ": " << leaf[v]
-                            << " vs " << point[v];
+                            << detail::kernelIsaName(isa) << " type " << int(mode.type)
+                            << " cells/voxel " << cellsPerVoxel << " trial " << trial << " voxel "
+                            << v << ": " << leaf[v] << " vs " << point[v];
                     }
                 }
             }
@@ -186,7 +193,8 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
     std::uniform_real_distribution<double> u(0.0, 1.0);
     size_t compared = 0, fallbacks = 0;
     for (double density : {0.05, 0.3, 1.0, 8.0}) {
-        for (WorleyMetric metric : {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev}) {
+        for (WorleyMetric metric :
+             {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev}) {
             const WorleyPointProcess process(density, uint32_t(density * 10));
             for (double cubesPerVoxel : {0.01, 0.1, 0.4, 0.7}) {
                 const int k = 1 + int(compared / 7) % 4;
@@ -194,18 +202,22 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
                 const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 100.0 - 50.0;
                 const LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
                 std::vector<WorleyResult> expected(kVoxels);
-                for (int v = 0; v < kVoxels; ++v) expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
+                for (int v = 0; v < kVoxels; ++v)
+                    expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
                 fallbacks += cubesPerVoxel > 0.5;
                 for (KernelIsa isa : supportedIsas()) {
                     detail::setKernelIsa(isa);
                     std::vector<double> dist(size_t(k) * kVoxels);
-                    detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process, dist.data());
+                    detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process,
+                                              dist.data());
                     for (int v = 0; v < kVoxels; ++v) {
                         for (int m = 0; m < k; ++m) {
                             ++compared;
-                            ASSERT_TRUE(sameBits(dist[size_t(m * kVoxels + v)], expected[size_t(v)].distance[m]))
-                                << detail::kernelIsaName(isa) << " density " << density << " metric "
-                                << int(metric) << " k " << k << " voxel " << v << " order " << m;
+                            ASSERT_TRUE(sameBits(dist[size_t(m * kVoxels + v)],
+                                                 expected[size_t(v)].distance[m]))
+                                << detail::kernelIsaName(isa) << " density " << density
+                                << " metric " << int(metric) << " k " << k << " voxel " << v
+                                << " order " << m;
                         }
                     }
                 }
@@ -221,9 +233,12 @@ TEST(LeafKernels, WorleyLeafAtLargeAndNonFiniteCoordinates)
     for (double base : {1e12, -3e15, 8.9e18}) {
         const LeafCoords c = leafCoords(glm::dvec3(base, -base, 0.5 * base), 0.03, 1.0);
         double dist[kVoxels];
-        detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], 1, WorleyMetric::Euclidean, process, dist);
+        detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], 1, WorleyMetric::Euclidean, process,
+                                  dist);
         for (int v = 0; v < kVoxels; ++v) {
-            ASSERT_TRUE(sameBits(dist[v], worleyNearest(voxel(c, v), 1, WorleyMetric::Euclidean, process).distance[0]))
+            ASSERT_TRUE(sameBits(
+                dist[v],
+                worleyNearest(voxel(c, v), 1, WorleyMetric::Euclidean, process).distance[0]))
                 << base << " voxel " << v;
         }
     }
@@ -233,7 +248,8 @@ TEST(LeafKernels, WorleyLeafAtLargeAndNonFiniteCoordinates)
     double dist[kVoxels];
     detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], 1, WorleyMetric::Euclidean, process, dist);
     for (int v = 0; v < kVoxels; ++v) {
-        ASSERT_TRUE(sameBits(dist[v], worleyNearest(voxel(c, v), 1, WorleyMetric::Euclidean, process).distance[0]));
+        ASSERT_TRUE(sameBits(
+            dist[v], worleyNearest(voxel(c, v), 1, WorleyMetric::Euclidean, process).distance[0]));
     }
 }
 
@@ -247,8 +263,8 @@ TEST(LeafKernels, PackLeafIsTheSameOnEveryPath)
     values[3] = std::numeric_limits<double>::quiet_NaN();
     values[4] = INFINITY;
     values[5] = -INFINITY;
-    values[6] = 1e-4;        // float(1e-4) == cutoff: stays off
-    values[7] = 1e300;       // overflows float: off
+    values[6] = 1e-4;   // float(1e-4) == cutoff: stays off
+    values[7] = 1e300;  // overflows float: off
     values[8] = -0.0;
     const float cutoff = 1e-4f;
     float refBuffer[kVoxels];
@@ -277,9 +293,10 @@ TEST(LeafKernels, WorleyFieldsLeafEqualsPoint)
     params.density = 1.0;
     for (WorleyFeature feature : {WorleyFeature::F1, WorleyFeature::F2, WorleyFeature::F2MinusF1}) {
         params.feature = feature;
-        const FieldPtr fields[] = {worleyField(params, 9.0, glm::dvec3(0.3)),
-                                   worleyFbmField(params, FractalParams{0.5, 3, 1.5, 2, Compat::Default},
-                                                  5.0, glm::dvec3(-4.0))};
+        const FieldPtr fields[] = {
+            worleyField(params, 9.0, glm::dvec3(0.3)),
+            worleyFbmField(params, FractalParams{0.5, 3, 1.5, 2, Compat::Default}, 5.0,
+                           glm::dvec3(-4.0))};
         for (const FieldPtr& field : fields) {
             for (double h : {1.0 / 128, 1.0 / 16}) {
                 const LeafPoints leaf{glm::dvec3(0.25, 0.5, 0.125) + 0.5 * h, h};
@@ -300,7 +317,10 @@ class ExactOnly final : public Field {
 public:
     explicit ExactOnly(FieldPtr f) : mF(std::move(f)) {}
     double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
-    void evaluateLeaf(const LeafPoints& leaf, double* out) const override { mF->evaluateLeaf(leaf, out); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mF->evaluateLeaf(leaf, out);
+    }
     Interval bound(const Box& b, double h) const override { return mF->bound(b, h); }
     double octavesUsed(double h) const override { return mF->octavesUsed(h); }
 
@@ -331,7 +351,8 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
     fbm.type = NoiseType::FBm;
     fbm.fractal.octaveBias = 0.0;  // pbrt's rule (the default would be the grid's)
     const FieldPtr n = noiseField(fbm, 5.0);
-    fields.push_back(clampField(mulField(addField(n, constantField(-0.2)), constantField(3.0)), 0.0, 1.0));
+    fields.push_back(
+        clampField(mulField(addField(n, constantField(-0.2)), constantField(3.0)), 0.0, 1.0));
     fields.push_back(maxField(subField(n, constantField(0.3)), constantField(-1.0)));
     fields.push_back(minField(constantField(0.5), n));
     for (size_t f = 0; f < fields.size(); ++f) {
@@ -340,7 +361,8 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
         const auto exact = sampleField(ExactOnly(field), s);
         ASSERT_TRUE(fast->tree().hasSameTopology(exact->tree())) << f;
         size_t differ = 0;
-        for (auto it = exact->cbeginValueOn(); it; ++it) differ += fast->tree().getValue(it.getCoord()) != *it;
+        for (auto it = exact->cbeginValueOn(); it; ++it)
+            differ += fast->tree().getValue(it.getCoord()) != *it;
         EXPECT_EQ(differ, 0u) << f;
         // Some leaves did stop early, and every value they returned stays at or below the cutoff.
         int stopped = 0;
@@ -373,7 +395,8 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
                                   affineField(noiseField(turb, 3.0), 2.5, -1.375)}) {
         int stopped = 0;
         for (int l = 0; l < 512; ++l) {
-            const LeafPoints leaf{(glm::dvec3(l & 7, (l >> 3) & 7, l >> 6) * 8.0 + 0.5) * s.voxelSize, s.voxelSize};
+            const LeafPoints leaf{
+                (glm::dvec3(l & 7, (l >> 3) & 7, l >> 6) * 8.0 + 0.5) * s.voxelSize, s.voxelSize};
             double a[kVoxels], b[kVoxels];
             field->evaluateLeaf(leaf, a);
             field->evaluateLeafAbove(leaf, double(s.cutoff), b);
@@ -388,7 +411,8 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
 
 TEST(LeafKernels, CachedFieldIsTheField)
 {
-    const FieldPtr w = worleyFbmField(WorleyParams{}, FractalParams{0.5, 3, 1.5, 0, Compat::Default}, 12.0);
+    const FieldPtr w =
+        worleyFbmField(WorleyParams{}, FractalParams{0.5, 3, 1.5, 0, Compat::Default}, 12.0);
     const FieldPtr c = cachedField(w);
     const FieldPtr twice = addField(c, mulField(affineField(c, -2.0, 1.0), constantField(0.3)));
     const FieldPtr plain = addField(w, mulField(affineField(w, -2.0, 1.0), constantField(0.3)));
@@ -410,7 +434,8 @@ TEST(LeafKernels, NestedCachedFieldsKeepTheirOwnValues)
     // inner one must still return outer = noise + inner, not the inner values twice.
     NoiseSpec spec;
     spec.type = NoiseType::FBm;
-    const FieldPtr inner = cachedField(worleyFbmField(WorleyParams{}, FractalParams{0.5, 2, 1.5, 0, Compat::Default}, 6.0));
+    const FieldPtr inner = cachedField(
+        worleyFbmField(WorleyParams{}, FractalParams{0.5, 2, 1.5, 0, Compat::Default}, 6.0));
     const FieldPtr outer = cachedField(addField(noiseField(spec, 4.0), inner));
     const FieldPtr both = addField(outer, inner);  // outer first, then inner (a cache hit or not)
     for (double x : {0.0, 0.5}) {
@@ -434,7 +459,8 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
     std::mt19937_64 rng(17);
     std::uniform_real_distribution<double> u(-2.0, 2.0);
     double v[kVoxels], a[kVoxels], b[kVoxels], c[kVoxels], d[kVoxels];
-    for (int n = 0; n < kVoxels; ++n) v[n] = u(rng), a[n] = u(rng), b[n] = u(rng), c[n] = u(rng), d[n] = u(rng);
+    for (int n = 0; n < kVoxels; ++n)
+        v[n] = u(rng), a[n] = u(rng), b[n] = u(rng), c[n] = u(rng), d[n] = u(rng);
     v[1] = std::numeric_limits<double>::quiet_NaN();
     v[2] = INFINITY;
     v[3] = -INFINITY;
@@ -455,11 +481,16 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
         k.remapConstant(r3, 0.5, 0.5, 0.25, 1.0);
         k.clampValues(r4, -0.5, 0.75);
         for (int n = 0; n < kVoxels; ++n) {
-            ASSERT_TRUE(sameBits(r1[n], remap(v[n], a[n], b[n], c[n], d[n]))) << detail::kernelIsaName(isa) << n;
-            ASSERT_TRUE(sameBits(r2[n], remap(v[n], 0.1, 0.7, -0.3, 1.9))) << detail::kernelIsaName(isa) << n;
+            ASSERT_TRUE(sameBits(r1[n], remap(v[n], a[n], b[n], c[n], d[n])))
+                << detail::kernelIsaName(isa) << n;
+            ASSERT_TRUE(sameBits(r2[n], remap(v[n], 0.1, 0.7, -0.3, 1.9)))
+                << detail::kernelIsaName(isa) << n;
             ASSERT_TRUE(sameBits(r3[n], 0.25)) << detail::kernelIsaName(isa) << n;
             const double x = v[n];
-            ASSERT_TRUE(sameBits(r4[n], x < -0.5 ? -0.5 : x > 0.75 ? 0.75 : std::isnan(x) ? -0.5 : x))
+            ASSERT_TRUE(sameBits(r4[n], x < -0.5        ? -0.5
+                                        : x > 0.75      ? 0.75
+                                        : std::isnan(x) ? -0.5
+                                                        : x))
                 << detail::kernelIsaName(isa) << n;
         }
     }
@@ -485,15 +516,17 @@ TEST(LeafKernels, FewVoxelsPerCellLeavesEqualPointBitForBitOnEveryPath)
             const NoiseType type = trial % 2 ? NoiseType::FBm : NoiseType::Perlin;
             const detail::FractalPlan plan = detail::makeFractalPlan(type, 3.0, params);
             double point[kVoxels];
-            for (int v = 0; v < kVoxels; ++v) point[v] = detail::evaluateFractalPlan(plan, voxel(c, v));
+            for (int v = 0; v < kVoxels; ++v)
+                point[v] = detail::evaluateFractalPlan(plan, voxel(c, v));
             for (KernelIsa isa : supportedIsas()) {
                 detail::setKernelIsa(isa);
                 double leaf[kVoxels];
                 detail::evaluateFractalPlanLeaf(plan, c.q[0], c.q[1], c.q[2], leaf);
                 for (int v = 0; v < kVoxels; ++v, ++compared) {
                     ASSERT_TRUE(sameBits(leaf[v], point[v]))
-                        << detail::kernelIsaName(isa) << " cells/voxel " << cellsPerVoxel << " trial "
-                        << trial << " voxel " << v << ": " << leaf[v] << " vs " << point[v];
+                        << detail::kernelIsaName(isa) << " cells/voxel " << cellsPerVoxel
+                        << " trial " << trial << " voxel " << v << ": " << leaf[v] << " vs "
+                        << point[v];
                 }
             }
         }

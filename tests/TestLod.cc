@@ -53,7 +53,8 @@ TEST(LodRange, ParsesAndRejectsBadRangesNamingThem)
     EXPECT_EQ(parseLodRange("0-3").last, 3);
     EXPECT_EQ(parseLodRange("2").first, 2);
     EXPECT_EQ(parseLodRange("2").last, 2);
-    for (const std::string bad : {"3-1", "-1", "-1-2", "1.5-2", "0-2.0", "a", "", "1-", "0-3-4", "1 - 2"}) {
+    for (const std::string bad :
+         {"3-1", "-1", "-1-2", "1.5-2", "0-2.0", "a", "", "1-", "0-3-4", "1 - 2"}) {
         try {
             parseLodRange(bad);
             ADD_FAILURE() << "accepted '" << bad << "'";
@@ -96,7 +97,8 @@ TEST(LodLevels, NamesVoxelSizesOctavesMetadataAndCoverage)
         EXPECT_EQ(l.grid->metaValue<int64_t>(meta::kLodLevel), k);
         EXPECT_DOUBLE_EQ(l.grid->metaValue<double>(meta::kVoxelSize), h);
         // Coarse voxel i is centred on level-0 voxel 2^K·i (vdb_lod's MultiResGrid transform).
-        const openvdb::Vec3d c0 = levels[0].grid->indexToWorld(openvdb::Coord(5 << k, 3 << k, 7 << k));
+        const openvdb::Vec3d c0 =
+            levels[0].grid->indexToWorld(openvdb::Coord(5 << k, 3 << k, 7 << k));
         const openvdb::Vec3d ck = l.grid->indexToWorld(openvdb::Coord(5, 3, 7));
         EXPECT_NEAR((c0 - ck).length(), 0.0, 1e-12) << k;
         // The level's voxels cover level 0's world box.
@@ -106,7 +108,8 @@ TEST(LodLevels, NamesVoxelSizesOctavesMetadataAndCoverage)
         for (int a = 0; a < 3; ++a) {
             EXPECT_LE(lo[a], s.origin[a] + 1e-12) << k;
             EXPECT_GE(hi[a], s.origin[a] + 1.0 - 1e-12) << k;
-            EXPECT_LT(lo[a], s.origin[a] + 0.5 * h + 1e-12) << "not rounded outward by more than needed";
+            EXPECT_LT(lo[a], s.origin[a] + 0.5 * h + 1e-12)
+                << "not rounded outward by more than needed";
         }
         EXPECT_LE(sk.domain.dim().x(), (64 >> k) + 1);
     }
@@ -114,22 +117,26 @@ TEST(LodLevels, NamesVoxelSizesOctavesMetadataAndCoverage)
 
 TEST(LodLevels, SparseFieldsStaySparseAndLevelsCostAtMostOnePointTwoTimesLevelA)
 {
-    const FieldPtr field = mulField(sphereField(glm::dvec3(0.5), 0.2, 0.05),
-                                    affineField(noiseField(fbmSpec(kGridOctaveBias), kFrequency), 0.5, 0.6));
+    const FieldPtr field =
+        mulField(sphereField(glm::dvec3(0.5), 0.2, 0.05),
+                 affineField(noiseField(fbmSpec(kGridOctaveBias), kFrequency), 0.5, 0.6));
     const SamplerSettings s = cube(128);
     const auto t0 = std::chrono::steady_clock::now();
     const auto levels = sampleLod(*field, s, {0, 4});
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     uint64_t evaluated = 0;
     for (const LodLevel& l : levels) {
         const double h = l.grid->voxelSize()[0];
         const uint64_t domainVoxels = uint64_t(lodLevelSettings(s, l.level).domain.volume());
         // The sphere is 3.4% of the box; its voxels, plus the leaves straddling it.
         const double sphereVoxels = 4.0 / 3.0 * M_PI * std::pow(0.2 / h, 3);
-        std::printf("level %d: %llu active of %llu voxels (sphere %.0f), %llu leaves evaluated, %llu skipped\n",
-                    l.level, (unsigned long long)l.grid->activeVoxelCount(), (unsigned long long)domainVoxels,
-                    sphereVoxels, (unsigned long long)l.stats.leavesEvaluated,
-                    (unsigned long long)l.stats.leavesSkipped);
+        std::printf(
+            "level %d: %llu active of %llu voxels (sphere %.0f), %llu leaves evaluated, %llu "
+            "skipped\n",
+            l.level, (unsigned long long)l.grid->activeVoxelCount(),
+            (unsigned long long)domainVoxels, sphereVoxels,
+            (unsigned long long)l.stats.leavesEvaluated, (unsigned long long)l.stats.leavesSkipped);
         EXPECT_GT(l.grid->activeVoxelCount(), 0u);
         EXPECT_LE(double(l.grid->activeVoxelCount()), 1.2 * sphereVoxels + 1) << l.level;
         if (l.level <= 2) {
@@ -149,8 +156,9 @@ TEST(LodLevels, SparseFieldsStaySparseAndLevelsCostAtMostOnePointTwoTimesLevelA)
     // sphere. Coarse levels of a small sparse grid waste a larger share of their leaves.
     const double ratio = double(evaluated) / double(levels[0].stats.voxelsEvaluated);
     if (ratio > 1.2) {
-        GTEST_SKIP() << "known failing check (issue #14 cost): levels 0-4 of a 128^3 sphere evaluate "
-                     << ratio << "x the voxels of level 0 alone (leaf granularity at coarse levels)";
+        GTEST_SKIP()
+            << "known failing check (issue #14 cost): levels 0-4 of a 128^3 sphere evaluate "
+            << ratio << "x the voxels of level 0 alone (leaf granularity at coarse levels)";
     }
 }
 
@@ -221,7 +229,9 @@ void fft3(std::vector<std::complex<double>>& data, int n, bool inverse)
             std::vector<std::complex<double>> line(N);
             for (size_t l = r.begin(); l != r.end(); ++l) {
                 const size_t a = l / N, b = l % N;
-                const size_t base = axis == 0 ? a * N + b : axis == 1 ? a * N * N + b : (a * N + b) * N;
+                const size_t base = axis == 0   ? a * N + b
+                                    : axis == 1 ? a * N * N + b
+                                                : (a * N + b) * N;
                 for (size_t i = 0; i < N; ++i) line[i] = data[base + i * stride];
                 fft(line.data(), inverse);
                 for (size_t i = 0; i < N; ++i) data[base + i * stride] = line[i];
@@ -249,9 +259,11 @@ struct Truth {
             double values[kLeafVoxels];
             for (size_t l = r.begin(); l != r.end(); ++l) {
                 const size_t a = 8 * (l / (L * L)), b = 8 * ((l / L) % L), c = 8 * (l % L);
-                full->evaluateLeaf(LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
+                full->evaluateLeaf(
+                    LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
                 for (int v = 0; v < kLeafVoxels; ++v) {
-                    spectrum[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c + size_t(v & 7)] = values[v];
+                    spectrum[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c +
+                             size_t(v & 7)] = values[v];
                 }
             }
         });
@@ -282,7 +294,8 @@ struct Truth {
         for (size_t i = 0; i < N; ++i)
             for (size_t j = 0; j < N; ++j)
                 for (size_t k = 0; k < N; ++k) {
-                    if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist || std::abs(wave(k)) > nyquist) {
+                    if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist ||
+                        std::abs(wave(k)) > nyquist) {
                         data[(i * N + j) * N + k] = 0.0;
                     }
                 }
@@ -293,8 +306,8 @@ struct Truth {
 
 /// RMS(grid − truth) / RMS(truth) over level K's voxels centred in the middle half of the box
 /// (level-0 centre coordinates 16…47), away from the border.
-double aliasError(const openvdb::FloatGrid& grid, int level, const std::vector<std::complex<double>>& truth,
-                  double mean)
+double aliasError(const openvdb::FloatGrid& grid, int level,
+                  const std::vector<std::complex<double>>& truth, double mean)
 {
     const size_t N = Truth::kN;
     const int lo = 16 >> level, hi = 47 >> level;
@@ -304,7 +317,8 @@ double aliasError(const openvdb::FloatGrid& grid, int level, const std::vector<s
         for (int j = lo; j <= hi; ++j)
             for (int k = lo; k <= hi; ++k) {
                 // Coarse voxel i is centred on level-0 voxel 2^K·i, fine sample 4·2^K·i.
-                const size_t fi = size_t(Truth::kFine * (i << level)), fj = size_t(Truth::kFine * (j << level)),
+                const size_t fi = size_t(Truth::kFine * (i << level)),
+                             fj = size_t(Truth::kFine * (j << level)),
                              fk = size_t(Truth::kFine * (k << level));
                 const double t = truth[(fi * N + fj) * N + fk].real() + mean;
                 const double g = acc.getValue(openvdb::Coord(i, j, k));
@@ -322,7 +336,8 @@ TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
     s.cutoff = -1e30f;  // dense: every voxel active, as the truth
     const auto t0 = std::chrono::steady_clock::now();
     const auto ours = sampleLod(*field, s, {0, 2});
-    const double oursSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double oursSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(ours[0].grid->activeVoxelCount(), uint64_t(64 * 64 * 64));
 
     // vdb_lod (libopenvdb-tools) from our level 0, named "density" as the CLI writes it.
@@ -332,8 +347,10 @@ TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
     level0->setName("density");
     writeVdb(dir + "/level0.vdb", {level0});
     const auto t1 = std::chrono::steady_clock::now();
-    const auto run = test::runShell("vdb_lod '" + dir + "/level0.vdb' '" + dir + "/lod.vdb' -range 0-2");
-    const double lodSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const auto run =
+        test::runShell("vdb_lod '" + dir + "/level0.vdb' '" + dir + "/lod.vdb' -range 0-2");
+    const double lodSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     ASSERT_EQ(run.exitCode, 0) << run.out << run.err;
     const auto theirs = readVdb(dir + "/lod.vdb");
     test::runShell("rm -rf '" + dir + "'");
@@ -344,26 +361,31 @@ TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
     for (int k = 0; k <= 2; ++k) {
         openvdb::FloatGrid::Ptr them;
         for (const auto& g : *theirs)
-            if (g->getName() == lodGridName("density", k)) them = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+            if (g->getName() == lodGridName("density", k))
+                them = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
         ASSERT_TRUE(them) << "vdb_lod wrote no " << lodGridName("density", k);
         // Same transform: the levels line up in a renderer.
-        for (const openvdb::Coord c : {openvdb::Coord(0), openvdb::Coord(3, 9, 1), openvdb::Coord(-2, 5, 11)}) {
-            EXPECT_NEAR((them->indexToWorld(c) - ours[size_t(k)].grid->indexToWorld(c)).length(), 0.0, 1e-12)
+        for (const openvdb::Coord c :
+             {openvdb::Coord(0), openvdb::Coord(3, 9, 1), openvdb::Coord(-2, 5, 11)}) {
+            EXPECT_NEAR((them->indexToWorld(c) - ours[size_t(k)].grid->indexToWorld(c)).length(),
+                        0.0, 1e-12)
                 << "level " << k << " voxel " << c;
         }
         const auto lp = truth.lowpass(k);
         errOurs[k] = aliasError(*ours[size_t(k)].grid, k, lp, truth.mean);
         errTheirs[k] = aliasError(*them, k, lp, truth.mean);
     }
-    std::printf("\nalias error per level (64^3 FBm, omega 0.5, footprint 1/16 at level 0; RMS vs the\n"
-                "full-octave field low-passed to the level's Nyquist, middle half of the box)\n");
+    std::printf(
+        "\nalias error per level (64^3 FBm, omega 0.5, footprint 1/16 at level 0; RMS vs the\n"
+        "full-octave field low-passed to the level's Nyquist, middle half of the box)\n");
     std::printf("level  voxel   octaves  direct   vdb_lod\n");
     for (int k = 0; k <= 2; ++k) {
         std::printf("%5d  1/%-4d  %7.3f  %.4f   %.4f\n", k, 64 >> k, ours[size_t(k)].stats.octaves,
                     errOurs[k], errTheirs[k]);
     }
-    std::printf("time: direct levels 0-2 %.3f s; vdb_lod 0-2 from level 0 %.3f s (process, file I/O)\n",
-                oursSeconds, lodSeconds);
+    std::printf(
+        "time: direct levels 0-2 %.3f s; vdb_lod 0-2 from level 0 %.3f s (process, file I/O)\n",
+        oursSeconds, lodSeconds);
     EXPECT_NEAR(errOurs[0], errTheirs[0], 1e-12) << "level 0 is the same grid";
     EXPECT_LE(errOurs[2], errTheirs[2]) << "level 2: direct sampling worse than vdb_lod";
     if (errOurs[1] > errTheirs[1]) {

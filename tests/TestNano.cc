@@ -11,12 +11,12 @@
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
 
+#include <sys/stat.h>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <sys/stat.h>
 
 namespace {
 
@@ -118,7 +118,8 @@ std::string slurp(const std::string& path)
 
 void spit(const std::string& path, const std::string& bytes)
 {
-    std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        .write(bytes.data(), std::streamsize(bytes.size()));
 }
 
 template <typename GridT>
@@ -145,7 +146,8 @@ void expectSameFloat(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b)
 
 TEST(NanoType, ParsesNamesAndRejectsUnknownOnesListingTheValid)
 {
-    for (const NanoType t : {NanoType::Float, NanoType::Fp16, NanoType::Fp8, NanoType::Fp4, NanoType::FpN}) {
+    for (const NanoType t :
+         {NanoType::Float, NanoType::Fp16, NanoType::Fp8, NanoType::Fp4, NanoType::FpN}) {
         EXPECT_EQ(vdbnoise::parseNanoType(vdbnoise::nanoTypeName(t)), t);
     }
     try {
@@ -153,7 +155,8 @@ TEST(NanoType, ParsesNamesAndRejectsUnknownOnesListingTheValid)
         FAIL() << "no error";
     } catch (const vdbnoise::ValueError& e) {
         EXPECT_NE(std::string(e.what()).find("'fp12'"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("float, fp16, fp8, fp4, fpn"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("float, fp16, fp8, fp4, fpn"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -218,7 +221,7 @@ TEST(NanoWrite, FixedQuantisationStaysWithinRangeOverTwoToTheBitsPerLeaf)
 {
     const Files& f = files();
     for (const auto& [type, bitCount] : {std::pair{NanoType::Fp16, 16}, std::pair{NanoType::Fp8, 8},
-                                        std::pair{NanoType::Fp4, 4}}) {
+                                         std::pair{NanoType::Fp4, 4}}) {
         const std::string path = f.write(std::string("q_") + vdbnoise::nanoTypeName(type) + ".nvdb",
                                          {type, vdbnoise::kDefaultFpnTolerance});
         const auto grids = vdbnoise::readNvdb(path);
@@ -233,7 +236,8 @@ TEST(NanoWrite, FixedQuantisationStaysWithinRangeOverTwoToTheBitsPerLeaf)
         // Vector grids stay exact.
         auto color = gridOf<openvdb::Vec3SGrid>(grids, "color");
         ASSERT_TRUE(color);
-        EXPECT_EQ(color->tree().getValue(openvdb::Coord(3, 4, 5)), f.color->tree().getValue(openvdb::Coord(3, 4, 5)));
+        EXPECT_EQ(color->tree().getValue(openvdb::Coord(3, 4, 5)),
+                  f.color->tree().getValue(openvdb::Coord(3, 4, 5)));
     }
 }
 
@@ -292,8 +296,10 @@ TEST(NanoWrite, GridsWithoutLeavesAndUnsupportedTypes)
 TEST(NanoTools, NanovdbValidateAcceptsEveryFileAndConvertGivesTheSameVoxels)
 {
     const Files& f = files();
-    for (const NanoType t : {NanoType::Float, NanoType::Fp16, NanoType::Fp8, NanoType::Fp4, NanoType::FpN}) {
-        const std::string path = f.write(std::string("tool_") + vdbnoise::nanoTypeName(t) + ".nvdb", {t, 0.01f});
+    for (const NanoType t :
+         {NanoType::Float, NanoType::Fp16, NanoType::Fp8, NanoType::Fp4, NanoType::FpN}) {
+        const std::string path =
+            f.write(std::string("tool_") + vdbnoise::nanoTypeName(t) + ".nvdb", {t, 0.01f});
         const auto r = vdbnoise::test::runShell("nanovdb_validate -v '" + path + "'");
         EXPECT_EQ(r.exitCode, 0) << vdbnoise::nanoTypeName(t) << ": " << r.out << r.err;
         EXPECT_EQ(r.out.find("fail"), std::string::npos) << r.out;
@@ -309,7 +315,8 @@ TEST(NanoTools, NanovdbValidateAcceptsEveryFileAndConvertGivesTheSameVoxels)
         << bad.exitCode << bad.out << bad.err;
 
     const std::string vdb = f.dir + "/back.vdb";
-    const auto conv = vdbnoise::test::runShell("nanovdb_convert -f '" + f.dir + "/tool_float.nvdb' '" + vdb + "'");
+    const auto conv = vdbnoise::test::runShell("nanovdb_convert -f '" + f.dir +
+                                               "/tool_float.nvdb' '" + vdb + "'");
     ASSERT_EQ(conv.exitCode, 0) << conv.out << conv.err;
     const auto grids = vdbnoise::readVdb(vdb);
     auto density = gridOf<openvdb::FloatGrid>(grids, "density");
@@ -325,12 +332,15 @@ TEST(NanoTools, NanovdbValidateAcceptsEveryFileAndConvertGivesTheSameVoxels)
 {
     for (int pass = 0; pass < 2; ++pass) {
         try {
-            if (pass == 0) vdbnoise::readNvdb(path);
-            else vdbnoise::readNvdbInfo(path);
+            if (pass == 0)
+                vdbnoise::readNvdb(path);
+            else
+                vdbnoise::readNvdbInfo(path);
             return ::testing::AssertionFailure() << "accepted";
         } catch (const openvdb::IoError& e) {
             const std::string m = e.what();
-            if (m.find('\n') != std::string::npos) return ::testing::AssertionFailure() << "multi-line: " << m;
+            if (m.find('\n') != std::string::npos)
+                return ::testing::AssertionFailure() << "multi-line: " << m;
         } catch (const std::exception& e) {
             return ::testing::AssertionFailure() << "not an IoError: " << e.what();
         }
@@ -382,21 +392,24 @@ TEST(NanoRead, EveryBitFlipIsReportedAsCorruptExceptInFpnCodes)
                 const auto grids = vdbnoise::readNvdb(path);
                 auto density = gridOf<openvdb::FloatGrid>(grids, "density");
                 ASSERT_TRUE(density);
-                EXPECT_TRUE(density->tree().hasSameTopology(f.density->tree())) << "flip at " << pos;
+                EXPECT_TRUE(density->tree().hasSameTopology(f.density->tree()))
+                    << "flip at " << pos;
                 ++valueOnly;
                 ++tried;
                 continue;
             }
             if (!verdict) {
                 ++accepted;
-                ADD_FAILURE() << vdbnoise::nanoTypeName(t) << " flip at byte " << pos << ": " << verdict.message();
+                ADD_FAILURE() << vdbnoise::nanoTypeName(t) << " flip at byte " << pos << ": "
+                              << verdict.message();
             }
             ++tried;
         }
         EXPECT_GT(tried, 500u);
         EXPECT_EQ(accepted, 0u);
-        std::printf("%s: %zu flips, %zu detected, %zu in FpN leaf codes (not checksummed by NanoVDB)\n",
-                    vdbnoise::nanoTypeName(t), tried, tried - valueOnly, valueOnly);
+        std::printf(
+            "%s: %zu flips, %zu detected, %zu in FpN leaf codes (not checksummed by NanoVDB)\n",
+            vdbnoise::nanoTypeName(t), tried, tried - valueOnly, valueOnly);
     }
 }
 

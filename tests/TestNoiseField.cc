@@ -18,7 +18,10 @@ using namespace vdbnoise;
 
 namespace {
 
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b)
+{
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 constexpr WorleyMetric kMetrics[] = {WorleyMetric::Euclidean, WorleyMetric::Manhattan,
                                      WorleyMetric::Chebyshev};

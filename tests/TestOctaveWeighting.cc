@@ -119,7 +119,7 @@ TEST(NyquistWeighting, TableMatchesAnFftOfPerlin)
             for (int u = 0; u < n; ++u)
                 for (int v = 0; v < n; ++v) {
                     const auto at = [&](int t) -> std::complex<double>& {
-                        const size_t i = axis == 0 ? (size_t(t) * n + u) * n + v
+                        const size_t i = axis == 0   ? (size_t(t) * n + u) * n + v
                                          : axis == 1 ? (size_t(u) * n + t) * n + v
                                                      : (size_t(u) * n + v) * n + t;
                         return data[i];
@@ -135,7 +135,8 @@ TEST(NyquistWeighting, TableMatchesAnFftOfPerlin)
                     const double p = std::norm(data[(size_t(a) * n + b) * n + c]);
                     const double k = std::max({wave(a), wave(b), wave(c)});
                     total += p;
-                    for (size_t i = 0; i < cutoffs.size(); ++i) inside[i] += k < cutoffs[i] ? p : 0.0;
+                    for (size_t i = 0; i < cutoffs.size(); ++i)
+                        inside[i] += k < cutoffs[i] ? p : 0.0;
                 }
     }
     for (size_t i = 0; i < cutoffs.size(); ++i) {
@@ -187,8 +188,8 @@ TEST(NyquistWeighting, LeafKernelsBitIdenticalAcrossIsas)
             field->evaluateLeaf(leaf, ref);
             // The point path gives the same bits as the leaf path.
             EXPECT_EQ(field->evaluate(leaf.point(77), h), ref[77]);
-            for (detail::KernelIsa isa : {detail::KernelIsa::Sse2, detail::KernelIsa::Avx2,
-                                          detail::KernelIsa::Avx512}) {
+            for (detail::KernelIsa isa :
+                 {detail::KernelIsa::Sse2, detail::KernelIsa::Avx2, detail::KernelIsa::Avx512}) {
                 if (!detail::kernelIsaSupported(isa)) continue;
                 detail::setKernelIsa(isa);
                 field->evaluateLeaf(leaf, out);

@@ -60,9 +60,10 @@ TEST(Perlin, FloatKernelWithinOneEMinus5OfDoubleTruthAtEveryMagnitude)
         EXPECT_NEAR(got, expected, 1e-5) << "row " << i + 1;
         maxErr = std::max(maxErr, std::fabs(got - expected));
     }
-    std::printf("noise.csv: max |float kernel - pbrt double| = %.3g (pbrt's own float build "
-                "is off by ~0.2 at 1e6)\n",
-                maxErr);
+    std::printf(
+        "noise.csv: max |float kernel - pbrt double| = %.3g (pbrt's own float build "
+        "is off by ~0.2 at 1e6)\n",
+        maxErr);
 }
 
 TEST(Perlin, FloatVsDoubleByMagnitude)
@@ -138,8 +139,8 @@ TEST(Perlin, HugeAndNonFiniteInputsAreFiniteAndPeriodic)
     std::mt19937_64 rng(13);
     std::uniform_real_distribution<double> u(-1, 1);
     std::uniform_int_distribution<int> ex(0, 308);
-    const double specials[] = {nan, inf, -inf, DBL_MAX, -DBL_MAX, 1e15, -1e300, DBL_MIN,
-                               4.9e-324, -0.0};
+    const double specials[] = {nan,  inf,    -inf,    DBL_MAX,  -DBL_MAX,
+                               1e15, -1e300, DBL_MIN, 4.9e-324, -0.0};
     int nonFinite = 0;
     for (int i = 0; i < 1000000; ++i) {
         glm::dvec3 p;

@@ -4,10 +4,10 @@
 
 #include "TestUtil.h"
 
-#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/vdb/Sampler.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/scene/Scene.h"
+#include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Statistics.h>
@@ -15,10 +15,10 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <cstdio>
 #include <dirent.h>
 #include <unistd.h>
+#include <cmath>
+#include <cstdio>
 
 using namespace vdbnoise;
 
@@ -50,7 +50,8 @@ std::vector<std::string> listDir(const std::string& dir)
     std::vector<std::string> names;
     if (DIR* d = opendir(dir.c_str())) {
         while (dirent* e = readdir(d))
-            if (e->d_name[0] != '.' || std::string(e->d_name).size() > 2) names.push_back(e->d_name);
+            if (e->d_name[0] != '.' || std::string(e->d_name).size() > 2)
+                names.push_back(e->d_name);
         closedir(d);
     }
     names.erase(std::remove(names.begin(), names.end(), ".."), names.end());
@@ -89,8 +90,9 @@ TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
         ASSERT_EQ(*it, float(field->evaluate(p, s.voxelSize)));
         // ...which is the `sample` point API (float kernel) mapped from [-0.6, 0.6] to [0, 1].
         double v;
-        evaluate(noiseSpec(params), p * params.frequency, glm::dvec3(s.voxelSize * params.frequency, 0, 0),
-                 glm::dvec3(0.0), Precision::Float, &v);
+        evaluate(noiseSpec(params), p * params.frequency,
+                 glm::dvec3(s.voxelSize * params.frequency, 0, 0), glm::dvec3(0.0),
+                 Precision::Float, &v);
         const double expected = std::clamp((v + 0.6) / 1.2, 0.0, 1.0);
         maxErr = std::max(maxErr, std::fabs(double(*it) - expected));
         // And the grid's own transform puts the voxel where we think.
@@ -99,7 +101,8 @@ TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
         EXPECT_NEAR(w.z(), p.z, 1e-12);
         ++checked;
     }
-    std::printf("%zu active voxels: max |grid - point API| = %.3g (float storage)\n", checked, maxErr);
+    std::printf("%zu active voxels: max |grid - point API| = %.3g (float storage)\n", checked,
+                maxErr);
     EXPECT_LE(maxErr, 1e-6);
 }
 
@@ -195,8 +198,8 @@ TEST_F(SamplerTest, LeavesTheBoundCallsEmptyAreEmpty)
                         for (double v : values) wrong += v > s.cutoff;
                     }
                 }
-        std::printf("%s: %d of %d leaves bounded empty; %d values outside their bound\n", paramName(shape),
-                    claimedEmpty, (res / 8) * (res / 8) * (res / 8), wrong);
+        std::printf("%s: %d of %d leaves bounded empty; %d values outside their bound\n",
+                    paramName(shape), claimedEmpty, (res / 8) * (res / 8) * (res / 8), wrong);
         EXPECT_EQ(wrong, 0) << paramName(shape);
         EXPECT_GT(claimedEmpty, 100) << paramName(shape);
     }
@@ -208,11 +211,12 @@ TEST_F(SamplerTest, DefaultCloudEvaluatesFarLessThanItsBoundingBox)
     SamplerStats stats;
     const auto grid = sampleField(*field, unitCube(128), &stats);
     const double ratio = double(stats.voxelsEvaluated) / double(stats.voxelsInDomain);
-    std::printf("default cloud at 128^3: evaluated %llu of %llu voxels (%.1f%%), %llu active, "
-                "%llu leaves skipped by bounds\n",
-                (unsigned long long)stats.voxelsEvaluated, (unsigned long long)stats.voxelsInDomain,
-                100 * ratio, (unsigned long long)stats.voxelsActive,
-                (unsigned long long)stats.leavesSkipped);
+    std::printf(
+        "default cloud at 128^3: evaluated %llu of %llu voxels (%.1f%%), %llu active, "
+        "%llu leaves skipped by bounds\n",
+        (unsigned long long)stats.voxelsEvaluated, (unsigned long long)stats.voxelsInDomain,
+        100 * ratio, (unsigned long long)stats.voxelsActive,
+        (unsigned long long)stats.leavesSkipped);
     EXPECT_LT(ratio, 0.35);
     EXPECT_GT(stats.voxelsActive, 50000u);
     const auto range = openvdb::tools::minMax(grid->tree());
@@ -312,9 +316,11 @@ TEST_F(SamplerTest, GridsFarFromTheOriginAndTinyOrHugeVoxels)
             for (auto it = grid->cbeginValueOn(); it; ++it) {
                 bad += !(*it >= 0.0f && *it <= 1.0f);
                 const glm::dvec3 p = voxelCentre(s, it.getCoord());
-                maxErr = std::max(maxErr, std::fabs(single->evaluate(p, voxel) - exact->evaluate(p, voxel)));
+                maxErr = std::max(
+                    maxErr, std::fabs(single->evaluate(p, voxel) - exact->evaluate(p, voxel)));
             }
-            std::printf("%-10g %-9g %-7zu %.3g\n", origin, voxel, size_t(grid->activeVoxelCount()), maxErr);
+            std::printf("%-10g %-9g %-7zu %.3g\n", origin, voxel, size_t(grid->activeVoxelCount()),
+                        maxErr);
             EXPECT_EQ(bad, 0u) << origin << " " << voxel;
             EXPECT_LE(maxErr, 1e-5) << origin << " " << voxel;
             EXPECT_GT(grid->activeVoxelCount(), 0u);

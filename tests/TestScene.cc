@@ -50,7 +50,8 @@ std::string withThisVersion(std::string json)
     const std::string recorded = "\"generator\":\"vdbnoise 0.1.0\"";
     const size_t at = json.find(recorded);
     if (at != std::string::npos) {
-        json.replace(at, recorded.size(), std::string("\"generator\":\"vdbnoise ") + kVersionString + "\"");
+        json.replace(at, recorded.size(),
+                     std::string("\"generator\":\"vdbnoise ") + kVersionString + "\"");
     }
     return json;
 }
@@ -77,8 +78,7 @@ struct Bump {
     void operator()(const ParamInfo&, uint32_t& v) const { v += 7; }
     template <typename T>
     void operator()(const ParamInfo&, T&) const
-    {
-    }
+    {}
 };
 /// Collects the keys of a parameter struct.
 struct Keys {
@@ -104,9 +104,14 @@ TEST(SceneFormat, FilesOfThePreviousVersionReadBackToTheSameJson)
     };
     // Parameters added since (the world size; the cumulus recipe's billows, warp and edge; the
     // marble's vein density) are written with their defaults; every recorded key keeps its value.
-    const std::set<std::string> added = {"/size",          "/cloud/billow",   "/cloud/billow_frequency",
-                                         "/cloud/billow_octaves", "/cloud/billow_omega", "/cloud/edge",
-                                         "/cloud/warp",    "/marble/density"};
+    const std::set<std::string> added = {"/size",
+                                         "/cloud/billow",
+                                         "/cloud/billow_frequency",
+                                         "/cloud/billow_octaves",
+                                         "/cloud/billow_omega",
+                                         "/cloud/edge",
+                                         "/cloud/warp",
+                                         "/marble/density"};
     for (const char* json : recorded) {
         const nlohmann::json was = nlohmann::json::parse(withThisVersion(json));
         const std::string written = sceneToJson(parseScene(json));
@@ -137,7 +142,8 @@ TEST(SceneFormat, EveryTableEntryIsReadAndWritten)
     const std::string json = sceneToJson(scene);
     std::vector<std::string> keys;
     visitParams(cloud, Keys{&keys});
-    for (const std::string& key : keys) EXPECT_NE(json.find("\"" + key + "\":"), std::string::npos) << key;
+    for (const std::string& key : keys)
+        EXPECT_NE(json.find("\"" + key + "\":"), std::string::npos) << key;
     EXPECT_EQ(sceneToJson(parseScene(json)), json);
     const CloudParams back = std::get<CloudParams>(parseScene(json).params);
     EXPECT_EQ(back.fractal.maxOctaves, 7);
@@ -179,7 +185,8 @@ TEST(SceneFormat, RangesComeFromTheTable)
         parseScene(R"({"command": "cloud", "cloud": {"erosion": 1}})");
         FAIL() << "erosion 1 accepted";
     } catch (const ValueError& e) {
-        EXPECT_NE(std::string(e.what()).find("erosion must be in [0, 1), got 1"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("erosion must be in [0, 1), got 1"), std::string::npos)
+            << e.what();
     }
     EXPECT_THROW(parseScene(R"({"command": "cloud", "cloud": {"shape": "blob"}})"), ValueError);
 }
@@ -242,7 +249,8 @@ TEST_F(SceneTest, WriteVdbLeavesItsGridsUntouched)
     openvdb::FloatGrid::Ptr grid = sampleField(*coordinateField(0), settings, &stats);
     grid->setName("density");
     stampMetadata(*grid, 42, stats, "{}");
-    const openvdb::FloatGrid::ConstPtr before = openvdb::gridConstPtrCast<openvdb::FloatGrid>(grid->deepCopyGrid());
+    const openvdb::FloatGrid::ConstPtr before =
+        openvdb::gridConstPtrCast<openvdb::FloatGrid>(grid->deepCopyGrid());
     WriteOptions options;
     options.halfFloat = true;
     writeVdb(path("half.vdb"), {grid}, options);
@@ -258,7 +266,8 @@ TEST_F(SceneTest, WriteVdbLeavesItsGridsUntouched)
     EXPECT_TRUE(read->saveFloatAsHalf());
     EXPECT_EQ(read->metaValue<int64_t>(meta::kSeed), 42);
     EXPECT_EQ(read->metaValue<std::string>(meta::kParameters), "{}");
-    EXPECT_EQ(read->metaValue<std::string>(meta::kGenerator), std::string("vdbnoise ") + kVersionString);
+    EXPECT_EQ(read->metaValue<std::string>(meta::kGenerator),
+              std::string("vdbnoise ") + kVersionString);
     EXPECT_EQ(read->metaValue<double>(meta::kOctaves), stats.octaves);
     EXPECT_EQ(read->metaValue<std::string>(meta::kStats), stats.toJson());
     // Without parameters, none are stamped.

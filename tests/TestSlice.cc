@@ -46,7 +46,8 @@ const char* const kParameters = R"({"noise":"fbm","octaves":3.5,"frequency":2})"
 const char* const kStats = R"({"leaves":12,"tiles":1})";
 
 /// Density of the test ellipsoid at voxel (i, j, k); <= 0 outside.
-double ellipsoid(int i, int j, int k) {
+double ellipsoid(int i, int j, int k)
+{
     const double x = (i - 1) / 6.5, y = (j - 2) / 5.5, z = (k - 6.5) / 4.6;
     return 1.0 - (x * x + y * y + z * z);
 }
@@ -55,14 +56,16 @@ double ellipsoid(int i, int j, int k) {
 const openvdb::Coord kTileOrigin(16, 8, 8);
 constexpr float kTileValue = 0.5f;
 
-openvdb::math::Transform::Ptr voxelTransform() {
+openvdb::math::Transform::Ptr voxelTransform()
+{
     // Voxel centres at world (i + 0.5) h.
     auto xform = openvdb::math::Transform::createLinearTransform(kVoxel);
     xform->postTranslate(openvdb::Vec3d(0.5 * kVoxel));
     return xform;
 }
 
-openvdb::FloatGrid::Ptr makeDensity() {
+openvdb::FloatGrid::Ptr makeDensity()
+{
     auto grid = openvdb::FloatGrid::create(0.0f);
     grid->setName("density");
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
@@ -83,7 +86,8 @@ openvdb::FloatGrid::Ptr makeDensity() {
     return grid;
 }
 
-openvdb::Vec3SGrid::Ptr makeColor(const openvdb::FloatGrid& density) {
+openvdb::Vec3SGrid::Ptr makeColor(const openvdb::FloatGrid& density)
+{
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     grid->setName("color");
     grid->setTransform(voxelTransform());
@@ -110,7 +114,8 @@ struct Files {
     openvdb::Vec3SGrid::Ptr color;
     openvdb::FloatGrid::Ptr sdf;
 
-    Files() {
+    Files()
+    {
         openvdb::initialize();
         char tmpl[] = "/tmp/vdbnoise_slice_XXXXXX";
         dir = ::mkdtemp(tmpl);
@@ -144,7 +149,8 @@ struct Files {
     ~Files() { fs::remove_all(dir); }
 };
 
-const Files& files() {
+const Files& files()
+{
     static Files instance;
     return instance;
 }
@@ -156,12 +162,14 @@ struct Exr {
     int width = 0, height = 0;
     std::map<std::string, std::vector<float>> channels;
 
-    float at(const std::string& channel, int px, int py) const {
+    float at(const std::string& channel, int px, int py) const
+    {
         return channels.at(channel)[size_t(py - window.min.y) * width + (px - window.min.x)];
     }
 };
 
-Exr readExr(const std::string& path) {
+Exr readExr(const std::string& path)
+{
     Imf::InputFile file(path.c_str());
     Exr exr;
     exr.header = file.header();
@@ -181,26 +189,26 @@ Exr readExr(const std::string& path) {
 }
 
 /// The voxel shown at EXR pixel (px, py), as documented in Slice.h.
-openvdb::Coord voxelAt(vdbnoise::SliceAxis axis, int k, int px, int py) {
+openvdb::Coord voxelAt(vdbnoise::SliceAxis axis, int k, int px, int py)
+{
     switch (axis) {
-        case vdbnoise::SliceAxis::X:
-            return {k, px, -py};
-        case vdbnoise::SliceAxis::Y:
-            return {px, k, -py};
-        case vdbnoise::SliceAxis::Z:
-            return {px, -py, k};
+        case vdbnoise::SliceAxis::X: return {k, px, -py};
+        case vdbnoise::SliceAxis::Y: return {px, k, -py};
+        case vdbnoise::SliceAxis::Z: return {px, -py, k};
     }
     return {};
 }
 
 /// The expected data window (min x, min y, max x, max y) of a slice of box.
-std::array<int, 4> expectedWindow(vdbnoise::SliceAxis axis, const openvdb::CoordBBox& box) {
+std::array<int, 4> expectedWindow(vdbnoise::SliceAxis axis, const openvdb::CoordBBox& box)
+{
     const int u = axis == vdbnoise::SliceAxis::X ? 1 : 0;
     const int v = axis == vdbnoise::SliceAxis::Z ? 1 : 2;
     return {box.min()[u], -box.max()[v], box.max()[u], -box.min()[v]};
 }
 
-int axisOf(vdbnoise::SliceAxis axis) {
+int axisOf(vdbnoise::SliceAxis axis)
+{
     return int(axis);
 }
 
@@ -208,7 +216,8 @@ const vdbnoise::SliceAxis kAxes[3] = {vdbnoise::SliceAxis::X, vdbnoise::SliceAxi
                                       vdbnoise::SliceAxis::Z};
 
 vdbnoise::SliceOptions options(vdbnoise::SliceAxis axis, std::optional<int> index,
-                               const std::string& grid, bool png = false) {
+                               const std::string& grid, bool png = false)
+{
     vdbnoise::SliceOptions o;
     o.axis = axis;
     o.index = index;
@@ -217,7 +226,8 @@ vdbnoise::SliceOptions options(vdbnoise::SliceAxis axis, std::optional<int> inde
     return o;
 }
 
-void expectWindow(const Exr& exr, const std::array<int, 4>& w) {
+void expectWindow(const Exr& exr, const std::array<int, 4>& w)
+{
     EXPECT_EQ(exr.window.min.x, w[0]);
     EXPECT_EQ(exr.window.min.y, w[1]);
     EXPECT_EQ(exr.window.max.x, w[2]);
@@ -226,21 +236,24 @@ void expectWindow(const Exr& exr, const std::array<int, 4>& w) {
 }
 
 /// Entries of dir, for checking that nothing (no partial or temporary file) was left behind.
-std::vector<std::string> listDir(const std::string& dir) {
+std::vector<std::string> listDir(const std::string& dir)
+{
     std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
 }
 
-std::string slurp(const std::string& path) {
+std::string slurp(const std::string& path)
+{
     std::ifstream in(path, std::ios::binary);
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
 }
 
-void writeBytes(const std::string& path, const std::string& bytes) {
+void writeBytes(const std::string& path, const std::string& bytes)
+{
     std::ofstream(path, std::ios::binary) << bytes;
 }
 
@@ -248,7 +261,8 @@ void writeBytes(const std::string& path, const std::string& bytes) {
 
 // ---- library: slice values, windows, attributes ----------------------------------------------
 
-TEST(SliceExr, ScalarSliceEqualsVoxelsOnEveryAxis) {
+TEST(SliceExr, ScalarSliceEqualsVoxelsOnEveryAxis)
+{
     const Files& f = files();
     const openvdb::CoordBBox box = f.density->evalActiveVoxelBoundingBox();
     const std::string out = f.dir + "/scalar.exr";
@@ -287,7 +301,8 @@ TEST(SliceExr, ScalarSliceEqualsVoxelsOnEveryAxis) {
     }
 }
 
-TEST(SliceExr, VectorSliceHasRgbChannelsEqualToVoxels) {
+TEST(SliceExr, VectorSliceHasRgbChannelsEqualToVoxels)
+{
     const Files& f = files();
     const openvdb::CoordBBox box = f.color->evalActiveVoxelBoundingBox();
     const std::string out = f.dir + "/vector.exr";
@@ -316,7 +331,8 @@ TEST(SliceExr, VectorSliceHasRgbChannelsEqualToVoxels) {
     }
 }
 
-TEST(SliceExr, AllGridsShareTheUnionWindowAndCarryMetadata) {
+TEST(SliceExr, AllGridsShareTheUnionWindowAndCarryMetadata)
+{
     const Files& f = files();
     openvdb::CoordBBox box = f.density->evalActiveVoxelBoundingBox();
     box.expand(f.color->evalActiveVoxelBoundingBox());
@@ -368,7 +384,8 @@ TEST(SliceExr, AllGridsShareTheUnionWindowAndCarryMetadata) {
     EXPECT_EQ(gridVoxel->value(), Imath::V3d(kVoxel, kVoxel, kVoxel));
 }
 
-TEST(SliceExr, WorldCoordinateSelectsTheVoxelContainingIt) {
+TEST(SliceExr, WorldCoordinateSelectsTheVoxelContainingIt)
+{
     const Files& f = files();
     const std::string out = f.dir + "/world.exr";
     for (const int k : {2, 5, 9}) {
@@ -384,7 +401,8 @@ TEST(SliceExr, WorldCoordinateSelectsTheVoxelContainingIt) {
     }
 }
 
-TEST(SliceExr, DefaultIndexIsTheMiddleOfTheActiveBox) {
+TEST(SliceExr, DefaultIndexIsTheMiddleOfTheActiveBox)
+{
     const Files& f = files();
     const openvdb::CoordBBox box = f.density->evalActiveVoxelBoundingBox();
     const vdbnoise::SliceResult r = vdbnoise::writeSlice(
@@ -403,7 +421,8 @@ struct Png {
     std::vector<unsigned char> pixels;
 };
 
-Png readPng(const std::string& path) {
+Png readPng(const std::string& path)
+{
     const std::string bytes = slurp(path);
     EXPECT_GE(bytes.size(), 8u);
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "PNG signature";
@@ -426,14 +445,16 @@ Png readPng(const std::string& path) {
     return png;
 }
 
-int expectedLevel(double v, double low, double high) {
+int expectedLevel(double v, double low, double high)
+{
     if (!(high > low)) return 0;
     return int(std::clamp(std::round((v - low) * 255.0 / (high - low)), 0.0, 255.0));
 }
 
 }  // namespace
 
-TEST(SlicePng, GrayscalePreviewMapsTheSliceMinMaxLinearly) {
+TEST(SlicePng, GrayscalePreviewMapsTheSliceMinMaxLinearly)
+{
     const Files& f = files();
     const std::string out = f.dir + "/preview.exr";
     const vdbnoise::SliceResult r =
@@ -462,7 +483,8 @@ TEST(SlicePng, GrayscalePreviewMapsTheSliceMinMaxLinearly) {
     EXPECT_EQ(line.find('\n'), std::string::npos);
 }
 
-TEST(SlicePng, AllGridsWriteOnePreviewEachRgbForVectors) {
+TEST(SlicePng, AllGridsWriteOnePreviewEachRgbForVectors)
+{
     const Files& f = files();
     const std::string out = f.dir + "/both.exr";
     const vdbnoise::SliceResult r =
@@ -493,7 +515,8 @@ TEST(SlicePng, AllGridsWriteOnePreviewEachRgbForVectors) {
 
 // ---- library: empty regions and empty grids --------------------------------------------------
 
-TEST(SliceEmpty, PlaneWithoutActiveVoxelsIsAValidImageOfBackground) {
+TEST(SliceEmpty, PlaneWithoutActiveVoxelsIsAValidImageOfBackground)
+{
     const Files& f = files();
     const std::string out = f.dir + "/gap.exr";
     for (const int k : {4, 5}) {
@@ -515,7 +538,8 @@ TEST(SliceEmpty, PlaneWithoutActiveVoxelsIsAValidImageOfBackground) {
     EXPECT_EQ(exr.at("sdf", 3, -2), 3 + 20 + 800);
 }
 
-TEST(SliceEmpty, GridWithoutActiveVoxelsIsOnePixelOfBackground) {
+TEST(SliceEmpty, GridWithoutActiveVoxelsIsOnePixelOfBackground)
+{
     const Files& f = files();
     const std::string out = f.dir + "/empty.exr";
     for (const auto axis : kAxes) {
@@ -539,7 +563,8 @@ TEST(SliceEmpty, GridWithoutActiveVoxelsIsOnePixelOfBackground) {
 
 // ---- library: errors -------------------------------------------------------------------------
 
-TEST(SliceErrors, LibraryErrorsNameTheProblemAndLeaveNothingBehind) {
+TEST(SliceErrors, LibraryErrorsNameTheProblemAndLeaveNothingBehind)
+{
     const Files& f = files();
     const std::string out = f.dir + "/err/out.exr";
     fs::create_directories(f.dir + "/err");
@@ -578,7 +603,8 @@ TEST(SliceErrors, LibraryErrorsNameTheProblemAndLeaveNothingBehind) {
 namespace {
 
 /// Active voxel counts per grid as vdb_print -l reports them.
-std::map<std::string, long long> vdbPrintCounts(const std::string& path) {
+std::map<std::string, long long> vdbPrintCounts(const std::string& path)
+{
     const RunResult r = runShell("vdb_print -l '" + path + "'");
     EXPECT_EQ(r.exitCode, 0) << r.err;
     std::map<std::string, long long> counts;
@@ -599,7 +625,8 @@ std::map<std::string, long long> vdbPrintCounts(const std::string& path) {
 
 }  // namespace
 
-TEST(InfoJson, AgreesWithVdbPrintPyopenvdbAndTheGrids) {
+TEST(InfoJson, AgreesWithVdbPrintPyopenvdbAndTheGrids)
+{
     const Files& f = files();
     const RunResult r = runCli("info --json '" + f.scene + "'");
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -692,7 +719,8 @@ TEST(InfoJson, AgreesWithVdbPrintPyopenvdbAndTheGrids) {
     EXPECT_NEAR(c.at("max").get<double>(), std::sqrt(1.25), 1e-7);
 }
 
-TEST(InfoText, DescribesEveryGridAndEmptyGrids) {
+TEST(InfoText, DescribesEveryGridAndEmptyGrids)
+{
     const Files& f = files();
     const RunResult r = runCli("info '" + f.scene + "'");
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -716,7 +744,8 @@ TEST(InfoText, DescribesEveryGridAndEmptyGrids) {
 
 // ---- CLI: slice ------------------------------------------------------------------------------
 
-TEST(SliceCli, WritesTheExrAndPrintsOneLine) {
+TEST(SliceCli, WritesTheExrAndPrintsOneLine)
+{
     const Files& f = files();
     const std::string out = f.dir + "/cli/slice.exr";
     fs::create_directories(f.dir + "/cli");
@@ -750,7 +779,8 @@ namespace {
 
 /// Checks a failed run: exit code in [1, 127], one stderr line "vdbnoise: error: ..." naming
 /// mention, and the output directory still empty.
-void expectCleanFailure(const RunResult& r, const std::string& mention, const std::string& outDir) {
+void expectCleanFailure(const RunResult& r, const std::string& mention, const std::string& outDir)
+{
     std::printf("  exit %d: %s", r.exitCode, r.err.c_str());
     EXPECT_GT(r.exitCode, 0);
     EXPECT_LT(r.exitCode, 128) << "killed by a signal";
@@ -763,8 +793,8 @@ void expectCleanFailure(const RunResult& r, const std::string& mention, const st
 }
 
 /// Runs info and slice on a bad file and checks that both fail cleanly.
-void expectBothFail(const std::string& input, const std::string& mention,
-                    const std::string& outDir) {
+void expectBothFail(const std::string& input, const std::string& mention, const std::string& outDir)
+{
     expectCleanFailure(runCli("info '" + input + "'"), mention, outDir);
     expectCleanFailure(runCli("slice '" + input + "' -o '" + outDir + "/out.exr' --png --grid all"),
                        mention, outDir);
@@ -772,7 +802,8 @@ void expectBothFail(const std::string& input, const std::string& mention,
 
 struct BadDir {
     std::string dir;
-    explicit BadDir(const std::string& name) : dir(files().dir + "/" + name) {
+    explicit BadDir(const std::string& name) : dir(files().dir + "/" + name)
+    {
         fs::create_directories(dir + "/out");
     }
     std::string out() const { return dir + "/out"; }
@@ -780,7 +811,8 @@ struct BadDir {
 
 }  // namespace
 
-TEST(SliceBadInput, MissingDirectoryEmptyAndNotAVdb) {
+TEST(SliceBadInput, MissingDirectoryEmptyAndNotAVdb)
+{
     const BadDir d("basic");
     expectBothFail(d.dir + "/missing.vdb", "does not exist", d.out());
     expectBothFail(d.out(), "is a directory", d.out());
@@ -792,7 +824,8 @@ TEST(SliceBadInput, MissingDirectoryEmptyAndNotAVdb) {
     expectBothFail(d.dir + "/short.vdb", "not a VDB file", d.out());
 }
 
-TEST(SliceBadInput, TruncatedFilesAreReportedForEveryCompression) {
+TEST(SliceBadInput, TruncatedFilesAreReportedForEveryCompression)
+{
     const BadDir d("truncated");
     const Files& f = files();
     for (const std::string& src : {f.scene, f.sceneZip, f.sceneNone}) {
@@ -806,7 +839,8 @@ TEST(SliceBadInput, TruncatedFilesAreReportedForEveryCompression) {
     }
 }
 
-TEST(SliceBadInput, BitFlippedFilesNeverCrash) {
+TEST(SliceBadInput, BitFlippedFilesNeverCrash)
+{
     const BadDir d("flipped");
     const Files& f = files();
     // The file version right after the magic number, made older than any OpenVDB file format.
@@ -851,7 +885,8 @@ TEST(SliceBadInput, BitFlippedFilesNeverCrash) {
     EXPECT_GT(detected, 12);
 }
 
-TEST(SliceBadInput, UnknownGridIndexOutOfRangeAndUnwritableOutput) {
+TEST(SliceBadInput, UnknownGridIndexOutOfRangeAndUnwritableOutput)
+{
     const BadDir d("usage");
     const Files& f = files();
     const openvdb::CoordBBox box = f.density->evalActiveVoxelBoundingBox();

@@ -10,28 +10,28 @@
 #include "TestUtil.h"
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/noise/Noise.h"
-#include "vdbnoise/vdb/Sampler.h"
-#include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/noise/Worley.h"
+#include "vdbnoise/scene/Scene.h"
+#include "vdbnoise/vdb/Io.h"
+#include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/openvdb.h>
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fcntl.h>
 #include <limits>
 #include <random>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 using namespace vdbnoise;
 using vdbnoise::test::runShell;
@@ -49,9 +49,8 @@ struct Magnitude {
 };
 
 const Magnitude kMagnitudes[] = {
-    {"0", 0.0},       {"1e-300", 1e-300}, {"denormal", -1.0}, {"1", 1.0},
-    {"1e3", 1e3},     {"1e6", 1e6},       {"1e9", 1e9},       {"1e12", 1e12},
-    {"1e15", 1e15},   {"DBL_MAX", DBL_MAX},
+    {"0", 0.0},   {"1e-300", 1e-300}, {"denormal", -1.0}, {"1", 1.0},     {"1e3", 1e3},
+    {"1e6", 1e6}, {"1e9", 1e9},       {"1e12", 1e12},     {"1e15", 1e15}, {"DBL_MAX", DBL_MAX},
 };
 
 /// One coordinate of the given magnitude with a random sign: ±0, ±u·1e-300, a random denormal,
@@ -61,7 +60,8 @@ double coordinate(const Magnitude& m, std::mt19937_64& rng)
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double sign = rng() & 1 ? -1.0 : 1.0;
     if (m.value == 0.0) return sign * 0.0;
-    if (m.value < 0) return sign * kDenormMin * double(1 + (rng() >> 12));  // < 2^52 ulps: subnormal
+    if (m.value < 0)
+        return sign * kDenormMin * double(1 + (rng() >> 12));  // < 2^52 ulps: subnormal
     if (m.value < 1e-100) return sign * m.value * u(rng);
     if (m.value == DBL_MAX) return sign * DBL_MAX * (1.0 - u(rng) * 0x1p-20);
     return sign * m.value + (16.0 * u(rng) - 8.0);
@@ -75,15 +75,18 @@ glm::dvec3 point(const Magnitude& m, std::mt19937_64& rng)
 
 /// x reduced modulo the Perlin period into (−256, 256), exactly (fmod is exact; adding 256 to a
 /// negative remainder would round).
-double reduceToPeriod(double x) { return std::fmod(x, double(kPerlinPeriod)); }
+double reduceToPeriod(double x)
+{
+    return std::fmod(x, double(kPerlinPeriod));
+}
 
 double distance(const glm::dvec3& d, WorleyMetric metric)
 {
     const double ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
     switch (metric) {
-    case WorleyMetric::Euclidean: return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    case WorleyMetric::Manhattan: return ax + ay + az;
-    case WorleyMetric::Chebyshev: return std::max({ax, ay, az});
+        case WorleyMetric::Euclidean: return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        case WorleyMetric::Manhattan: return ax + ay + az;
+        case WorleyMetric::Chebyshev: return std::max({ax, ay, az});
     }
     return 0.0;
 }
@@ -106,9 +109,10 @@ int bruteForceNearest(const glm::dvec3& p, int k, WorleyMetric metric,
             for (int dy = -ring; dy <= ring; ++dy)
                 for (int dz = -ring; dz <= ring; ++dz) {
                     const glm::dvec3 corner(dx, dy, dz);
-                    process.forEachOffset(cube + glm::i64vec3(dx, dy, dz), [&](const glm::dvec3& o) {
-                        d.push_back(distance(corner + o - frac, metric));
-                    });
+                    process.forEachOffset(cube + glm::i64vec3(dx, dy, dz),
+                                          [&](const glm::dvec3& o) {
+                                              d.push_back(distance(corner + o - frac, metric));
+                                          });
                 }
         std::sort(d.begin(), d.end());
         if (int(d.size()) >= k && d[k - 1] <= ring) {
@@ -126,20 +130,22 @@ struct Range {
 
 Range documentedRange(const NoiseSpec& spec)
 {
-    const double fbmBound = kPerlinBound * fractalWeightSum(spec.fractal.maxOctaves, spec.fractal.omega);
+    const double fbmBound =
+        kPerlinBound * fractalWeightSum(spec.fractal.maxOctaves, spec.fractal.omega);
     switch (spec.type) {
-    case NoiseType::Perlin: return {-kPerlinBound, kPerlinBound};
-    case NoiseType::FBm: return {-fbmBound, fbmBound};
-    case NoiseType::Turbulence:
-    case NoiseType::Wrinkled: return {0.0, fbmBound};
-    case NoiseType::Windy: {
-        const double b = kPerlinBound * fractalWeightSum(3, 0.5) * kPerlinBound * fractalWeightSum(6, 0.5);
-        return {-b, b};
-    }
-    case NoiseType::Dots:
-    case NoiseType::Dots3D: return {0.0, 1.0};
-    case NoiseType::Marble: return {1.5 * double(0.2f) - 1e-6, 1.5 * double(0.6f) + 1e-6};
-    case NoiseType::Worley: return {0.0, 1e3};
+        case NoiseType::Perlin: return {-kPerlinBound, kPerlinBound};
+        case NoiseType::FBm: return {-fbmBound, fbmBound};
+        case NoiseType::Turbulence:
+        case NoiseType::Wrinkled: return {0.0, fbmBound};
+        case NoiseType::Windy: {
+            const double b =
+                kPerlinBound * fractalWeightSum(3, 0.5) * kPerlinBound * fractalWeightSum(6, 0.5);
+            return {-b, b};
+        }
+        case NoiseType::Dots:
+        case NoiseType::Dots3D: return {0.0, 1.0};
+        case NoiseType::Marble: return {1.5 * double(0.2f) - 1e-6, 1.5 * double(0.6f) + 1e-6};
+        case NoiseType::Worley: return {0.0, 1e3};
     }
     return {0.0, 0.0};
 }
@@ -154,20 +160,23 @@ TEST(StressCoordinates, FiniteInRangeAndAccurateAtEveryMagnitude)
     FractalParams fractal;  // 8 octaves, omega 0.5
     const double fbmBound = kPerlinBound * fractalWeightSum(8, 0.5);
     const WorleyPointProcess process(1.0, 0);
-    std::printf("Max errors per coordinate magnitude (each coordinate ±M + u, u in [-8, 8); references:\n"
-                "period = double kernel at the point reduced exactly mod 256; float = |float - double|;\n"
-                "Worley F1..F4 = |exact search - brute force|):\n");
+    std::printf(
+        "Max errors per coordinate magnitude (each coordinate ±M + u, u in [-8, 8); references:\n"
+        "period = double kernel at the point reduced exactly mod 256; float = |float - double|;\n"
+        "Worley F1..F4 = |exact search - brute force|):\n");
     std::printf("%-9s %9s %10s %10s %10s %10s %10s %10s\n", "magnitude", "max|N|", "N period",
                 "N float", "max|fbm|/b", "fbm float", "turb float", "Worley");
     size_t checks = 0;
     for (const Magnitude& m : kMagnitudes) {
-        double maxN = 0, periodErr = 0, perlinFloat = 0, maxFbm = 0, fbmFloat = 0, turbFloat = 0, worleyErr = 0;
+        double maxN = 0, periodErr = 0, perlinFloat = 0, maxFbm = 0, fbmFloat = 0, turbFloat = 0,
+               worleyErr = 0;
         bool allFinite = true, inRange = true;
         for (int i = 0; i < 2000; ++i) {
             const glm::dvec3 p = point(m, rng);
             const double n = perlin<double>(p);
             const double nf = perlin<float>(p);
-            const double nr = perlin<double>({reduceToPeriod(p.x), reduceToPeriod(p.y), reduceToPeriod(p.z)});
+            const double nr =
+                perlin<double>({reduceToPeriod(p.x), reduceToPeriod(p.y), reduceToPeriod(p.z)});
             const double f = fbmOctaves<double>(p, 8.0, fractal);
             const double ff = fbmOctaves<float>(p, 8.0, fractal);
             const double t = turbulenceOctaves<double>(p, 8.0, fractal);
@@ -194,8 +203,8 @@ TEST(StressCoordinates, FiniteInRangeAndAccurateAtEveryMagnitude)
             }
             checks += 8;
         }
-        std::printf("%-9s %9.4f %10.1e %10.1e %10.3f %10.1e %10.1e %10.1e\n", m.label, maxN, periodErr,
-                    perlinFloat, maxFbm, fbmFloat, turbFloat, worleyErr);
+        std::printf("%-9s %9.4f %10.1e %10.1e %10.3f %10.1e %10.1e %10.1e\n", m.label, maxN,
+                    periodErr, perlinFloat, maxFbm, fbmFloat, turbFloat, worleyErr);
         EXPECT_TRUE(allFinite) << m.label;
         EXPECT_TRUE(inRange) << m.label;
         EXPECT_EQ(periodErr, 0.0) << m.label << ": the split into cell and fraction is exact";
@@ -211,11 +220,12 @@ TEST(StressCoordinates, NonFiniteInputGivesFiniteOutputForEveryNoise)
 {
     // Every noise type and precision at every magnitude, NaN and ±Inf on any axis, with footprints
     // from 0 to 1e30 and NaN: the value is finite and in the noise's documented range.
-    const double special[] = {kNaN, kInf, -kInf, 0.0, -0.0, kDenormMin, 1e-300, 1e300, DBL_MAX, -DBL_MAX};
+    const double special[] = {kNaN,       kInf,   -kInf, 0.0,     -0.0,
+                              kDenormMin, 1e-300, 1e300, DBL_MAX, -DBL_MAX};
     const double footprints[] = {0.0, kDenormMin, 1e-30, 0.5, 1e30, kNaN, kInf};
-    const NoiseType types[] = {NoiseType::Perlin, NoiseType::FBm, NoiseType::Turbulence, NoiseType::Windy,
-                               NoiseType::Wrinkled, NoiseType::Dots, NoiseType::Dots3D, NoiseType::Marble,
-                               NoiseType::Worley};
+    const NoiseType types[] = {NoiseType::Perlin, NoiseType::FBm,      NoiseType::Turbulence,
+                               NoiseType::Windy,  NoiseType::Wrinkled, NoiseType::Dots,
+                               NoiseType::Dots3D, NoiseType::Marble,   NoiseType::Worley};
     std::printf("%-10s %8s %12s %12s %10s\n", "noise", "values", "min", "max", "non-finite");
     size_t total = 0;
     for (NoiseType type : types) {
@@ -243,7 +253,8 @@ TEST(StressCoordinates, NonFiniteInputGivesFiniteOutputForEveryNoise)
                         }
         std::printf("%-10s %8zu %12.5g %12.5g %10zu\n", noiseTypeName(type), count, lo, hi, bad);
         EXPECT_EQ(bad, 0u) << noiseTypeName(type);
-        EXPECT_EQ(outside, 0u) << noiseTypeName(type) << " outside [" << range.lo << ", " << range.hi << "]";
+        EXPECT_EQ(outside, 0u) << noiseTypeName(type) << " outside [" << range.lo << ", "
+                               << range.hi << "]";
         total += count;
     }
     // The documented rule for non-finite points: Perlin, FBm and Worley give exactly 0.
@@ -256,7 +267,8 @@ TEST(StressCoordinates, NonFiniteInputGivesFiniteOutputForEveryNoise)
     std::printf("%zu values checked\n", total);
 }
 
-// ---- footprints, octaves, omega ------------------------------------------------------------------
+// ---- footprints, octaves, omega
+// ------------------------------------------------------------------
 
 TEST(StressFractal, FootprintsAndOctaveCountsFollowTheClampRule)
 {
@@ -265,8 +277,8 @@ TEST(StressFractal, FootprintsAndOctaveCountsFollowTheClampRule)
     const struct {
         const char* label;
         double len;
-    } footprints[] = {{"0", 0.0}, {"denormal", kDenormMin}, {"1e-30", 1e-30}, {"1/16", 0.0625},
-                      {"0.5", 0.5}, {"1e30", 1e30}, {"NaN", kNaN}, {"Inf", kInf}};
+    } footprints[] = {{"0", 0.0},   {"denormal", kDenormMin}, {"1e-30", 1e-30}, {"1/16", 0.0625},
+                      {"0.5", 0.5}, {"1e30", 1e30},           {"NaN", kNaN},    {"Inf", kInf}};
     const int maxOctaves[] = {-5, 0, 1, 8, 64, 1000000};
     std::printf("octaveCount(len, maxOctaves) (bias 0 | bias 1.5):\n%-9s", "len");
     for (int m : maxOctaves) std::printf(" %15d", m);
@@ -299,7 +311,8 @@ TEST(StressFractal, FootprintsAndOctaveCountsFollowTheClampRule)
             for (int i = 0; i < 50; ++i) {
                 const glm::dvec3 p = point(kMagnitudes[3 + i % 6], rng);
                 const glm::dvec3 d(f.len, 0, 0);
-                const double v = fbm<double>(p, d, d, params), t = turbulence<float>(p, d, d, params);
+                const double v = fbm<double>(p, d, d, params),
+                             t = turbulence<float>(p, d, d, params);
                 ASSERT_TRUE(std::isfinite(v) && std::isfinite(t));
                 EXPECT_LE(std::fabs(v), bound);
                 EXPECT_TRUE(t >= 0 && t <= bound);
@@ -366,12 +379,14 @@ TEST(StressFractal, OmegaOutsideZeroOneIsRejected)
     }
 }
 
-// ---- Worley ---------------------------------------------------------------------------------------
+// ---- Worley
+// ---------------------------------------------------------------------------------------
 
 TEST(StressWorley, ExactAtTheDensityLimitsAndRejectedBeyond)
 {
     std::mt19937_64 rng(3);
-    const WorleyMetric metrics[] = {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev};
+    const WorleyMetric metrics[] = {WorleyMetric::Euclidean, WorleyMetric::Manhattan,
+                                    WorleyMetric::Chebyshev};
     std::printf("Worley F1..F4, exact search vs brute force (200 points, magnitudes 1 .. 1e15):\n");
     std::printf("%-8s %-10s %10s %10s %6s\n", "density", "metric", "max error", "max F4", "ring");
     for (double density : {kWorleyMinDensity, 0.1, 1.0, 8.0, kWorleyMaxDensity}) {
@@ -390,12 +405,13 @@ TEST(StressWorley, ExactAtTheDensityLimitsAndRejectedBeyond)
                 }
                 maxF4 = std::max(maxF4, w.distance[3]);
             }
-            std::printf("%-8g %-10s %10.1e %10.4f %6d\n", density, worleyMetricName(metric), err, maxF4, maxRing);
+            std::printf("%-8g %-10s %10.1e %10.4f %6d\n", density, worleyMetricName(metric), err,
+                        maxF4, maxRing);
             EXPECT_LE(err, 1e-12);
         }
     }
-    for (double density : {std::nextafter(kWorleyMinDensity, 0.0), std::nextafter(kWorleyMaxDensity, 100.0), 0.0,
-                           -1.0, kNaN, kInf}) {
+    for (double density : {std::nextafter(kWorleyMinDensity, 0.0),
+                           std::nextafter(kWorleyMaxDensity, 100.0), 0.0, -1.0, kNaN, kInf}) {
         WorleyParams params;
         params.density = density;
         EXPECT_THROW(validate(params), ValueError) << density;
@@ -404,7 +420,8 @@ TEST(StressWorley, ExactAtTheDensityLimitsAndRejectedBeyond)
     }
 }
 
-// ---- the sampler: voxel sizes and far grids --------------------------------------------------------
+// ---- the sampler: voxel sizes and far grids
+// --------------------------------------------------------
 
 namespace {
 
@@ -436,7 +453,8 @@ VoxelCheck checkVoxels(const openvdb::FloatGrid& grid, const Field& field, const
         const openvdb::Coord ijk = it.getCoord();
         const openvdb::Coord o = ijk & ~7;
         const glm::dvec3 leaf = s.origin + (glm::dvec3(o.x(), o.y(), o.z()) + 0.5) * s.voxelSize;
-        const glm::dvec3 w = leaf + s.voxelSize * glm::dvec3(ijk.x() - o.x(), ijk.y() - o.y(), ijk.z() - o.z());
+        const glm::dvec3 w =
+            leaf + s.voxelSize * glm::dvec3(ijk.x() - o.x(), ijk.y() - o.y(), ijk.z() - o.z());
         const float v = *it;
         c.voxels += it.getVoxelCount();  // a constant region is one tile
         c.nonFinite += !std::isfinite(v);
@@ -456,14 +474,16 @@ TEST_F(StressSampler, VoxelSizesFromTheOpenVdbLimitToAMillion)
     perlinSpec.type = NoiseType::Perlin;
     // Rule: voxels smaller than kMinVoxelSize (1.5e-5; OpenVDB's own limit is about 1.442e-5) are
     // refused with a message naming the limit.
-    for (double h : {1e-6, 1e-5, 1.44e-5, std::nextafter(kMinVoxelSize, 0.0), 0.0, -1.0, kNaN, kInf}) {
+    for (double h :
+         {1e-6, 1e-5, 1.44e-5, std::nextafter(kMinVoxelSize, 0.0), 0.0, -1.0, kNaN, kInf}) {
         try {
             sampleField(*noiseField(fbmSpec, 4.0), cubeSettings(h, 8));
             ADD_FAILURE() << "voxel size " << h << " was accepted";
         } catch (const ValueError& e) {
             std::printf("voxel size %-9g refused: %s\n", h, e.what());
             if (h > 0 && h < 1) {
-                EXPECT_NE(std::string(e.what()).find("below 1.5e-05"), std::string::npos) << e.what();
+                EXPECT_NE(std::string(e.what()).find("below 1.5e-05"), std::string::npos)
+                    << e.what();
             }
         }
     }
@@ -475,8 +495,8 @@ TEST_F(StressSampler, VoxelSizesFromTheOpenVdbLimitToAMillion)
     } catch (const ValueError& e) {
         EXPECT_NE(std::string(e.what()).find("below 1.5e-05"), std::string::npos) << e.what();
     }
-    std::printf("%-10s %-7s %8s %9s %10s %10s %10s\n", "voxel", "noise", "voxels", "octaves", "min", "max",
-                "mismatch");
+    std::printf("%-10s %-7s %8s %9s %10s %10s %10s\n", "voxel", "noise", "voxels", "octaves", "min",
+                "max", "mismatch");
     for (double h : {kMinVoxelSize, 1e-3, 1.0, 1e3, 1e6}) {
         for (const NoiseSpec* spec : {&fbmSpec, &perlinSpec}) {
             // Frequency π: voxel centres never fall on lattice points, at any voxel size.
@@ -485,8 +505,8 @@ TEST_F(StressSampler, VoxelSizesFromTheOpenVdbLimitToAMillion)
             SamplerStats stats;
             const openvdb::FloatGrid::Ptr grid = sampleField(*field, s, &stats);
             const VoxelCheck c = checkVoxels(*grid, *field, s);
-            std::printf("%-10g %-7s %8zu %9.3f %10.5f %10.5f %10zu\n", h, noiseTypeName(spec->type), c.voxels,
-                        stats.octaves, c.lo, c.hi, c.mismatches);
+            std::printf("%-10g %-7s %8zu %9.3f %10.5f %10.5f %10zu\n", h, noiseTypeName(spec->type),
+                        c.voxels, stats.octaves, c.lo, c.hi, c.mismatches);
             EXPECT_EQ(c.voxels, 16u * 16 * 16);
             EXPECT_EQ(c.nonFinite, 0u);
             EXPECT_EQ(c.mismatches, 0u);
@@ -516,7 +536,8 @@ TEST_F(StressSampler, GridsFarFromTheOriginMatchTheirReferences)
     const openvdb::FloatGrid::Ptr perlinNear = sampleField(*perlinField, cubeSettings(h, 32));
     std::printf("%-24s %8s %16s %16s %9s\n", "origin", "voxels", "Perlin vs at 0", "FBm vs double",
                 "mismatch");
-    for (const glm::dvec3& origin : {glm::dvec3(1e9, 0, 0), glm::dvec3(-1e9, 1e9, -1e9), glm::dvec3(1e9)}) {
+    for (const glm::dvec3& origin :
+         {glm::dvec3(1e9, 0, 0), glm::dvec3(-1e9, 1e9, -1e9), glm::dvec3(1e9)}) {
         const SamplerSettings s = cubeSettings(h, 32, origin);
         const openvdb::FloatGrid::Ptr perlinGrid = sampleField(*perlinField, s);
         const openvdb::FloatGrid::Ptr fbmGrid = sampleField(*fbmField, s);
@@ -524,11 +545,14 @@ TEST_F(StressSampler, GridsFarFromTheOriginMatchTheirReferences)
         const VoxelCheck cf = checkVoxels(*fbmGrid, *fbmField, s);
         double vsNear = 0, vsDouble = 0;
         for (auto it = perlinGrid->cbeginValueOn(); it; ++it) {
-            vsNear = std::max(vsNear, std::fabs(double(*it) - double(perlinNear->tree().getValue(it.getCoord()))));
+            vsNear = std::max(
+                vsNear,
+                std::fabs(double(*it) - double(perlinNear->tree().getValue(it.getCoord()))));
         }
         for (auto it = fbmGrid->cbeginValueOn(); it; ++it) {
             const openvdb::Vec3d w = fbmGrid->transform().indexToWorld(it.getCoord());
-            vsDouble = std::max(vsDouble, std::fabs(double(*it) - fbmExact->evaluate({w.x(), w.y(), w.z()}, h)));
+            vsDouble = std::max(
+                vsDouble, std::fabs(double(*it) - fbmExact->evaluate({w.x(), w.y(), w.z()}, h)));
         }
         char label[64];
         std::snprintf(label, sizeof(label), "(%g, %g, %g)", origin.x, origin.y, origin.z);
@@ -537,7 +561,8 @@ TEST_F(StressSampler, GridsFarFromTheOriginMatchTheirReferences)
         EXPECT_EQ(cp.voxels, 32u * 32 * 32);
         EXPECT_EQ(cf.voxels, 32u * 32 * 32);
         EXPECT_EQ(cp.nonFinite + cf.nonFinite, 0u);
-        EXPECT_EQ(cp.mismatches + cf.mismatches, 0u) << "voxels equal the point API at the same world position";
+        EXPECT_EQ(cp.mismatches + cf.mismatches, 0u)
+            << "voxels equal the point API at the same world position";
         EXPECT_LE(vsNear, 1e-5);
         EXPECT_LE(vsDouble, 1e-5);
         const openvdb::Vec3d corner = fbmGrid->transform().indexToWorld(openvdb::Vec3d(-0.5));
@@ -546,7 +571,8 @@ TEST_F(StressSampler, GridsFarFromTheOriginMatchTheirReferences)
     }
 }
 
-// ---- determinism ----------------------------------------------------------------------------------
+// ---- determinism
+// ----------------------------------------------------------------------------------
 
 namespace {
 
@@ -568,7 +594,10 @@ std::string makeTempDir(const char* name)
 }
 
 /// The UUID text of a VDB file's header (36 characters at offset 21).
-std::string headerUuid(const std::string& bytes) { return bytes.size() >= 57 ? bytes.substr(21, 36) : ""; }
+std::string headerUuid(const std::string& bytes)
+{
+    return bytes.size() >= 57 ? bytes.substr(21, 36) : "";
+}
 
 }  // namespace
 
@@ -584,14 +613,15 @@ TEST(Determinism, SameCommandWritesTheSameBytesForAnyThreadCount)
         "field --noise worley --res 32 --feature F2-F1",
         "field --noise turbulence --res 32 --voxel-size 0.05",
     };
-    std::printf("%-58s %8s %9s  %s\n", "command (x2 runs each at --threads 1, 2, 0)", "bytes", "identical",
-                "uuid");
+    std::printf("%-58s %8s %9s  %s\n", "command (x2 runs each at --threads 1, 2, 0)", "bytes",
+                "identical", "uuid");
     for (const char* command : commands) {
         std::vector<std::string> files;
         for (int threads : {1, 2, 0}) {
             for (int run = 0; run < 2; ++run) {
-                const auto r = vdbnoise::test::runCli(std::string(command) + " --quiet --threads " +
-                                                      std::to_string(threads) + " -o '" + out + "'");
+                const auto r =
+                    vdbnoise::test::runCli(std::string(command) + " --quiet --threads " +
+                                           std::to_string(threads) + " -o '" + out + "'");
                 ASSERT_EQ(r.exitCode, 0) << command << ": " << r.err;
                 files.push_back(slurp(out));
             }
@@ -599,7 +629,8 @@ TEST(Determinism, SameCommandWritesTheSameBytesForAnyThreadCount)
         size_t identical = 0;
         for (const std::string& f : files) identical += f == files[0];
         const std::string uuid = headerUuid(files[0]);
-        std::printf("%-58s %8zu %6zu/%zu  %s\n", command, files[0].size(), identical, files.size(), uuid.c_str());
+        std::printf("%-58s %8zu %6zu/%zu  %s\n", command, files[0].size(), identical, files.size(),
+                    uuid.c_str());
         EXPECT_EQ(identical, files.size()) << command;
         ASSERT_EQ(uuid.size(), 36u);
         EXPECT_EQ(uuid[14], '8') << "a version-8 (hash-derived) UUID: " << uuid;
@@ -608,7 +639,8 @@ TEST(Determinism, SameCommandWritesTheSameBytesForAnyThreadCount)
     // Different content, different UUID.
     ASSERT_EQ(vdbnoise::test::runCli("cloud --res 48 --quiet -o '" + out + "'").exitCode, 0);
     const std::string a = headerUuid(slurp(out));
-    ASSERT_EQ(vdbnoise::test::runCli("cloud --res 48 --seed 1 --quiet -o '" + out + "'").exitCode, 0);
+    ASSERT_EQ(vdbnoise::test::runCli("cloud --res 48 --seed 1 --quiet -o '" + out + "'").exitCode,
+              0);
     const std::string b = headerUuid(slurp(out));
     EXPECT_NE(a, b);
     // OpenVDB reads the UUID back as the file's unique tag.
@@ -620,7 +652,8 @@ TEST(Determinism, SameCommandWritesTheSameBytesForAnyThreadCount)
     runShell("rm -rf '" + dir + "'");
 }
 
-// ---- load -----------------------------------------------------------------------------------------
+// ---- load
+// -----------------------------------------------------------------------------------------
 
 namespace {
 
@@ -681,7 +714,8 @@ TEST(Load, DenseFieldAndDefaultCloudAt512FitTheMemoryLimit)
         std::vector<std::string> args;
         double minActive;
     } runs[] = {
-        {"field fbm 512^3, dense", {"field", "--noise", "fbm", "--res", "512", "--low", "-4", "--high", "4"},
+        {"field fbm 512^3, dense",
+         {"field", "--noise", "fbm", "--res", "512", "--low", "-4", "--high", "4"},
          512.0 * 512 * 512},
         {"cloud --res 512", {"cloud", "--res", "512"}, 1e6},
     };
@@ -698,8 +732,8 @@ TEST(Load, DenseFieldAndDefaultCloudAt512FitTheMemoryLimit)
         const double reported = statValue(r.out, "peak memory");
         struct stat st {};
         stat((dir + "/out.vdb").c_str(), &st);
-        std::printf("%-24s %12.0f %12.1f %12.1f %12.0f %9.2f %10.1f\n", run.label, active, estimate, r.peakMiB,
-                    limitMiB, r.seconds, double(st.st_size) / (1 << 20));
+        std::printf("%-24s %12.0f %12.1f %12.1f %12.0f %9.2f %10.1f\n", run.label, active, estimate,
+                    r.peakMiB, limitMiB, r.seconds, double(st.st_size) / (1 << 20));
         EXPECT_GE(active, run.minActive);
         EXPECT_GT(reported, 0) << "--stats reports the peak memory: " << r.out;
         EXPECT_NEAR(reported, r.peakMiB, 0.05 * r.peakMiB + 1);
@@ -727,7 +761,8 @@ TEST(Load, RunOverMaxMemoryIsRefusedBeforeItAllocates)
         args.push_back(dir + "/out.vdb");
         const MeasuredRun r = runMeasured(args, dir);
         const double estimateMiB = statValue(r.err, "memory estimate ") * 1024;
-        std::printf("%-28s %6d %14.1f %10.1f  %s", run.label, r.exitCode, estimateMiB, r.peakMiB, r.err.c_str());
+        std::printf("%-28s %6d %14.1f %10.1f  %s", run.label, r.exitCode, estimateMiB, r.peakMiB,
+                    r.err.c_str());
         EXPECT_EQ(r.exitCode, 1);
         EXPECT_EQ(r.err.rfind("vdbnoise: error: memory estimate", 0), 0u) << r.err;
         EXPECT_LT(r.peakMiB, 200.0) << "refused before allocating the grid";

@@ -49,9 +49,10 @@ TEST(Textures, MarbleMatchesPbrtWithTheCorrectedSegmentRule)
         EXPECT_NEAR(marbleParameter<double>(p, dpdx, dpdy, params), t.at(i, "t"), 1e-12);
         beyondV3Bug += std::floor(6 * t.at(i, "t")) > 1;
     }
-    std::printf("marble.csv: max colour error %.3g; %d rows exercise segments past pbrt-v3's "
-                "min(1, ...) bug\n",
-                maxErr, beyondV3Bug);
+    std::printf(
+        "marble.csv: max colour error %.3g; %d rows exercise segments past pbrt-v3's "
+        "min(1, ...) bug\n",
+        maxErr, beyondV3Bug);
     EXPECT_GT(beyondV3Bug, 50);
 }
 
@@ -96,9 +97,9 @@ TEST(Textures, WrinkledIsPbrtTurbulence)
         params.omega = t.at(i, "omega");
         params.maxOctaves = int(t.at(i, "maxOctaves"));
         params.compat = Compat::Pbrt;
-        const double got = wrinkled<double>(vec(t, i, "x", "y", "z"),
-                                            vec(t, i, "dpdx_x", "dpdx_y", "dpdx_z"),
-                                            vec(t, i, "dpdy_x", "dpdy_y", "dpdy_z"), params);
+        const double got =
+            wrinkled<double>(vec(t, i, "x", "y", "z"), vec(t, i, "dpdx_x", "dpdx_y", "dpdx_z"),
+                             vec(t, i, "dpdy_x", "dpdy_y", "dpdy_z"), params);
         EXPECT_NEAR(got, t.at(i, "value_double"), 1e-12) << "row " << i + 1;
     }
 }
@@ -135,7 +136,8 @@ TEST(Textures, PolkaDots3DAreWholeSpheresInTheirCells)
         cellsWithDot += d.hasDot;
         if (d.hasDot) {
             // The centre stays within 0.15 of the cell centre, so the sphere never crosses a face.
-            const glm::dvec3 cell(std::floor(p.x + 0.5), std::floor(p.y + 0.5), std::floor(p.z + 0.5));
+            const glm::dvec3 cell(std::floor(p.x + 0.5), std::floor(p.y + 0.5),
+                                  std::floor(p.z + 0.5));
             for (int a = 0; a < 3; ++a) EXPECT_LE(std::fabs(d.center[a] - cell[a]), kDotMaxShift);
             const glm::dvec3 q = p - d.center;
             EXPECT_EQ(d.inside, q.x * q.x + q.y * q.y + q.z * q.z < kDotRadius * kDotRadius);

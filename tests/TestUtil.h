@@ -2,6 +2,8 @@
 
 // Helpers shared by the tests: reading the reference CSVs and running the CLI.
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,8 +11,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 namespace vdbnoise::test {
@@ -42,7 +42,8 @@ inline CsvTable readCsv(const std::string& path)
         if (line.empty()) continue;
         std::vector<double> row;
         std::stringstream ls(line);
-        for (std::string f; std::getline(ls, f, ',');) row.push_back(std::strtod(f.c_str(), nullptr));
+        for (std::string f; std::getline(ls, f, ',');)
+            row.push_back(std::strtod(f.c_str(), nullptr));
         t.rows.push_back(row);
     }
     return t;
@@ -72,11 +73,14 @@ inline RunResult runShell(const std::string& command, const std::string& input =
     {
         std::ofstream(base + ".in") << input;
     }
-    const std::string cmd = "(" + command + ") <" + base + ".in >" + base + ".out 2>" + base + ".err";
+    const std::string cmd =
+        "(" + command + ") <" + base + ".in >" + base + ".out 2>" + base + ".err";
     const int status = std::system(cmd.c_str());
     RunResult r;
-    if (WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) r.exitCode = 128 + WTERMSIG(status);
+    if (WIFEXITED(status))
+        r.exitCode = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status))
+        r.exitCode = 128 + WTERMSIG(status);
     const auto slurp = [](const std::string& p) {
         std::ifstream f(p);
         std::stringstream s;

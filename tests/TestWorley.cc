@@ -7,14 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 using namespace vdbnoise;
@@ -27,10 +27,10 @@ constexpr WorleyMetric kMetrics[] = {WorleyMetric::Euclidean, WorleyMetric::Manh
 double metricDistance(WorleyMetric metric, const glm::dvec3& v)
 {
     switch (metric) {
-    case WorleyMetric::Manhattan: return std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
-    case WorleyMetric::Chebyshev:
-        return std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z)));
-    case WorleyMetric::Euclidean: break;
+        case WorleyMetric::Manhattan: return std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
+        case WorleyMetric::Chebyshev:
+            return std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z)));
+        case WorleyMetric::Euclidean: break;
     }
     return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
 }
@@ -121,8 +121,8 @@ void checkAgainstBruteForce(double density, int points, uint64_t rngSeed)
 
             // The per-feature entry point, each k searched on its own.
             WorleyParams params{density, metric, WorleyFeature::F1, seed};
-            for (WorleyFeature feature : {WorleyFeature::F1, WorleyFeature::F2,
-                                          WorleyFeature::F3, WorleyFeature::F2MinusF1}) {
+            for (WorleyFeature feature : {WorleyFeature::F1, WorleyFeature::F2, WorleyFeature::F3,
+                                          WorleyFeature::F2MinusF1}) {
                 params.feature = feature;
                 const double expected = feature == WorleyFeature::F2MinusF1
                                             ? truth.sorted[1] - truth.sorted[0]
@@ -133,17 +133,33 @@ void checkAgainstBruteForce(double density, int points, uint64_t rngSeed)
             EXPECT_LE(r.distance[1], r.distance[2]);
             EXPECT_LE(r.distance[2], r.distance[3]);
         }
-        testing::Test::RecordProperty("brute_force_radius_" + std::string(worleyMetricName(metric)), radiusMax);
+        testing::Test::RecordProperty("brute_force_radius_" + std::string(worleyMetricName(metric)),
+                                      radiusMax);
     }
 }
 
 }  // namespace
 
-TEST(TestWorley, MatchesBruteForceAtDensity005) { checkAgainstBruteForce(0.05, 2000, 11); }
-TEST(TestWorley, MatchesBruteForceAtDensity03) { checkAgainstBruteForce(0.3, 2000, 12); }
-TEST(TestWorley, MatchesBruteForceAtDensity1) { checkAgainstBruteForce(1.0, 2000, 13); }
-TEST(TestWorley, MatchesBruteForceAtDensity4) { checkAgainstBruteForce(4.0, 2000, 14); }
-TEST(TestWorley, MatchesBruteForceAtDensity8) { checkAgainstBruteForce(8.0, 2000, 15); }
+TEST(TestWorley, MatchesBruteForceAtDensity005)
+{
+    checkAgainstBruteForce(0.05, 2000, 11);
+}
+TEST(TestWorley, MatchesBruteForceAtDensity03)
+{
+    checkAgainstBruteForce(0.3, 2000, 12);
+}
+TEST(TestWorley, MatchesBruteForceAtDensity1)
+{
+    checkAgainstBruteForce(1.0, 2000, 13);
+}
+TEST(TestWorley, MatchesBruteForceAtDensity4)
+{
+    checkAgainstBruteForce(4.0, 2000, 14);
+}
+TEST(TestWorley, MatchesBruteForceAtDensity8)
+{
+    checkAgainstBruteForce(8.0, 2000, 15);
+}
 TEST(TestWorley, MatchesBruteForceAtDensityLimits)
 {
     checkAgainstBruteForce(kWorleyMinDensity, 200, 16);
@@ -285,10 +301,10 @@ TEST(TestWorley, FeaturePointsAreCubePlusOffset)
         const std::vector<glm::dvec3> points = worleyFeaturePoints(cube, 4.0, 2);
         ASSERT_EQ(points.size(), offsets.size());
         for (size_t n = 0; n < points.size(); ++n) {
-            EXPECT_EQ(points[n], glm::dvec3(double(cube.x), double(cube.y), double(cube.z)) +
-                                     offsets[n]);
-            EXPECT_EQ(glm::floor(points[n]), glm::dvec3(double(cube.x), double(cube.y),
-                                                        double(cube.z)));
+            EXPECT_EQ(points[n],
+                      glm::dvec3(double(cube.x), double(cube.y), double(cube.z)) + offsets[n]);
+            EXPECT_EQ(glm::floor(points[n]),
+                      glm::dvec3(double(cube.x), double(cube.y), double(cube.z)));
         }
     }
 }
@@ -383,8 +399,8 @@ TEST(TestWorley, GoldenValues)
         {0x1.ac8c4c02978d4p-2, 0x1.9884d85b00209p-1, 0x1.d197a46b05e8fp-1, 0x1.d3076e4b2e653p-1},
     };
     for (int m = 0; m < 3; ++m) {
-        const WorleyResult r = worleyNearest(glm::dvec3(0.3, 0.4, 0.5), 4,
-                                             {1.0, kMetrics[m], WorleyFeature::F1, 0});
+        const WorleyResult r =
+            worleyNearest(glm::dvec3(0.3, 0.4, 0.5), 4, {1.0, kMetrics[m], WorleyFeature::F1, 0});
         for (int k = 0; k < 4; ++k) EXPECT_EQ(r.distance[k], expectedF[m][k]) << m << " " << k;
         EXPECT_EQ(r.nearestCube, glm::i64vec3(-1, 0, 0));
     }
@@ -496,8 +512,8 @@ TEST(TestWorley, LowDensityHighOrderTerminates)
 TEST(TestWorley, Validation)
 {
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (double density : {0.0, -1.0, nan, 64.0001, 100.0, 0.0099,
-                           std::numeric_limits<double>::infinity()}) {
+    for (double density :
+         {0.0, -1.0, nan, 64.0001, 100.0, 0.0099, std::numeric_limits<double>::infinity()}) {
         WorleyParams params;
         params.density = density;
         try {
@@ -528,9 +544,9 @@ TEST(TestWorley, Validation)
     EXPECT_THROW(worleyNearest(glm::i64vec3(0), glm::dvec3(0.5, 1.5, 0.5), 1,
                                WorleyMetric::Euclidean, process),
                  ValueError);
-    EXPECT_THROW(worleyNearest(glm::i64vec3(0), glm::dvec3(nan), 1, WorleyMetric::Euclidean,
-                               process),
-                 ValueError);
+    EXPECT_THROW(
+        worleyNearest(glm::i64vec3(0), glm::dvec3(nan), 1, WorleyMetric::Euclidean, process),
+        ValueError);
     WorleyResult one;
     one.count = 1;
     EXPECT_THROW(worleyFeatureValue(one, WorleyFeature::F2), ValueError);
@@ -558,8 +574,7 @@ TEST(TestWorley, Names)
         parseWorleyMetric("euclid");
         ADD_FAILURE();
     } catch (const ValueError& e) {
-        EXPECT_NE(std::string(e.what()).find("euclidean, manhattan, chebyshev"),
-                  std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("euclidean, manhattan, chebyshev"), std::string::npos);
     }
 }
 

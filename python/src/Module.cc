@@ -54,8 +54,7 @@ PYBIND11_MODULE(_vdbnoise, m)
     m.attr("__version__") = vdbnoise::kVersionString;
     m.def("sample", &sample, arg("points"), arg("noise"), arg("octaves"), arg("omega"),
           arg("octave_bias"), arg("seed"), arg("compat"), arg("scale"), arg("variation"),
-          arg("feature"), arg("metric"), arg("density"), arg("precision"), arg("dpdx"),
-          arg("dpdy"),
+          arg("feature"), arg("metric"), arg("density"), arg("precision"), arg("dpdx"), arg("dpdy"),
           "Evaluates a noise of vdbnoise::NoiseType at points of shape (..., 3); values of "
           "shape (...) or (..., channels).");
     m.def("curl", &curl, arg("points"), arg("octaves"), arg("omega"), arg("seed"), arg("compat"),
@@ -63,8 +62,7 @@ PYBIND11_MODULE(_vdbnoise, m)
     m.def("gradient", &gradient, arg("points"), arg("octaves"), arg("omega"), arg("seed"),
           arg("compat"), arg("precision"),
           "FBm value (...) and analytic gradient (..., 3) at points (..., 3).");
-    m.def("run_scene_json", &runSceneJson, arg("json"), arg("output"),
-          arg("progress") = py::none(),
+    m.def("run_scene_json", &runSceneJson, arg("json"), arg("output"), arg("progress") = py::none(),
           "Writes the volume a scene (JSON text) describes; returns the path written. "
           "progress(percent), if given, is called while it runs; a false result cancels.");
 }

@@ -208,8 +208,7 @@ py::tuple gradient(const py::handle& pointsObject, double octaves, double omega,
     std::vector<ValueGradient<double>> results(points.count);
     {
         py::gil_scoped_release release;
-        fbmGradientBatch(points.data(), points.count, octaves, params, precision,
-                         results.data());
+        fbmGradientBatch(points.data(), points.count, octaves, params, precision, results.data());
     }
     py::array_t<double> value = makeOutput(points.lead, 1);
     py::array_t<double> grad = makeOutput(points.lead, 3);

@@ -29,9 +29,10 @@ void evaluateRow(const std::vector<double>& row, unsigned selector)
     const auto at = [&](size_t i) { return i < row.size() ? row[i] : 0.0; };
     const glm::dvec3 p(at(0), at(1), at(2));
     const glm::dvec3 dpdx(at(3), at(4), at(5)), dpdy(at(6), at(7), at(8));
-    static const NoiseType kTypes[] = {NoiseType::Perlin, NoiseType::FBm, NoiseType::Turbulence,
-                                       NoiseType::Windy, NoiseType::Wrinkled, NoiseType::Dots,
-                                       NoiseType::Dots3D, NoiseType::Marble, NoiseType::Worley};
+    static const NoiseType kTypes[] = {
+        NoiseType::Perlin, NoiseType::FBm,      NoiseType::Turbulence,
+        NoiseType::Windy,  NoiseType::Wrinkled, NoiseType::Dots,
+        NoiseType::Dots3D, NoiseType::Marble,   NoiseType::Worley};
     NoiseSpec spec;
     spec.type = kTypes[selector % 9];
     spec.fractal.compat = (selector >> 4) & 1 ? Compat::Pbrt : Compat::Default;
@@ -43,8 +44,8 @@ void evaluateRow(const std::vector<double>& row, unsigned selector)
     evaluate(spec, p, dpdx, dpdy, precision, out);
     for (size_t c = 0; c < channelNames(spec.type).size(); ++c) {
         if (!std::isfinite(out[c])) {
-            std::fprintf(stderr, "FuzzSampleCsv: %s gave %g at (%g, %g, %g)\n", noiseTypeName(spec.type), out[c],
-                         p.x, p.y, p.z);
+            std::fprintf(stderr, "FuzzSampleCsv: %s gave %g at (%g, %g, %g)\n",
+                         noiseTypeName(spec.type), out[c], p.x, p.y, p.z);
             std::abort();
         }
     }
@@ -61,7 +62,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         unsigned selector = size > 0 ? data[0] : 0;
         for (int n = 0; csv.next(row); ++n) {
             if (row.size() != csv.header().size()) {
-                std::fprintf(stderr, "FuzzSampleCsv: %zu values for %zu columns\n", row.size(), csv.header().size());
+                std::fprintf(stderr, "FuzzSampleCsv: %zu values for %zu columns\n", row.size(),
+                             csv.header().size());
                 std::abort();
             }
             if (n < kMaxEvaluatedRows) evaluateRow(row, selector++ * 2654435761u);

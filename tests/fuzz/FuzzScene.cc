@@ -26,11 +26,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     try {
         again = vdbnoise::sceneToJson(vdbnoise::parseScene(json));
     } catch (const vdbnoise::ValueError& e) {
-        std::fprintf(stderr, "FuzzScene: sceneToJson output does not parse: %s\n%s\n", e.what(), json.c_str());
+        std::fprintf(stderr, "FuzzScene: sceneToJson output does not parse: %s\n%s\n", e.what(),
+                     json.c_str());
         std::abort();
     }
     if (again != json) {
-        std::fprintf(stderr, "FuzzScene: round trip changed the scene:\n%s\n%s\n", json.c_str(), again.c_str());
+        std::fprintf(stderr, "FuzzScene: round trip changed the scene:\n%s\n%s\n", json.c_str(),
+                     again.c_str());
         std::abort();
     }
     return 0;

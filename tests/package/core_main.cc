@@ -10,8 +10,8 @@ int main()
     const double n = vdbnoise::perlin(3.14, 42, 7);
     vdbnoise::FractalParams fractal;
     fractal.maxOctaves = 6;
-    const double f = vdbnoise::fbm(glm::dvec3(0.3, 0.7, 1.1), glm::dvec3(0.01, 0, 0),
-                                   glm::dvec3(0.0), fractal);
+    const double f =
+        vdbnoise::fbm(glm::dvec3(0.3, 0.7, 1.1), glm::dvec3(0.01, 0, 0), glm::dvec3(0.0), fractal);
     vdbnoise::NoiseSpec spec;
     spec.type = vdbnoise::NoiseType::FBm;
     const vdbnoise::FieldPtr field = vdbnoise::noiseField(spec, 4.0);

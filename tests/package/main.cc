@@ -1,8 +1,8 @@
 // Consumer of the installed vdbnoise package: Perlin noise into a tiny fog volume, written with
 // writeVdb and read back with readVdb. Prints one line that the package test checks.
 
-#include <vdbnoise/vdb/Io.h>
 #include <vdbnoise/noise/Perlin.h>
+#include <vdbnoise/vdb/Io.h>
 #include <vdbnoise/vdb/VdbFile.h>
 #include <vdbnoise/version.h>
 
@@ -11,7 +11,8 @@
 #include <exception>
 #include <string>
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv)
+{
     if (argc != 2) {
         std::fprintf(stderr, "usage: consumer OUT.vdb\n");
         return 2;

@@ -37,7 +37,8 @@ inline BrickCase sparseCase()
 {
     BrickCase c{"sparse sphere-masked fbm", nullptr, {}};
     c.settings.voxelSize = 1.0 / 256;
-    c.settings.domain = openvdb::CoordBBox(openvdb::Coord(-70, -40, -20), openvdb::Coord(440, 330, 250));
+    c.settings.domain =
+        openvdb::CoordBBox(openvdb::Coord(-70, -40, -20), openvdb::Coord(440, 330, 250));
     c.field = mulField(sphereField(glm::dvec3(0.9, 0.6, 0.45), 0.3, 0.1),
                        affineField(fbm(6.0), 0.5, 0.5));
     return c;
@@ -48,7 +49,8 @@ inline BrickCase denseCase()
 {
     BrickCase c{"dense fbm", nullptr, {}};
     c.settings.voxelSize = 1.0 / 128;
-    c.settings.domain = openvdb::CoordBBox(openvdb::Coord(-60, -20, -3), openvdb::Coord(400, 450, 12));
+    c.settings.domain =
+        openvdb::CoordBBox(openvdb::Coord(-60, -20, -3), openvdb::Coord(400, 450, 12));
     c.field = affineField(fbm(3.0), 0.2, 0.5);
     return c;
 }
@@ -68,7 +70,8 @@ inline BrickCase constantCase()
 {
     BrickCase c{"constant", nullptr, {}};
     c.settings.voxelSize = 1.0 / 4096;
-    c.settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(4096 + 127, 4095, 4095));
+    c.settings.domain =
+        openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(4096 + 127, 4095, 4095));
     c.field = constantField(0.5);
     return c;
 }

@@ -53,7 +53,8 @@ int check(const std::string& dir, int n)
                 " active voxels; one process: digest %016" PRIx64 ", %" PRIu64 "\n",
                 n, a, uint64_t(merged->activeVoxelCount()), b, uint64_t(whole->activeVoxelCount()));
     if (a != b || merged->activeVoxelCount() != whole->activeVoxelCount()) {
-        std::fprintf(stderr, "slurm_brick_job: the merged grid differs from the single-process grid\n");
+        std::fprintf(stderr,
+                     "slurm_brick_job: the merged grid differs from the single-process grid\n");
         return 1;
     }
     return 0;

@@ -23,7 +23,11 @@ struct Fnv1a {
         const auto* p = static_cast<const unsigned char*>(data);
         for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
     }
-    template <typename T> void add(const T& v) { add(&v, sizeof(T)); }
+    template <typename T>
+    void add(const T& v)
+    {
+        add(&v, sizeof(T));
+    }
 };
 
 template <typename GridT>
@@ -37,7 +41,8 @@ uint64_t digest(const GridT& grid)
         const openvdb::Coord o = leaf->origin();
         f.add(o.x()), f.add(o.y()), f.add(o.z());
         const auto& mask = leaf->getValueMask();
-        for (openvdb::Index w = 0; w < mask.WORD_COUNT; ++w) f.add(mask.template getWord<openvdb::Index64>(w));
+        for (openvdb::Index w = 0; w < mask.WORD_COUNT; ++w)
+            f.add(mask.template getWord<openvdb::Index64>(w));
         for (openvdb::Index n = 0; n < leaf->SIZE; ++n) {
             const ValueT v = leaf->getValue(n);
             f.add(&v, sizeof(ValueT));

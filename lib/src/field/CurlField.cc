@@ -2,9 +2,9 @@
 // "Curl-Noise for Procedural Fluid Flow", SIGGRAPH 2007, section 2), over Curl.h's pointwise
 // curlNoise, with the octave count set by the voxel footprint like every other fractal field.
 
-#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Curl.h"
 
 #include <cmath>
 #include <sstream>
@@ -20,7 +20,8 @@ public:
         : mFractal(fractal),
           mFrequency(frequency),
           mScale(amplitude * frequency),
-          mPrecision(precision) {
+          mPrecision(precision)
+    {
         NoiseSpec spec;
         spec.type = NoiseType::FBm;
         spec.fractal = fractal;
@@ -37,11 +38,13 @@ public:
         }
     }
 
-    glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override {
+    glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
         return velocity(p, octaves(voxelSize));
     }
 
-    void evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const override {
+    void evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const override
+    {
         // One octave count per grid, the same n evaluate() derives per point.
         const double n = octaves(leaf.voxelSize);
         for (int i = 0; i < kLeafVoxels; ++i) out[i] = velocity(leaf.point(i), n);
@@ -49,12 +52,14 @@ public:
 
 private:
     /// Octaves for the voxel footprint voxelSize·frequency, by the same rule as noiseField.
-    double octaves(double voxelSize) const {
+    double octaves(double voxelSize) const
+    {
         return octaveCount(glm::dvec3(voxelSize * mFrequency, 0.0, 0.0), glm::dvec3(0.0), mFractal);
     }
 
     /// Chain rule from noise space q = frequency·p to world space: ∇ₚ = frequency·∇_q.
-    glm::dvec3 velocity(const glm::dvec3& p, double n) const {
+    glm::dvec3 velocity(const glm::dvec3& p, double n) const
+    {
         const glm::dvec3 q = p * mFrequency;
         const glm::dvec3 c = mPrecision == Precision::Double
                                  ? curlNoise<double>(q, n, mFractal)
@@ -71,7 +76,8 @@ private:
 }  // namespace
 
 VectorFieldPtr curlVelocityField(const FractalParams& fractal, double frequency, double amplitude,
-                                 Precision precision) {
+                                 Precision precision)
+{
     return std::make_shared<CurlVelocityField>(fractal, frequency, amplitude, precision);
 }
 

@@ -58,13 +58,14 @@ public:
             out[n] = leafCoordinate(leaf, mAxis, t);
         }
     }
-    Interval bound(const Box& box, double) const override { return {box.min[mAxis], box.max[mAxis]}; }
+    Interval bound(const Box& box, double) const override
+    {
+        return {box.min[mAxis], box.max[mAxis]};
+    }
 
 private:
     int mAxis;
 };
-
-
 
 // ---------------------------------------------------------------------------------------------
 // Arithmetic nodes
@@ -114,7 +115,7 @@ public:
             evaluateLeaf(leaf, out);  // every value is above threshold
             return;
         }
-        const double guess = mOp == Op::Add ? threshold - c
+        const double guess = mOp == Op::Add   ? threshold - c
                              : mOp == Op::Sub ? threshold + c
                              : mOp == Op::Mul ? threshold / c
                                               : threshold;
@@ -132,11 +133,11 @@ public:
     {
         const Interval a = mA->bound(box, h), b = mB->bound(box, h);
         switch (mOp) {
-        case Op::Add: return a + b;
-        case Op::Sub: return a - b;
-        case Op::Mul: return a * b;
-        case Op::Min: return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)};
-        case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
+            case Op::Add: return a + b;
+            case Op::Sub: return a - b;
+            case Op::Mul: return a * b;
+            case Op::Min: return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)};
+            case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
         }
         return unbounded();
     }
@@ -150,11 +151,11 @@ private:
     double apply(double a, double b) const
     {
         switch (mOp) {
-        case Op::Add: return a + b;
-        case Op::Sub: return a - b;
-        case Op::Mul: return a * b;
-        case Op::Min: return std::min(a, b);
-        case Op::Max: return std::max(a, b);
+            case Op::Add: return a + b;
+            case Op::Sub: return a - b;
+            case Op::Mul: return a * b;
+            case Op::Min: return std::min(a, b);
+            case Op::Max: return std::max(a, b);
         }
         return 0.0;
     }
@@ -223,7 +224,8 @@ public:
         const Interval range = in[2] - in[1];
         Interval r = in[3] + (in[0] - in[1]) * (in[4] - in[3]) / range;
         // A zero range returns c; include it when the range can vanish.
-        if (range.lo <= 0.0 && range.hi >= 0.0) r = {std::min(r.lo, in[3].lo), std::max(r.hi, in[3].hi)};
+        if (range.lo <= 0.0 && range.hi >= 0.0)
+            r = {std::min(r.lo, in[3].lo), std::max(r.hi, in[3].hi)};
         return r;
     }
 
@@ -299,7 +301,10 @@ public:
         if (!mV) throw ValueError("clamp has a missing input");
         if (!(lo <= hi)) throw ValueError("clamp needs lo <= hi");
     }
-    double evaluate(const glm::dvec3& p, double h) const override { return apply(mV->evaluate(p, h)); }
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        return apply(mV->evaluate(p, h));
+    }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
         mV->evaluateLeaf(leaf, out);
@@ -377,7 +382,6 @@ private:
     uint64_t mId = nextId();
 };
 
-
 }  // namespace
 
 void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
@@ -395,16 +399,36 @@ void VectorField::evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const
     for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
 }
 
-FieldPtr constantField(double value) { return std::make_shared<ConstantField>(value); }
+FieldPtr constantField(double value)
+{
+    return std::make_shared<ConstantField>(value);
+}
 
-FieldPtr coordinateField(int axis) { return std::make_shared<CoordinateField>(axis); }
+FieldPtr coordinateField(int axis)
+{
+    return std::make_shared<CoordinateField>(axis);
+}
 
-
-FieldPtr addField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Add, a, b); }
-FieldPtr subField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Sub, a, b); }
-FieldPtr mulField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Mul, a, b); }
-FieldPtr minField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Min, a, b); }
-FieldPtr maxField(FieldPtr a, FieldPtr b) { return std::make_shared<BinaryField>(Op::Max, a, b); }
+FieldPtr addField(FieldPtr a, FieldPtr b)
+{
+    return std::make_shared<BinaryField>(Op::Add, a, b);
+}
+FieldPtr subField(FieldPtr a, FieldPtr b)
+{
+    return std::make_shared<BinaryField>(Op::Sub, a, b);
+}
+FieldPtr mulField(FieldPtr a, FieldPtr b)
+{
+    return std::make_shared<BinaryField>(Op::Mul, a, b);
+}
+FieldPtr minField(FieldPtr a, FieldPtr b)
+{
+    return std::make_shared<BinaryField>(Op::Min, a, b);
+}
+FieldPtr maxField(FieldPtr a, FieldPtr b)
+{
+    return std::make_shared<BinaryField>(Op::Max, a, b);
+}
 
 FieldPtr unionField(const std::vector<FieldPtr>& fields)
 {
@@ -419,14 +443,20 @@ FieldPtr remapField(FieldPtr v, FieldPtr a, FieldPtr b, FieldPtr c, FieldPtr d)
     return std::make_shared<RemapField>(v, a, b, c, d);
 }
 
-FieldPtr erodeField(FieldPtr v, FieldPtr a) { return std::make_shared<ErodeField>(v, a); }
+FieldPtr erodeField(FieldPtr v, FieldPtr a)
+{
+    return std::make_shared<ErodeField>(v, a);
+}
 
 FieldPtr clampField(FieldPtr v, double lo, double hi)
 {
     return std::make_shared<ClampField>(v, lo, hi);
 }
 
-FieldPtr cachedField(FieldPtr field) { return std::make_shared<CachedField>(std::move(field)); }
+FieldPtr cachedField(FieldPtr field)
+{
+    return std::make_shared<CachedField>(std::move(field));
+}
 
 FieldPtr affineField(FieldPtr v, double scale, double shift)
 {

@@ -14,9 +14,15 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 // ---------------------------------------------------------------------------------------------
 // Interval arithmetic (conservative; 0·∞ counts as 0, an unknown result is (−∞, ∞)).
 
-inline Interval unbounded() { return {-kInf, kInf}; }
+inline Interval unbounded()
+{
+    return {-kInf, kInf};
+}
 
-inline double mulBound(double a, double b) { return (a == 0.0 || b == 0.0) ? 0.0 : a * b; }
+inline double mulBound(double a, double b)
+{
+    return (a == 0.0 || b == 0.0) ? 0.0 : a * b;
+}
 
 inline Interval sanitize(Interval r)
 {
@@ -24,8 +30,14 @@ inline Interval sanitize(Interval r)
     return r;
 }
 
-inline Interval operator+(Interval a, Interval b) { return sanitize({a.lo + b.lo, a.hi + b.hi}); }
-inline Interval operator-(Interval a, Interval b) { return sanitize({a.lo - b.hi, a.hi - b.lo}); }
+inline Interval operator+(Interval a, Interval b)
+{
+    return sanitize({a.lo + b.lo, a.hi + b.hi});
+}
+inline Interval operator-(Interval a, Interval b)
+{
+    return sanitize({a.lo - b.hi, a.hi - b.lo});
+}
 
 inline Interval operator*(Interval a, Interval b)
 {
@@ -50,7 +62,7 @@ inline double ramp(double e0, double e1, double x)
 
 /// Nearest and farthest |p − c| per axis over a box, for functions that grow with each |Δ|.
 inline void axisDistanceRange(const Box& box, const glm::dvec3& c, const glm::dvec3& scale,
-                       glm::dvec3& nearest, glm::dvec3& farthest)
+                              glm::dvec3& nearest, glm::dvec3& farthest)
 {
     for (int a = 0; a < 3; ++a) {
         const double lo = box.min[a] - c[a], hi = box.max[a] - c[a];
@@ -80,6 +92,5 @@ inline double inverseThreshold(F&& y, double guess, double threshold)
     }
     return std::numeric_limits<double>::quiet_NaN();
 }
-
 
 }  // namespace vdbnoise::fieldmath

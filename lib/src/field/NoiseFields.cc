@@ -1,4 +1,5 @@
-// Noise nodes: pbrt noises and textures, Worley and Worley FBm (lib/include/vdbnoise/field/Field.h).
+// Noise nodes: pbrt noises and textures, Worley and Worley FBm
+// (lib/include/vdbnoise/field/Field.h).
 
 #include "vdbnoise/field/Field.h"
 
@@ -23,7 +24,8 @@ void validateNoiseField(const NoiseSpec& spec, double frequency)
 {
     validate(spec);
     if (!(std::isfinite(frequency) && frequency > 0)) {
-        throw ValueError("noise frequency must be finite and > 0, got " + std::to_string(frequency));
+        throw ValueError("noise frequency must be finite and > 0, got " +
+                         std::to_string(frequency));
     }
 }
 
@@ -31,7 +33,8 @@ void validateNoiseField(const NoiseSpec& spec, double frequency)
 /// octave bias resolved for grids.
 class NoiseField final : public Field {
 public:
-    NoiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset, Precision precision)
+    NoiseField(const NoiseSpec& spec, double frequency, const glm::dvec3& offset,
+               Precision precision)
         : mSpec(spec), mFrequency(frequency), mOffset(offset), mPrecision(precision)
     {
         validateNoiseField(spec, frequency);
@@ -56,7 +59,8 @@ public:
             double q[3][kLeafDim];
             for (int a = 0; a < 3; ++a)
                 for (int t = 0; t < kLeafDim; ++t)
-                    q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+                    q[a][t] =
+                        (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
             detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out);
             return;
         }
@@ -97,25 +101,25 @@ public:
         const FractalParams& f = mSpec.fractal;
         const double n = octaveCount(footprint(voxelSize), glm::dvec3(0.0), f);
         switch (mSpec.type) {
-        case NoiseType::Perlin: return {-kPerlinBound, kPerlinBound};
-        case NoiseType::FBm: {
-            const double b = kPerlinBound * fractalWeightSum(n, f.omega);
-            return {-b, b};
-        }
-        case NoiseType::Turbulence:
-        case NoiseType::Wrinkled:
-            // Every octave, resolved or clamped to its mean, adds at most 1.04·ωⁱ (pbrt's
-            // variant one octave more).
-            return {0.0, kPerlinBound * fractalWeightSum(f.maxOctaves + 1.0, f.omega)};
-        case NoiseType::Windy: {
-            const double b = kPerlinBound * kPerlinBound * fractalWeightSum(3, 0.5) *
-                             fractalWeightSum(6, 0.5);
-            return {-b, b};
-        }
-        case NoiseType::Dots:
-        case NoiseType::Dots3D:
-        case NoiseType::Marble: return {0.0, 1.0};
-        case NoiseType::Worley: return {0.0, kInf};
+            case NoiseType::Perlin: return {-kPerlinBound, kPerlinBound};
+            case NoiseType::FBm: {
+                const double b = kPerlinBound * fractalWeightSum(n, f.omega);
+                return {-b, b};
+            }
+            case NoiseType::Turbulence:
+            case NoiseType::Wrinkled:
+                // Every octave, resolved or clamped to its mean, adds at most 1.04·ωⁱ (pbrt's
+                // variant one octave more).
+                return {0.0, kPerlinBound * fractalWeightSum(f.maxOctaves + 1.0, f.omega)};
+            case NoiseType::Windy: {
+                const double b = kPerlinBound * kPerlinBound * fractalWeightSum(3, 0.5) *
+                                 fractalWeightSum(6, 0.5);
+                return {-b, b};
+            }
+            case NoiseType::Dots:
+            case NoiseType::Dots3D:
+            case NoiseType::Marble: return {0.0, 1.0};
+            case NoiseType::Worley: return {0.0, kInf};
         }
         return unbounded();
     }
@@ -176,9 +180,9 @@ private:
     double evaluateAt(const glm::dvec3& q, double n, const glm::ivec3& lattice) const
     {
         switch (mSpec.type) {
-        case NoiseType::Perlin: return perlin<Real>(q, lattice);
-        case NoiseType::FBm: return fbmOctaves<Real>(q, n, mSpec.fractal);
-        default: return turbulenceOctaves<Real>(q, n, mSpec.fractal);
+            case NoiseType::Perlin: return perlin<Real>(q, lattice);
+            case NoiseType::FBm: return fbmOctaves<Real>(q, n, mSpec.fractal);
+            default: return turbulenceOctaves<Real>(q, n, mSpec.fractal);
         }
     }
 
@@ -192,10 +196,11 @@ private:
 class WorleyField final : public Field {
 public:
     WorleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
-        : mParams(params), mFrequency(frequency), mOffset(offset),
+        : mParams(params),
+          mFrequency(frequency),
+          mOffset(offset),
           mProcess((validate(params), params.density), params.seed)
-    {
-    }
+    {}
     double evaluate(const glm::dvec3& p, double) const override
     {
         return worley(p * mFrequency + mOffset, mParams);
@@ -211,9 +216,8 @@ public:
         double dist[kWorleyMaxOrder * kLeafVoxels];
         detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist);
         for (int n = 0; n < kLeafVoxels; ++n) {
-            out[n] = mParams.feature == WorleyFeature::F2MinusF1
-                         ? dist[kLeafVoxels + n] - dist[n]
-                         : dist[(k - 1) * kLeafVoxels + n];
+            out[n] = mParams.feature == WorleyFeature::F2MinusF1 ? dist[kLeafVoxels + n] - dist[n]
+                                                                 : dist[(k - 1) * kLeafVoxels + n];
         }
     }
     Interval bound(const Box&, double) const override { return {0.0, kInf}; }
@@ -329,13 +333,11 @@ private:
     double mMean = 0.5;
 };
 
-
 class MarbleColorField final : public VectorField {
 public:
     MarbleColorField(const MarbleParams& params, double frequency, Precision precision)
         : mParams(params), mFrequency(frequency), mPrecision(precision)
-    {
-    }
+    {}
     glm::dvec3 evaluate(const glm::dvec3& p, double voxelSize) const override
     {
         const glm::dvec3 q = p * mFrequency, fp(voxelSize * mFrequency, 0.0, 0.0);

@@ -45,8 +45,10 @@ protected:
     {
         double d[3][kLeafDim];
         for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t) d[a][t] = std::fabs(leafCoordinate(leaf, a, t) - mCenter[a]) / mScale[a];
-        for (int n = 0; n < kLeafVoxels; ++n) out[n] = profileOf(glm::dvec3(d[0][n >> 6], d[1][(n >> 3) & 7], d[2][n & 7]));
+            for (int t = 0; t < kLeafDim; ++t)
+                d[a][t] = std::fabs(leafCoordinate(leaf, a, t) - mCenter[a]) / mScale[a];
+        for (int n = 0; n < kLeafVoxels; ++n)
+            out[n] = profileOf(glm::dvec3(d[0][n >> 6], d[1][(n >> 3) & 7], d[2][n & 7]));
     }
 
     glm::dvec3 mCenter, mScale;
@@ -56,8 +58,7 @@ class SphereField final : public RadialShape {
 public:
     SphereField(const glm::dvec3& c, double r, double edge)
         : RadialShape(c, glm::dvec3(1.0)), mRadius(r), mEdge(edge)
-    {
-    }
+    {}
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
@@ -78,8 +79,7 @@ class EllipsoidField final : public RadialShape {
 public:
     EllipsoidField(const glm::dvec3& c, const glm::dvec3& radii, double edge)
         : RadialShape(c, radii), mEdge(edge)
-    {
-    }
+    {}
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
@@ -100,8 +100,7 @@ class BoxField final : public RadialShape {
 public:
     BoxField(const glm::dvec3& lo, const glm::dvec3& hi, double edge)
         : RadialShape(0.5 * (lo + hi), glm::dvec3(1.0)), mHalf(0.5 * (hi - lo)), mEdge(edge)
-    {
-    }
+    {}
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
@@ -183,8 +182,8 @@ public:
         // Unimodal in h: rises on [0, rise], 1 on [rise, fall], falls on [fall, 1].
         const double h0 = height(box.min.z), h1 = height(box.max.z);
         const double top = (h0 <= mFall && h1 >= mRise) ? 1.0
-                           : h1 < mRise                  ? profile(h1)
-                                                         : profile(h0);
+                           : h1 < mRise                 ? profile(h1)
+                                                        : profile(h0);
         return {std::min(profile(h0), profile(h1)), top};
     }
 

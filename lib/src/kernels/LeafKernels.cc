@@ -39,24 +39,24 @@ bool cpuHas(KernelIsa isa)
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_cpu_init();
     switch (isa) {
-    case KernelIsa::Scalar:
-    case KernelIsa::Sse2: return true;
-    case KernelIsa::Avx2:
+        case KernelIsa::Scalar:
+        case KernelIsa::Sse2: return true;
+        case KernelIsa::Avx2:
 #if VDBNOISE_HAVE_AVX2_KERNELS
-        // The variant is built with -mavx2 -mpopcnt -mbmi -mbmi2 (lib/CMakeLists.txt).
-        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
-               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
+            // The variant is built with -mavx2 -mpopcnt -mbmi -mbmi2 (lib/CMakeLists.txt).
+            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+                   __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
 #else
-        return false;
+            return false;
 #endif
-    case KernelIsa::Avx512:
+        case KernelIsa::Avx512:
 #if VDBNOISE_HAVE_AVX512_KERNELS
-        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-               __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
-               __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
-               __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
+            return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                   __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+                   __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+                   __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
 #else
-        return false;
+            return false;
 #endif
     }
     return false;
@@ -78,8 +78,7 @@ KernelIsa initialIsa()
     const KernelIsa widest = widestSupported();
     const char* env = std::getenv("VDBNOISE_SIMD");
     if (!env) return widest;
-    for (KernelIsa isa :
-         {KernelIsa::Scalar, KernelIsa::Sse2, KernelIsa::Avx2, KernelIsa::Avx512}) {
+    for (KernelIsa isa : {KernelIsa::Scalar, KernelIsa::Sse2, KernelIsa::Avx2, KernelIsa::Avx512}) {
         if (std::strcmp(env, kernelIsaName(isa)) == 0) return cpuHas(isa) ? isa : widest;
     }
     return widest;
@@ -96,17 +95,23 @@ std::atomic<int>& isaSlot()
 const char* kernelIsaName(KernelIsa isa)
 {
     switch (isa) {
-    case KernelIsa::Scalar: return "scalar";
-    case KernelIsa::Sse2: return "sse2";
-    case KernelIsa::Avx2: return "avx2";
-    case KernelIsa::Avx512: return "avx512";
+        case KernelIsa::Scalar: return "scalar";
+        case KernelIsa::Sse2: return "sse2";
+        case KernelIsa::Avx2: return "avx2";
+        case KernelIsa::Avx512: return "avx512";
     }
     return "unknown";
 }
 
-bool kernelIsaSupported(KernelIsa isa) { return cpuHas(isa); }
+bool kernelIsaSupported(KernelIsa isa)
+{
+    return cpuHas(isa);
+}
 
-KernelIsa activeKernelIsa() { return KernelIsa(isaSlot().load(std::memory_order_relaxed)); }
+KernelIsa activeKernelIsa()
+{
+    return KernelIsa(isaSlot().load(std::memory_order_relaxed));
+}
 
 void setKernelIsa(KernelIsa isa)
 {
@@ -116,20 +121,23 @@ void setKernelIsa(KernelIsa isa)
 const LeafKernelTable& leafKernels(KernelIsa isa)
 {
     switch (isa) {
-    case KernelIsa::Scalar: return scalar::kTable;
-    case KernelIsa::Sse2: return sse2::kTable;
+        case KernelIsa::Scalar: return scalar::kTable;
+        case KernelIsa::Sse2: return sse2::kTable;
 #if VDBNOISE_HAVE_AVX2_KERNELS
-    case KernelIsa::Avx2: return avx2::kTable;
+        case KernelIsa::Avx2: return avx2::kTable;
 #endif
 #if VDBNOISE_HAVE_AVX512_KERNELS
-    case KernelIsa::Avx512: return avx512::kTable;
+        case KernelIsa::Avx512: return avx512::kTable;
 #endif
-    default: break;
+        default: break;
     }
     return sse2::kTable;
 }
 
-const LeafKernelTable& leafKernels() { return leafKernels(activeKernelIsa()); }
+const LeafKernelTable& leafKernels()
+{
+    return leafKernels(activeKernelIsa());
+}
 
 // ---------------------------------------------------------------------------------------------
 // The float grid Perlin kernel
@@ -200,7 +208,10 @@ void addTerm(FractalPlan& plan, const OctaveTerm& term)
                       (term.op == OctaveOp::AddLerpAbs ? std::fabs(double(term.t)) : 1.0);
 }
 
-void addConstant(FractalPlan& plan, float c) { plan.constants[plan.constantCount++] = c; }
+void addConstant(FractalPlan& plan, float c)
+{
+    plan.constants[plan.constantCount++] = c;
+}
 
 }  // namespace
 
@@ -225,26 +236,28 @@ FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& param
     const OctaveRule& rule = schedule.rule();
     schedule.forEachTurbulenceTerm([&](const Octave& o, TurbulenceTerm kind) {
         switch (kind) {
-        case TurbulenceTerm::Abs:
-            addTerm(plan, octaveTerm(OctaveOp::AddAbs, o.index, o.frequency, params.seed,
-                                     float(o.weight)));
-            return;
-        case TurbulenceTerm::Lerp: {
-            // Real(o) * lerp(Real(blend), a, absN) = w·(c + t·|N|) with c = (1 − t)·a in float.
-            const float t = float(o.blend), a = float(rule.partialMean);
-            if (!schedule.lerpUsesNoise()) {
-                // absN = 0: Real(o) * lerp(t, a, 0), a constant.
-                addConstant(plan, float(o.weight) * ((1.0f - t) * a + t * 0.0f));
+            case TurbulenceTerm::Abs:
+                addTerm(plan, octaveTerm(OctaveOp::AddAbs, o.index, o.frequency, params.seed,
+                                         float(o.weight)));
+                return;
+            case TurbulenceTerm::Lerp: {
+                // Real(o) * lerp(Real(blend), a, absN) = w·(c + t·|N|) with c = (1 − t)·a in float.
+                const float t = float(o.blend), a = float(rule.partialMean);
+                if (!schedule.lerpUsesNoise()) {
+                    // absN = 0: Real(o) * lerp(t, a, 0), a constant.
+                    addConstant(plan, float(o.weight) * ((1.0f - t) * a + t * 0.0f));
+                    return;
+                }
+                OctaveTerm term = octaveTerm(OctaveOp::AddLerpAbs, o.index, o.frequency,
+                                             params.seed, float(o.weight));
+                term.t = t;
+                term.c = (1.0f - t) * a;
+                addTerm(plan, term);
                 return;
             }
-            OctaveTerm term = octaveTerm(OctaveOp::AddLerpAbs, o.index, o.frequency, params.seed,
-                                         float(o.weight));
-            term.t = t;
-            term.c = (1.0f - t) * a;
-            addTerm(plan, term);
-            return;
-        }
-        case TurbulenceTerm::Mean: addConstant(plan, float(o.weight * rule.clampedMean)); return;
+            case TurbulenceTerm::Mean:
+                addConstant(plan, float(o.weight * rule.clampedMean));
+                return;
         }
     });
     return plan;
@@ -259,12 +272,13 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
     float sum = 0.0f;
     for (int i = 0; i < plan.termCount; ++i) {
         const OctaveTerm& t = plan.terms[i];
-        const float v = gridPerlin(t.lambda * q, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
+        const float v =
+            gridPerlin(t.lambda * q, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
         switch (t.op) {
-        case OctaveOp::Store: sum = v; break;
-        case OctaveOp::Add: sum = sum + t.weight * v; break;
-        case OctaveOp::AddAbs: sum = sum + t.weight * std::fabs(v); break;
-        case OctaveOp::AddLerpAbs: sum = sum + t.weight * (t.c + t.t * std::fabs(v)); break;
+            case OctaveOp::Store: sum = v; break;
+            case OctaveOp::Add: sum = sum + t.weight * v; break;
+            case OctaveOp::AddAbs: sum = sum + t.weight * std::fabs(v); break;
+            case OctaveOp::AddLerpAbs: sum = sum + t.weight * (t.c + t.t * std::fabs(v)); break;
         }
     }
     for (int i = 0; i < plan.constantCount; ++i) sum = sum + plan.constants[i];
@@ -291,18 +305,19 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
             const double w = t.weight;
             double up = 0;
             switch (t.op) {
-            case OctaveOp::Store:
-            case OctaveOp::Add: up = kPerlinBound * std::fabs(w); break;
-            case OctaveOp::AddAbs: up = std::max(0.0, kPerlinBound * w); break;
-            case OctaveOp::AddLerpAbs:
-                up = std::max(w * double(t.c), w * (double(t.c) + kPerlinBound * double(t.t)));
-                break;
+                case OctaveOp::Store:
+                case OctaveOp::Add: up = kPerlinBound * std::fabs(w); break;
+                case OctaveOp::AddAbs: up = std::max(0.0, kPerlinBound * w); break;
+                case OctaveOp::AddLerpAbs:
+                    up = std::max(w * double(t.c), w * (double(t.c) + kPerlinBound * double(t.t)));
+                    break;
             }
             rest += up;
             scale += std::fabs(up);
         }
         // Float rounding of at most 66 sums of values below `scale`, with room to spare.
-        for (int i = 0; i < plan.termCount; ++i) remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
+        for (int i = 0; i < plan.termCount; ++i)
+            remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
     }
     for (int i = 0; i < plan.termCount; ++i) {
         OctaveTerm term = plan.terms[i];
@@ -313,11 +328,13 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
             alignas(64) float values[kVoxels];
             const glm::ivec3 lattice(term.lattice[0], term.lattice[1], term.lattice[2]);
             for (int n = 0; n < kVoxels; ++n) {
-                values[n] = gridPerlin(term.lambda * glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), lattice);
+                values[n] = gridPerlin(
+                    term.lambda * glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), lattice);
             }
             kernels.combineValues(term, values, sum);
         }
-        if (early && i + 1 < plan.termCount && double(kernels.maxValue(sum)) + remaining[i] <= threshold) {
+        if (early && i + 1 < plan.termCount &&
+            double(kernels.maxValue(sum)) + remaining[i] <= threshold) {
             // Every voxel stays at or below threshold whatever the remaining octaves add.
             for (int n = 0; n < kVoxels; ++n) out[n] = double(sum[n]);
             return;

@@ -35,6 +35,7 @@ namespace vdbnoise::detail {
 namespace VDBNOISE_KERNEL_NS {
 namespace {
 
+#include "LeafSimd16.inl"
 #include "LeafSimd.inl"
 
 #include "PerlinLeaf.inl"
@@ -47,8 +48,8 @@ namespace {
 
 /// This instruction set's kernels.
 extern const LeafKernelTable kTable;
-const LeafKernelTable kTable = {octaveLeaf, combineValues, finishSum,   maxValue,   worleyKeys,
-                                 sqrtArray,  remapConstant, remapArrays, clampValues, packLeaf};
+const LeafKernelTable kTable = {octaveLeaf, combineValues, finishSum,   maxValue,    worleyKeys,
+                                sqrtArray,  remapConstant, remapArrays, clampValues, packLeaf};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

@@ -2,167 +2,7 @@
 // per-ISA anonymous namespace): every per-ISA #if of the kernels is here, the kernel bodies are
 // written once against F16, F8, I8 and D8. Each operation is the same IEEE operation on every
 // form, lane by lane, so every form gives the same bits.
-
-/// Sixteen floats: one zmm, two ymm or a plain array (two z rows of a leaf, or 16 voxels of a
-/// yz plane). Elementwise IEEE +, ×, |x|, max and conversion from double.
-#if defined(__AVX512F__)
-struct F16 {
-    __m512 v;
-};
-inline F16 load16(const float* p) { return {_mm512_loadu_ps(p)}; }
-inline void store16(float* p, F16 a) { _mm512_storeu_ps(p, a.v); }
-inline F16 splat16(float x) { return {_mm512_set1_ps(x)}; }
-inline F16 pair16(const float* lo, const float* hi)
-{
-    return {_mm512_insertf32x8(_mm512_castps256_ps512(_mm256_loadu_ps(lo)), _mm256_loadu_ps(hi), 1)};
-}
-inline F16 pairSplat16(float lo, float hi)
-{
-    return {_mm512_insertf32x8(_mm512_set1_ps(lo), _mm256_set1_ps(hi), 1)};
-}
-inline F16 operator+(F16 a, F16 b) { return {_mm512_add_ps(a.v, b.v)}; }
-inline F16 operator*(F16 a, F16 b) { return {_mm512_mul_ps(a.v, b.v)}; }
-inline F16 abs16(F16 a) { return {_mm512_abs_ps(a.v)}; }
-/// Per lane: b > a ? b : a.
-inline F16 max16(F16 a, F16 b) { return {_mm512_max_ps(b.v, a.v)}; }
-inline float hmax16(F16 a) { return _mm512_reduce_max_ps(a.v); }
-/// Sixteen doubles rounded to float.
-inline F16 narrow16(const double* p)
-{
-    const __m256 lo = _mm512_cvtpd_ps(_mm512_loadu_pd(p));
-    const __m256 hi = _mm512_cvtpd_ps(_mm512_loadu_pd(p + 8));
-    return {_mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1)};
-}
-/// Keeps the lanes with cutoff < v < +inf, zeroes the others; returns the kept lanes' bits.
-inline unsigned keepAbove16(F16& a, float cutoff)
-{
-    const __mmask16 on = _mm512_cmp_ps_mask(a.v, _mm512_set1_ps(cutoff), _CMP_GT_OQ) &
-                         _mm512_cmp_ps_mask(a.v, _mm512_set1_ps(__builtin_inff()), _CMP_LT_OQ);
-    a.v = _mm512_maskz_mov_ps(on, a.v);
-    return unsigned(on);
-}
-#elif defined(__AVX2__)
-struct F16 {
-    __m256 lo, hi;
-};
-inline F16 load16(const float* p) { return {_mm256_loadu_ps(p), _mm256_loadu_ps(p + 8)}; }
-inline void store16(float* p, F16 a)
-{
-    _mm256_storeu_ps(p, a.lo);
-    _mm256_storeu_ps(p + 8, a.hi);
-}
-inline F16 splat16(float x) { return {_mm256_set1_ps(x), _mm256_set1_ps(x)}; }
-inline F16 pair16(const float* lo, const float* hi) { return {_mm256_loadu_ps(lo), _mm256_loadu_ps(hi)}; }
-inline F16 pairSplat16(float lo, float hi) { return {_mm256_set1_ps(lo), _mm256_set1_ps(hi)}; }
-inline F16 operator+(F16 a, F16 b) { return {_mm256_add_ps(a.lo, b.lo), _mm256_add_ps(a.hi, b.hi)}; }
-inline F16 operator*(F16 a, F16 b) { return {_mm256_mul_ps(a.lo, b.lo), _mm256_mul_ps(a.hi, b.hi)}; }
-inline F16 abs16(F16 a)
-{
-    const __m256 m = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    return {_mm256_and_ps(a.lo, m), _mm256_and_ps(a.hi, m)};
-}
-inline F16 max16(F16 a, F16 b) { return {_mm256_max_ps(b.lo, a.lo), _mm256_max_ps(b.hi, a.hi)}; }
-inline float hmax16(F16 a)
-{
-    alignas(32) float m[16];
-    store16(m, a);
-    float r = m[0];
-    for (int q = 1; q < 16; ++q) r = m[q] > r ? m[q] : r;
-    return r;
-}
-inline __m256 narrowHalf(const double* p)
-{
-    const __m128 lo = _mm256_cvtpd_ps(_mm256_loadu_pd(p));
-    const __m128 hi = _mm256_cvtpd_ps(_mm256_loadu_pd(p + 4));
-    return _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
-}
-inline F16 narrow16(const double* p) { return {narrowHalf(p), narrowHalf(p + 8)}; }
-inline unsigned keepAbove16(F16& a, float cutoff)
-{
-    const __m256 cut = _mm256_set1_ps(cutoff), inf = _mm256_set1_ps(__builtin_inff());
-    const auto keep = [&](__m256& v) {
-        const __m256 on = _mm256_and_ps(_mm256_cmp_ps(v, cut, _CMP_GT_OQ), _mm256_cmp_ps(v, inf, _CMP_LT_OQ));
-        v = _mm256_and_ps(on, v);
-        return unsigned(_mm256_movemask_ps(on));
-    };
-    const unsigned lo = keep(a.lo);
-    return lo | (keep(a.hi) << 8);
-}
-#else
-struct F16 {
-    float v[16];
-};
-inline F16 load16(const float* p)
-{
-    F16 r;
-    for (int q = 0; q < 16; ++q) r.v[q] = p[q];
-    return r;
-}
-inline void store16(float* p, F16 a)
-{
-    for (int q = 0; q < 16; ++q) p[q] = a.v[q];
-}
-inline F16 splat16(float x)
-{
-    F16 r;
-    for (int q = 0; q < 16; ++q) r.v[q] = x;
-    return r;
-}
-inline F16 pair16(const float* lo, const float* hi)
-{
-    F16 r;
-    for (int q = 0; q < 8; ++q) r.v[q] = lo[q], r.v[8 + q] = hi[q];
-    return r;
-}
-inline F16 pairSplat16(float lo, float hi)
-{
-    F16 r;
-    for (int q = 0; q < 8; ++q) r.v[q] = lo, r.v[8 + q] = hi;
-    return r;
-}
-inline F16 operator+(F16 a, F16 b)
-{
-    for (int q = 0; q < 16; ++q) a.v[q] = a.v[q] + b.v[q];
-    return a;
-}
-inline F16 operator*(F16 a, F16 b)
-{
-    for (int q = 0; q < 16; ++q) a.v[q] = a.v[q] * b.v[q];
-    return a;
-}
-inline F16 abs16(F16 a)
-{
-    for (int q = 0; q < 16; ++q) a.v[q] = __builtin_fabsf(a.v[q]);
-    return a;
-}
-inline F16 max16(F16 a, F16 b)
-{
-    for (int q = 0; q < 16; ++q) a.v[q] = b.v[q] > a.v[q] ? b.v[q] : a.v[q];
-    return a;
-}
-inline float hmax16(F16 a)
-{
-    float r = a.v[0];
-    for (int q = 1; q < 16; ++q) r = a.v[q] > r ? a.v[q] : r;
-    return r;
-}
-inline F16 narrow16(const double* p)
-{
-    F16 r;
-    for (int q = 0; q < 16; ++q) r.v[q] = float(p[q]);
-    return r;
-}
-inline unsigned keepAbove16(F16& a, float cutoff)
-{
-    unsigned bits = 0;
-    for (int q = 0; q < 16; ++q) {
-        const bool on = a.v[q] > cutoff && a.v[q] < __builtin_inff();
-        a.v[q] = on ? a.v[q] : 0.0f;
-        bits |= unsigned(on) << q;
-    }
-    return bits;
-}
-#endif
+// F16 is in LeafSimd16.inl.
 
 /// Eight floats (one z row of a leaf) and eight int32 lanes: one ymm or a plain array.
 /// Elementwise IEEE +, −, × only.
@@ -173,19 +13,39 @@ struct F8 {
 struct I8 {
     __m256i v;
 };
-inline F8 load8(const float* p) { return {_mm256_loadu_ps(p)}; }
-inline void store8(float* p, F8 a) { _mm256_storeu_ps(p, a.v); }
-inline F8 splat8f(float x) { return {_mm256_set1_ps(x)}; }
-inline F8 operator+(F8 a, F8 b) { return {_mm256_add_ps(a.v, b.v)}; }
-inline F8 operator-(F8 a, F8 b) { return {_mm256_sub_ps(a.v, b.v)}; }
-inline F8 operator*(F8 a, F8 b) { return {_mm256_mul_ps(a.v, b.v)}; }
+inline F8 load8(const float* p)
+{
+    return {_mm256_loadu_ps(p)};
+}
+inline void store8(float* p, F8 a)
+{
+    _mm256_storeu_ps(p, a.v);
+}
+inline F8 splat8f(float x)
+{
+    return {_mm256_set1_ps(x)};
+}
+inline F8 operator+(F8 a, F8 b)
+{
+    return {_mm256_add_ps(a.v, b.v)};
+}
+inline F8 operator-(F8 a, F8 b)
+{
+    return {_mm256_sub_ps(a.v, b.v)};
+}
+inline F8 operator*(F8 a, F8 b)
+{
+    return {_mm256_mul_ps(a.v, b.v)};
+}
 #if defined(__AVX512F__) && defined(__AVX512VL__)
 /// codes[idx[k]] for 16 byte codes and 8 indices below 16.
 inline I8 pickCodes(const uint8_t* codes, const int32_t* idx)
 {
     const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
-    const __m256i lo = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes)));
-    const __m256i hi = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes + 8)));
+    const __m256i lo =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes)));
+    const __m256i hi =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes + 8)));
     return {_mm256_permutex2var_epi32(lo, i, hi)};
 }
 /// table[h[k]] for a 16-entry table aligned to 32 bytes.
@@ -204,8 +64,10 @@ inline __m256i pick16(__m256i lo, __m256i hi, __m256i idx)
 inline I8 pickCodes(const uint8_t* codes, const int32_t* idx)
 {
     const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
-    const __m256i lo = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes)));
-    const __m256i hi = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes + 8)));
+    const __m256i lo =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes)));
+    const __m256i hi =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(codes + 8)));
     return {pick16(lo, hi, i)};
 }
 inline F8 lookup16(const float* table, I8 h)
@@ -284,12 +146,16 @@ struct I16 {
 inline I16 pickCodes2(const uint8_t* a, const uint8_t* b, const int32_t* idx)
 {
     const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
-    const __m512i both = _mm512_inserti64x4(_mm512_castsi256_si512(i), _mm256_add_epi32(i, _mm256_set1_epi32(16)), 1);
+    const __m512i both = _mm512_inserti64x4(_mm512_castsi256_si512(i),
+                                            _mm256_add_epi32(i, _mm256_set1_epi32(16)), 1);
     const __m512i ca = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a)));
     const __m512i cb = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b)));
     return {_mm512_permutex2var_epi32(ca, both, cb)};
 }
-inline F16 lookup16x(const float* table, I16 h) { return {_mm512_permutexvar_ps(h.v, _mm512_load_ps(table))}; }
+inline F16 lookup16x(const float* table, I16 h)
+{
+    return {_mm512_permutexvar_ps(h.v, _mm512_load_ps(table))};
+}
 inline void storeSplit16(float* lo, float* hi, F16 a)
 {
     _mm256_storeu_ps(lo, _mm512_castps512_ps256(a.v));
@@ -304,7 +170,10 @@ inline I16 pickCodes2(const uint8_t* a, const uint8_t* b, const int32_t* idx)
     return {pickCodes(a, idx), pickCodes(b, idx)};
 }
 #if defined(__AVX2__)
-inline F16 join16(F8 lo, F8 hi) { return {lo.v, hi.v}; }
+inline F16 join16(F8 lo, F8 hi)
+{
+    return {lo.v, hi.v};
+}
 inline void storeSplit16(float* lo, float* hi, F16 a)
 {
     _mm256_storeu_ps(lo, a.lo);
@@ -322,12 +191,16 @@ inline void storeSplit16(float* lo, float* hi, F16 a)
     for (int q = 0; q < 8; ++q) lo[q] = a.v[q], hi[q] = a.v[8 + q];
 }
 #endif
-inline F16 lookup16x(const float* table, I16 h) { return join16(lookup16(table, h.lo), lookup16(table, h.hi)); }
+inline F16 lookup16x(const float* table, I16 h)
+{
+    return join16(lookup16(table, h.lo), lookup16(table, h.hi));
+}
 #endif
 
 /// compress8 lane by lane (every form but AVX-512VL).
 template <typename D>
-inline int compress8Scalar(unsigned bits, int p, D xy, int32_t* __restrict idx, double* __restrict xyOut, int n)
+inline int compress8Scalar(unsigned bits, int p, D xy, int32_t* __restrict idx,
+                           double* __restrict xyOut, int n)
 {
     alignas(64) double xs[8];
     store8(xs, xy);
@@ -346,40 +219,75 @@ inline int compress8Scalar(unsigned bits, int p, D xy, int32_t* __restrict idx, 
 struct D8 {
     __m512d v;
 };
-inline D8 load8(const double* p) { return {_mm512_loadu_pd(p)}; }
-inline void store8(double* p, D8 a) { _mm512_storeu_pd(p, a.v); }
-inline D8 splat8(double x) { return {_mm512_set1_pd(x)}; }
-inline D8 add8(D8 a, D8 b) { return {_mm512_add_pd(a.v, b.v)}; }
-inline D8 min8(D8 a, D8 b) { return {_mm512_min_pd(a.v, b.v)}; }
-inline D8 max8(D8 a, D8 b) { return {_mm512_max_pd(a.v, b.v)}; }
-inline double hmax8(D8 a) { return _mm512_reduce_max_pd(a.v); }
+inline D8 load8(const double* p)
+{
+    return {_mm512_loadu_pd(p)};
+}
+inline void store8(double* p, D8 a)
+{
+    _mm512_storeu_pd(p, a.v);
+}
+inline D8 splat8(double x)
+{
+    return {_mm512_set1_pd(x)};
+}
+inline D8 add8(D8 a, D8 b)
+{
+    return {_mm512_add_pd(a.v, b.v)};
+}
+inline D8 min8(D8 a, D8 b)
+{
+    return {_mm512_min_pd(a.v, b.v)};
+}
+inline D8 max8(D8 a, D8 b)
+{
+    return {_mm512_max_pd(a.v, b.v)};
+}
+inline double hmax8(D8 a)
+{
+    return _mm512_reduce_max_pd(a.v);
+}
 inline unsigned below8(D8 a, double bound)
 {
     return unsigned(_mm512_cmp_pd_mask(a.v, _mm512_set1_pd(bound), _CMP_LT_OQ));
 }
-inline D8 sub8(D8 a, D8 b) { return {_mm512_sub_pd(a.v, b.v)}; }
-inline D8 mul8(D8 a, D8 b) { return {_mm512_mul_pd(a.v, b.v)}; }
-inline D8 floor8(D8 a) { return {_mm512_roundscale_pd(a.v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)}; }
+inline D8 sub8(D8 a, D8 b)
+{
+    return {_mm512_sub_pd(a.v, b.v)};
+}
+inline D8 mul8(D8 a, D8 b)
+{
+    return {_mm512_mul_pd(a.v, b.v)};
+}
+inline D8 floor8(D8 a)
+{
+    return {_mm512_roundscale_pd(a.v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)};
+}
 /// Whether every lane is finite (x − x == 0).
 inline bool allFinite8(D8 a)
 {
     return _mm512_cmp_pd_mask(_mm512_sub_pd(a.v, a.v), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
 }
 /// Rounded to float.
-inline F8 narrow8(D8 a) { return {_mm512_cvtpd_ps(a.v)}; }
+inline F8 narrow8(D8 a)
+{
+    return {_mm512_cvtpd_ps(a.v)};
+}
 /// Truncated to int32 (values in int32 range).
 inline void storeTrunc8(int32_t* p, D8 a)
 {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm512_cvttpd_epi32(a.v));
 }
 /// Appends the entries q of a block of 8 (points p..p+7) whose bit is set: index and (x, y) part.
-inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut, int n)
+inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut,
+                     int n)
 {
 #if defined(__AVX512VL__)
     const __mmask8 m = __mmask8(bits);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(idx + n),
-                        _mm256_maskz_compress_epi32(m, _mm256_add_epi32(_mm256_set1_epi32(p),
-                                                                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(idx + n),
+        _mm256_maskz_compress_epi32(
+            m, _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))));
     _mm512_storeu_pd(xyOut + n, _mm512_maskz_compress_pd(m, xy.v));
     return n + __builtin_popcount(bits);
 #else
@@ -390,16 +298,31 @@ inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, doubl
 struct D8 {
     __m256d lo, hi;
 };
-inline D8 load8(const double* p) { return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)}; }
+inline D8 load8(const double* p)
+{
+    return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)};
+}
 inline void store8(double* p, D8 a)
 {
     _mm256_storeu_pd(p, a.lo);
     _mm256_storeu_pd(p + 4, a.hi);
 }
-inline D8 splat8(double x) { return {_mm256_set1_pd(x), _mm256_set1_pd(x)}; }
-inline D8 add8(D8 a, D8 b) { return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)}; }
-inline D8 min8(D8 a, D8 b) { return {_mm256_min_pd(a.lo, b.lo), _mm256_min_pd(a.hi, b.hi)}; }
-inline D8 max8(D8 a, D8 b) { return {_mm256_max_pd(a.lo, b.lo), _mm256_max_pd(a.hi, b.hi)}; }
+inline D8 splat8(double x)
+{
+    return {_mm256_set1_pd(x), _mm256_set1_pd(x)};
+}
+inline D8 add8(D8 a, D8 b)
+{
+    return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)};
+}
+inline D8 min8(D8 a, D8 b)
+{
+    return {_mm256_min_pd(a.lo, b.lo), _mm256_min_pd(a.hi, b.hi)};
+}
+inline D8 max8(D8 a, D8 b)
+{
+    return {_mm256_max_pd(a.lo, b.lo), _mm256_max_pd(a.hi, b.hi)};
+}
 inline double hmax8(D8 a)
 {
     const __m256d m = _mm256_max_pd(a.lo, a.hi);
@@ -412,22 +335,35 @@ inline unsigned below8(D8 a, double bound)
     return unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.lo, b, _CMP_LT_OQ))) |
            (unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.hi, b, _CMP_LT_OQ))) << 4);
 }
-inline D8 sub8(D8 a, D8 b) { return {_mm256_sub_pd(a.lo, b.lo), _mm256_sub_pd(a.hi, b.hi)}; }
-inline D8 mul8(D8 a, D8 b) { return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)}; }
-inline D8 floor8(D8 a) { return {_mm256_floor_pd(a.lo), _mm256_floor_pd(a.hi)}; }
+inline D8 sub8(D8 a, D8 b)
+{
+    return {_mm256_sub_pd(a.lo, b.lo), _mm256_sub_pd(a.hi, b.hi)};
+}
+inline D8 mul8(D8 a, D8 b)
+{
+    return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)};
+}
+inline D8 floor8(D8 a)
+{
+    return {_mm256_floor_pd(a.lo), _mm256_floor_pd(a.hi)};
+}
 inline bool allFinite8(D8 a)
 {
     const __m256d z = _mm256_setzero_pd();
     return (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(a.lo, a.lo), z, _CMP_EQ_OQ)) &
             _mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(a.hi, a.hi), z, _CMP_EQ_OQ))) == 0xF;
 }
-inline F8 narrow8(D8 a) { return {_mm256_setr_m128(_mm256_cvtpd_ps(a.lo), _mm256_cvtpd_ps(a.hi))}; }
+inline F8 narrow8(D8 a)
+{
+    return {_mm256_setr_m128(_mm256_cvtpd_ps(a.lo), _mm256_cvtpd_ps(a.hi))};
+}
 inline void storeTrunc8(int32_t* p, D8 a)
 {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(p),
                         _mm256_setr_m128i(_mm256_cvttpd_epi32(a.lo), _mm256_cvttpd_epi32(a.hi)));
 }
-inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut, int n)
+inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut,
+                     int n)
 {
     return compress8Scalar(bits, p, xy, idx, xyOut, n);
 }
@@ -509,7 +445,8 @@ inline void storeTrunc8(int32_t* p, D8 a)
 {
     for (int q = 0; q < 8; ++q) p[q] = int32_t(a.v[q]);
 }
-inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut, int n)
+inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut,
+                     int n)
 {
     return compress8Scalar(bits, p, xy, idx, xyOut, n);
 }

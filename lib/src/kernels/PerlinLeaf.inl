@@ -28,7 +28,8 @@ inline void zContract(const PerlinAxisTable& Z, const uint8_t* codes, float* __r
 inline void zContractPair(const PerlinAxisTable& Z, const uint8_t* codesA, const uint8_t* codesB,
                           float* __restrict qa, float* __restrict qb)
 {
-    const I16 h0 = pickCodes2(codesA, codesB, Z.corner0), h1 = pickCodes2(codesA, codesB, Z.corner1);
+    const I16 h0 = pickCodes2(codesA, codesB, Z.corner0),
+              h1 = pickCodes2(codesA, codesB, Z.corner1);
     const F16 w0 = pair16(Z.w0, Z.w0), w1 = pair16(Z.w1, Z.w1);
     const F16 a0 = pair16(Z.a0, Z.a0), a1 = pair16(Z.a1, Z.a1);
     storeSplit16(qa, qb, w0 * lookup16x(kGradX, h0) + w1 * lookup16x(kGradX, h1));
@@ -91,7 +92,8 @@ inline void hashCodes(const PerlinAxisTable& X, const PerlinAxisTable& Y, const 
             }
             // zContract reads 8 or 16 codes; those past the count are padding (0).
             const int padded = Z.count <= 8 ? 8 : 16;
-            for (int zi = 0; zi < padded; ++zi) c[zi] = zi < Z.count ? P[pxy + Z.lattice[zi]] & 15 : 0;
+            for (int zi = 0; zi < padded; ++zi)
+                c[zi] = zi < Z.count ? P[pxy + Z.lattice[zi]] & 15 : 0;
         }
     }
 }
@@ -103,11 +105,15 @@ inline void yContract(const PerlinAxisTable& Y, const float (*q)[24], float* __r
 {
     if (Y.count == 2) {
         // One y cell: every row reads the same two columns.
-        const F16 qx0 = pair16(q[0], q[0]), qy0 = pair16(q[0] + 8, q[0] + 8), qz0 = pair16(q[0] + 16, q[0] + 16);
-        const F16 qx1 = pair16(q[1], q[1]), qy1 = pair16(q[1] + 8, q[1] + 8), qz1 = pair16(q[1] + 16, q[1] + 16);
+        const F16 qx0 = pair16(q[0], q[0]), qy0 = pair16(q[0] + 8, q[0] + 8),
+                  qz0 = pair16(q[0] + 16, q[0] + 16);
+        const F16 qx1 = pair16(q[1], q[1]), qy1 = pair16(q[1] + 8, q[1] + 8),
+                  qz1 = pair16(q[1] + 16, q[1] + 16);
         for (int j = 0; j < kLeafDim; j += 2) {
-            const F16 wy0 = pairSplat16(Y.w0[j], Y.w0[j + 1]), wy1 = pairSplat16(Y.w1[j], Y.w1[j + 1]);
-            const F16 ay0 = pairSplat16(Y.a0[j], Y.a0[j + 1]), ay1 = pairSplat16(Y.a1[j], Y.a1[j + 1]);
+            const F16 wy0 = pairSplat16(Y.w0[j], Y.w0[j + 1]),
+                      wy1 = pairSplat16(Y.w1[j], Y.w1[j + 1]);
+            const F16 ay0 = pairSplat16(Y.a0[j], Y.a0[j + 1]),
+                      ay1 = pairSplat16(Y.a1[j], Y.a1[j + 1]);
             store16(rx + 8 * j, wy0 * qx0 + wy1 * qx1);
             store16(sx + 8 * j, (ay0 * qy0 + ay1 * qy1) + (wy0 * qz0 + wy1 * qz1));
         }
@@ -148,7 +154,8 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
             for (int c4 = 0; c4 < 4; ++c4) {
                 const F16 v = (ax0 * r0[c4] + wx0 * s0[c4]) + (ax1 * r1[c4] + wx1 * s1[c4]);
                 float* out = sum + 64 * i + 16 * c4;
-                store16(out, combineOctave<Op>(Op == OctaveOp::Store ? v : load16(out), v, wv, tv, cv));
+                store16(out,
+                        combineOctave<Op>(Op == OctaveOp::Store ? v : load16(out), v, wv, tv, cv));
             }
         }
         i0 = i1;
@@ -172,10 +179,12 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
     for (int xi = 0; xi < X.count; ++xi) {
         // Stage 1: the z contraction of each column.
         if (oneZCell) {
-            for (int yi = 0; yi < Y.count; ++yi) zContractOneCell(Z, codes[xi][yi][0], codes[xi][yi][1], q[yi]);
+            for (int yi = 0; yi < Y.count; ++yi)
+                zContractOneCell(Z, codes[xi][yi][0], codes[xi][yi][1], q[yi]);
         } else {
             int yi = 0;
-            for (; yi + 1 < Y.count; yi += 2) zContractPair(Z, codes[xi][yi], codes[xi][yi + 1], q[yi], q[yi + 1]);
+            for (; yi + 1 < Y.count; yi += 2)
+                zContractPair(Z, codes[xi][yi], codes[xi][yi + 1], q[yi], q[yi + 1]);
             if (yi < Y.count) zContract(Z, codes[xi][yi], q[yi]);
         }
         yContract(Y, q, r[xi], s[xi]);
@@ -186,10 +195,10 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
 void perlinOctave(const PerlinAxisTable* axes, OctaveOp op, float w, float t, float c, float* sum)
 {
     switch (op) {
-    case OctaveOp::Store: perlinOctaveOp<OctaveOp::Store>(axes, w, t, c, sum); return;
-    case OctaveOp::Add: perlinOctaveOp<OctaveOp::Add>(axes, w, t, c, sum); return;
-    case OctaveOp::AddAbs: perlinOctaveOp<OctaveOp::AddAbs>(axes, w, t, c, sum); return;
-    case OctaveOp::AddLerpAbs: perlinOctaveOp<OctaveOp::AddLerpAbs>(axes, w, t, c, sum); return;
+        case OctaveOp::Store: perlinOctaveOp<OctaveOp::Store>(axes, w, t, c, sum); return;
+        case OctaveOp::Add: perlinOctaveOp<OctaveOp::Add>(axes, w, t, c, sum); return;
+        case OctaveOp::AddAbs: perlinOctaveOp<OctaveOp::AddAbs>(axes, w, t, c, sum); return;
+        case OctaveOp::AddLerpAbs: perlinOctaveOp<OctaveOp::AddLerpAbs>(axes, w, t, c, sum); return;
     }
 }
 
@@ -302,24 +311,32 @@ bool octaveLeaf(const OctaveTerm& term, const double* qx, const double* qy, cons
 }
 
 template <OctaveOp Op>
-void combineValuesOp(const float* __restrict values, float w, float t, float c, float* __restrict sum)
+void combineValuesOp(const float* __restrict values, float w, float t, float c,
+                     float* __restrict sum)
 {
     const F16 wv = splat16(w), tv = splat16(t), cv = splat16(c);
     for (int n = 0; n < 512; n += 16) {
         const F16 v = load16(values + n);
-        store16(sum + n, combineOctave<Op>(Op == OctaveOp::Store ? v : load16(sum + n), v, wv, tv, cv));
+        store16(sum + n,
+                combineOctave<Op>(Op == OctaveOp::Store ? v : load16(sum + n), v, wv, tv, cv));
     }
 }
 
 void combineValues(const OctaveTerm& term, const float* values, float* sum)
 {
     switch (term.op) {
-    case OctaveOp::Store: combineValuesOp<OctaveOp::Store>(values, term.weight, term.t, term.c, sum); return;
-    case OctaveOp::Add: combineValuesOp<OctaveOp::Add>(values, term.weight, term.t, term.c, sum); return;
-    case OctaveOp::AddAbs: combineValuesOp<OctaveOp::AddAbs>(values, term.weight, term.t, term.c, sum); return;
-    case OctaveOp::AddLerpAbs:
-        combineValuesOp<OctaveOp::AddLerpAbs>(values, term.weight, term.t, term.c, sum);
-        return;
+        case OctaveOp::Store:
+            combineValuesOp<OctaveOp::Store>(values, term.weight, term.t, term.c, sum);
+            return;
+        case OctaveOp::Add:
+            combineValuesOp<OctaveOp::Add>(values, term.weight, term.t, term.c, sum);
+            return;
+        case OctaveOp::AddAbs:
+            combineValuesOp<OctaveOp::AddAbs>(values, term.weight, term.t, term.c, sum);
+            return;
+        case OctaveOp::AddLerpAbs:
+            combineValuesOp<OctaveOp::AddLerpAbs>(values, term.weight, term.t, term.c, sum);
+            return;
     }
 }
 

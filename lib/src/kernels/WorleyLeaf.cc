@@ -177,7 +177,7 @@ inline void insertKey(double* best, int stride, int k, double key)
 
 struct Scratch {
     std::vector<GatheredPoint> points, shell;
-    int ring0 = 0;  // points in the leaf's own cubes (the first of points)
+    int ring0 = 0;             // points in the leaf's own cubes (the first of points)
     std::vector<double> keys;  // x, y, z tables, 8 per point each
     std::vector<int> pending;
     std::vector<std::pair<int, WorleyResult>> resolved;  // voxels the per-voxel search found
@@ -251,7 +251,8 @@ void testCore(const Split& s, int k, Scratch& sc, double* best)
         }
     }
     for (int t = 0; t < kLeafDim; ++t)
-        for (int p = count; p < stride; ++p) xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
+        for (int p = count; p < stride; ++p)
+            xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
     std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
     const int first = std::min(count, 8);
     leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, count, stride, first}, k,
@@ -320,8 +321,8 @@ void testShellCube(const Split& s, int k, const WorleyPointProcess& process, uin
             base[a] = double(c[a] - s.cube[a][t[a]]) - s.frac[a][t[a]];
         }
         for (const GatheredPoint& g : sc.shell) {
-            const double key = distanceKey<M>(base[0] + g.offset[0], base[1] + g.offset[1],
-                                              base[2] + g.offset[2]);
+            const double key =
+                distanceKey<M>(base[0] + g.offset[0], base[1] + g.offset[1], base[2] + g.offset[2]);
             if (key < best[(k - 1) * kLeafVoxels + n]) insertKey(best + n, kLeafVoxels, k, key);
         }
     }
@@ -347,7 +348,9 @@ void searchShell(const Split& s, int m, int k, const WorleyPointProcess& process
             minGap[a][size_t(c - (s.lo[a] - m))] = g;
         }
     }
-    const auto inner = [&](int a, int64_t c) { return c >= s.lo[a] - (m - 1) && c <= s.hi[a] + (m - 1); };
+    const auto inner = [&](int a, int64_t c) {
+        return c >= s.lo[a] - (m - 1) && c <= s.hi[a] + (m - 1);
+    };
     const uint64_t seedKey = process.seedKey();
     for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
         const double gx = minGap[0][size_t(cx - (s.lo[0] - m))];
@@ -410,16 +413,22 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
     Split s;
     if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {
         for (int n = 0; n < kLeafVoxels; ++n) {
-            const WorleyResult r =
-                worleyNearest(glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), k, metric, process);
+            const WorleyResult r = worleyNearest(
+                glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), k, metric, process);
             for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = r.distance[i];
         }
         return;
     }
     switch (metric) {
-    case WorleyMetric::Manhattan: searchLeaf<WorleyMetric::Manhattan>(s, k, process, dist); break;
-    case WorleyMetric::Chebyshev: searchLeaf<WorleyMetric::Chebyshev>(s, k, process, dist); break;
-    case WorleyMetric::Euclidean: searchLeaf<WorleyMetric::Euclidean>(s, k, process, dist); break;
+        case WorleyMetric::Manhattan:
+            searchLeaf<WorleyMetric::Manhattan>(s, k, process, dist);
+            break;
+        case WorleyMetric::Chebyshev:
+            searchLeaf<WorleyMetric::Chebyshev>(s, k, process, dist);
+            break;
+        case WorleyMetric::Euclidean:
+            searchLeaf<WorleyMetric::Euclidean>(s, k, process, dist);
+            break;
     }
     if (metric == WorleyMetric::Euclidean) leafKernels().sqrtArray(dist, k * kLeafVoxels, dist);
     for (const auto& [n, r] : scratch().resolved) {

@@ -57,7 +57,8 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
                     const D8 xy = combine8<Chebyshev>(load8(xi + p), load8(yj + p));
                     n = compress8(below8(xy, bound), p, xy, idx, xyList, n);
                 }
-                for (int s = 0; s < n; ++s) insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
+                for (int s = 0; s < n; ++s)
+                    insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
             }
             for (int m = 0; m < K; ++m) store8(best + m * 512 + row, b[m]);
         }
@@ -68,10 +69,10 @@ template <bool Chebyshev>
 void worleyKeysMetric(const WorleyLeafPoints& pts, int k, double* best)
 {
     switch (k) {
-    case 1: worleyKeysK<1, Chebyshev>(pts, best); return;
-    case 2: worleyKeysK<2, Chebyshev>(pts, best); return;
-    case 3: worleyKeysK<3, Chebyshev>(pts, best); return;
-    default: worleyKeysK<4, Chebyshev>(pts, best); return;
+        case 1: worleyKeysK<1, Chebyshev>(pts, best); return;
+        case 2: worleyKeysK<2, Chebyshev>(pts, best); return;
+        case 3: worleyKeysK<3, Chebyshev>(pts, best); return;
+        default: worleyKeysK<4, Chebyshev>(pts, best); return;
     }
 }
 

@@ -53,7 +53,8 @@ double octaveCount(const glm::dvec3& dpdx, const glm::dvec3& dpdy, const Fractal
 {
     if (params.compat == Compat::Pbrt) return octaveCountPbrt(dpdx, dpdy, params.maxOctaves);
     const double len = std::max(glm::length(dpdx), glm::length(dpdy));
-    if (params.weighting == OctaveWeighting::Nyquist) return nyquistOctaveCount(len, params.octaveBias);
+    if (params.weighting == OctaveWeighting::Nyquist)
+        return nyquistOctaveCount(len, params.octaveBias);
     return octaveCount(len, params.maxOctaves, params.octaveBias);
 }
 

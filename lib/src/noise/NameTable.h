@@ -30,7 +30,8 @@ inline bool equalsIgnoringCase(const std::string& a, const char* b)
 {
     std::size_t i = 0;
     for (; i < a.size() && b[i] != '\0'; ++i) {
-        if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) {
+        if (std::tolower(static_cast<unsigned char>(a[i])) !=
+            std::tolower(static_cast<unsigned char>(b[i]))) {
             return false;
         }
     }
@@ -40,7 +41,8 @@ inline bool equalsIgnoringCase(const std::string& a, const char* b)
 /// The value named name (ignoring ASCII case if asked); otherwise throws ValueError
 /// "unknown <what> '<name>' (valid: <every name>)".
 template <typename E, std::size_t N>
-E valueNamed(const NamedValue<E> (&table)[N], const std::string& name, const char* what, bool ignoreCase)
+E valueNamed(const NamedValue<E> (&table)[N], const std::string& name, const char* what,
+             bool ignoreCase)
 {
     std::string valid;
     for (const auto& n : table) {

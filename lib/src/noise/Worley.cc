@@ -2,8 +2,8 @@
 
 #include "vdbnoise/Errors.h"
 
-#include "noise/NameTable.h"
 #include "kernels/WorleyKeys.h"
+#include "noise/NameTable.h"
 
 #include <algorithm>
 #include <cmath>
@@ -198,11 +198,11 @@ WorleyResult searchNearest(const glm::i64vec3& cube, const glm::dvec3& frac, int
                            WorleyMetric metric, const WorleyPointProcess& process)
 {
     switch (metric) {
-    case WorleyMetric::Manhattan:
-        return searchNearest<WorleyMetric::Manhattan>(cube, frac, k, process);
-    case WorleyMetric::Chebyshev:
-        return searchNearest<WorleyMetric::Chebyshev>(cube, frac, k, process);
-    case WorleyMetric::Euclidean: break;
+        case WorleyMetric::Manhattan:
+            return searchNearest<WorleyMetric::Manhattan>(cube, frac, k, process);
+        case WorleyMetric::Chebyshev:
+            return searchNearest<WorleyMetric::Chebyshev>(cube, frac, k, process);
+        case WorleyMetric::Euclidean: break;
     }
     return searchNearest<WorleyMetric::Euclidean>(cube, frac, k, process);
 }
@@ -241,24 +241,30 @@ void validate(const WorleyParams& params)
 int worleyOrder(WorleyFeature feature)
 {
     switch (feature) {
-    case WorleyFeature::F1: return 1;
-    case WorleyFeature::F2: return 2;
-    case WorleyFeature::F3: return 3;
-    case WorleyFeature::F4: return 4;
-    case WorleyFeature::F2MinusF1: return 2;
+        case WorleyFeature::F1: return 1;
+        case WorleyFeature::F2: return 2;
+        case WorleyFeature::F3: return 3;
+        case WorleyFeature::F4: return 4;
+        case WorleyFeature::F2MinusF1: return 2;
     }
     throw ValueError("Worley feature has no such value: " +
                      std::to_string(static_cast<int>(feature)));
 }
 
-const char* worleyFeatureName(WorleyFeature feature) { return detail::nameOf(kFeatureNames, feature); }
+const char* worleyFeatureName(WorleyFeature feature)
+{
+    return detail::nameOf(kFeatureNames, feature);
+}
 
 WorleyFeature parseWorleyFeature(const std::string& name)
 {
     return detail::valueNamed(kFeatureNames, name, "Worley feature", /*ignoreCase=*/true);
 }
 
-const char* worleyMetricName(WorleyMetric metric) { return detail::nameOf(kMetricNames, metric); }
+const char* worleyMetricName(WorleyMetric metric)
+{
+    return detail::nameOf(kMetricNames, metric);
+}
 
 WorleyMetric parseWorleyMetric(const std::string& name)
 {
@@ -272,8 +278,7 @@ WorleyPointProcess::WorleyPointProcess(double density, uint32_t seed)
     mExpMinusDensity = detail::expNegative(density);
 }
 
-std::vector<glm::dvec3> worleyFeaturePoints(const glm::i64vec3& cube, double density,
-                                            uint32_t seed)
+std::vector<glm::dvec3> worleyFeaturePoints(const glm::i64vec3& cube, double density, uint32_t seed)
 {
     const WorleyPointProcess process(density, seed);
     const glm::dvec3 corner(double(cube.x), double(cube.y), double(cube.z));

@@ -44,8 +44,8 @@ FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
     spec.type = NoiseType::Marble;
     spec.scale = m.scale;
     spec.variation = m.variation;
-    spec.fractal = FractalParams{m.fractal.omega, m.fractal.maxOctaves, 0.0, m.fractal.seed,
-                                 Compat::Default};
+    spec.fractal =
+        FractalParams{m.fractal.omega, m.fractal.maxOctaves, 0.0, m.fractal.seed, Compat::Default};
     const FieldPtr t = noiseField(spec, m.frequency);
     const FieldPtr distance = maxField(affineField(t, 1.0, -0.79), affineField(t, -1.0, 0.79));
     const FieldPtr vein = clampField(affineField(distance, -8.0, 1.0), 0.0, 1.0);
@@ -55,9 +55,9 @@ FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
 double defaultWorldSize(VolumeKind kind)
 {
     switch (kind) {
-    case VolumeKind::Cloud: return 30.0;
-    case VolumeKind::Marble: return 6.0;
-    case VolumeKind::Field: return 1.0;
+        case VolumeKind::Cloud: return 30.0;
+        case VolumeKind::Marble: return 6.0;
+        case VolumeKind::Field: return 1.0;
     }
     return 1.0;
 }
@@ -73,8 +73,8 @@ FieldPtr makeNoiseVolumeField(const FieldVolumeParams& p)
     const Interval natural = naturalRange(spec.type);
     const double lo = std::isnan(p.low) ? natural.lo : p.low;
     const double hi = std::isnan(p.high) ? natural.hi : p.high;
-    const FieldPtr noise =
-        spec.type == NoiseType::Worley ? worleyField(spec.worley, p.frequency) : noiseField(spec, p.frequency);
+    const FieldPtr noise = spec.type == NoiseType::Worley ? worleyField(spec.worley, p.frequency)
+                                                          : noiseField(spec, p.frequency);
     return clampField(affineField(noise, 1.0 / (hi - lo), -lo / (hi - lo)), 0.0, 1.0);
 }
 

@@ -28,7 +28,8 @@ FieldPtr boxDistanceField(const glm::dvec3& lo, const glm::dvec3& hi)
     for (int a = 0; a < 3; ++a) {
         const double c = 0.5 * (lo[a] + hi[a]), h = 0.5 * (hi[a] - lo[a]);
         const FieldPtr axis = coordinateField(a);
-        const FieldPtr slab = affineField(maxField(affineField(axis, 1.0, -c), affineField(axis, -1.0, c)), 1.0, -h);
+        const FieldPtr slab =
+            affineField(maxField(affineField(axis, 1.0, -c), affineField(axis, -1.0, c)), 1.0, -h);
         d = d ? maxField(d, slab) : slab;
     }
     return d;
@@ -85,12 +86,14 @@ FieldPtr makeCumulusField(const Cumulus& c)
     worley.seed = c.seed;
     const FractalParams billowFractal{c.billowOmega, c.billowOctaves, kGridOctaveBias, c.seed,
                                       Compat::Default};
-    const FieldPtr billows = worleyFbmField(worley, billowFractal, c.billowFrequency, glm::dvec3(17.3));
+    const FieldPtr billows =
+        worleyFbmField(worley, billowFractal, c.billowFrequency, glm::dvec3(17.3));
     const FieldPtr h01 = clampField(affineField(z, 1.0 / height, -c.zBase / height), 0.0, 1.0);
     const double rise = std::max(c.billowRise, 1e-6);
     const FieldPtr billowWeight =
         clampField(affineField(h01, (1.0 - c.billowRise) / rise, c.billowRise), 0.0, 1.0);
-    distance = addField(distance, mulField(affineField(billows, -c.billow, 0.35 * c.billow), billowWeight));
+    distance = addField(distance,
+                        mulField(affineField(billows, -c.billow, 0.35 * c.billow), billowWeight));
 
     // 3. Large-scale irregularity: a low-frequency FBm displacement.
     NoiseSpec warp;
@@ -114,7 +117,8 @@ FieldPtr makeCumulusField(const Cumulus& c)
     // mix(detail, 1 − detail, upper) = detail + (1 − 2·detail)·upper, exactly within [0, 1].
     const FieldPtr mixed =
         clampField(addField(detail, mulField(affineField(detail, -2.0, 1.0), upper)), 0.0, 1.0);
-    const FieldPtr strength = affineField(upper, -0.6 * c.erosion, c.erosion);  // erosion at the base
+    const FieldPtr strength =
+        affineField(upper, -0.6 * c.erosion, c.erosion);  // erosion at the base
     const FieldPtr eroded = erodeField(inside, clampField(mulField(mixed, strength), 0.0, 0.999));
 
     // 6. The density inside.

@@ -38,34 +38,37 @@ std::string flagOf(const ParamInfo& info)
 }
 
 ParamError::ParamError(const ParamInfo& info, const std::string& problem)
-    : ValueError(labelOf(info.key) + " " + problem), mKey(info.key), mFlag(flagOf(info)),
+    : ValueError(labelOf(info.key) + " " + problem),
+      mKey(info.key),
+      mFlag(flagOf(info)),
       mProblem(problem)
-{
-}
+{}
 
 void checkRange(const ParamInfo& info, double v)
 {
     const ParamRange& r = info.range;
     switch (r.kind) {
-    case ParamRange::Any: return;
-    case ParamRange::Finite:
-        if (!std::isfinite(v)) throw ParamError(info, "must be finite, got " + text(v));
-        return;
-    case ParamRange::Positive:
-        if (!(std::isfinite(v) && v > 0)) throw ParamError(info, "must be finite and > 0, got " + text(v));
-        return;
-    case ParamRange::NonNegative:
-        if (!(std::isfinite(v) && v >= 0)) throw ParamError(info, "must be finite and >= 0, got " + text(v));
-        return;
-    case ParamRange::Closed:
-    case ParamRange::HalfOpen: {
-        const bool open = r.kind == ParamRange::HalfOpen;
-        if (!(v >= r.lo && (open ? v < r.hi : v <= r.hi))) {
-            throw ParamError(info, "must be in [" + text(r.lo) + ", " + text(r.hi) + (open ? ")" : "]") +
-                                       ", got " + text(v));
+        case ParamRange::Any: return;
+        case ParamRange::Finite:
+            if (!std::isfinite(v)) throw ParamError(info, "must be finite, got " + text(v));
+            return;
+        case ParamRange::Positive:
+            if (!(std::isfinite(v) && v > 0))
+                throw ParamError(info, "must be finite and > 0, got " + text(v));
+            return;
+        case ParamRange::NonNegative:
+            if (!(std::isfinite(v) && v >= 0))
+                throw ParamError(info, "must be finite and >= 0, got " + text(v));
+            return;
+        case ParamRange::Closed:
+        case ParamRange::HalfOpen: {
+            const bool open = r.kind == ParamRange::HalfOpen;
+            if (!(v >= r.lo && (open ? v < r.hi : v <= r.hi))) {
+                throw ParamError(info, "must be in [" + text(r.lo) + ", " + text(r.hi) +
+                                           (open ? ")" : "]") + ", got " + text(v));
+            }
+            return;
         }
-        return;
-    }
     }
 }
 
@@ -73,8 +76,8 @@ void checkRange(const ParamInfo& info, long long v)
 {
     const ParamRange& r = info.range;
     if (r.kind == ParamRange::Closed && !(v >= r.lo && v <= r.hi)) {
-        throw ParamError(info, "must be in [" + text((long long)r.lo) + ", " + text((long long)r.hi) +
-                                   "], got " + text(v));
+        throw ParamError(info, "must be in [" + text((long long)r.lo) + ", " +
+                                   text((long long)r.hi) + "], got " + text(v));
     }
     if (r.kind != ParamRange::Closed && r.kind != ParamRange::Any) checkRange(info, double(v));
 }
@@ -109,24 +112,48 @@ const char* nameIn(E value, const std::pair<E, const char*> (&table)[N])
 
 constexpr std::pair<CloudShape, const char*> kShapes[] = {
     {CloudShape::Sphere, "sphere"}, {CloudShape::Box, "box"}, {CloudShape::Cumulus, "cumulus"}};
-constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"}, {Compat::Pbrt, "pbrt"}};
+constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"},
+                                                       {Compat::Pbrt, "pbrt"}};
 constexpr std::pair<VolumeKind, const char*> kKinds[] = {
     {VolumeKind::Cloud, "cloud"}, {VolumeKind::Marble, "marble"}, {VolumeKind::Field, "field"}};
 // Default (not given) is float; its name is never parsed back to Default.
-constexpr std::pair<NanoEncoding, const char*> kNanoEncodings[] = {
-    {NanoEncoding::Float, "float"}, {NanoEncoding::Fp16, "fp16"}, {NanoEncoding::Fp8, "fp8"},
-    {NanoEncoding::Fp4, "fp4"},     {NanoEncoding::FpN, "fpn"}};
+constexpr std::pair<NanoEncoding, const char*> kNanoEncodings[] = {{NanoEncoding::Float, "float"},
+                                                                   {NanoEncoding::Fp16, "fp16"},
+                                                                   {NanoEncoding::Fp8, "fp8"},
+                                                                   {NanoEncoding::Fp4, "fp4"},
+                                                                   {NanoEncoding::FpN, "fpn"}};
 
 }  // namespace
 
-const char* volumeKindName(VolumeKind kind) { return nameIn(kind, kKinds); }
+const char* volumeKindName(VolumeKind kind)
+{
+    return nameIn(kind, kKinds);
+}
 
-const char* paramName(CloudShape shape) { return nameIn(shape, kShapes); }
-const char* paramName(Compression compression) { return compressionName(compression); }
-const char* paramName(Compat compat) { return nameIn(compat, kCompats); }
-const char* paramName(NoiseType type) { return noiseTypeName(type); }
-const char* paramName(WorleyFeature feature) { return worleyFeatureName(feature); }
-const char* paramName(WorleyMetric metric) { return worleyMetricName(metric); }
+const char* paramName(CloudShape shape)
+{
+    return nameIn(shape, kShapes);
+}
+const char* paramName(Compression compression)
+{
+    return compressionName(compression);
+}
+const char* paramName(Compat compat)
+{
+    return nameIn(compat, kCompats);
+}
+const char* paramName(NoiseType type)
+{
+    return noiseTypeName(type);
+}
+const char* paramName(WorleyFeature feature)
+{
+    return worleyFeatureName(feature);
+}
+const char* paramName(WorleyMetric metric)
+{
+    return worleyMetricName(metric);
+}
 const char* paramName(NanoEncoding encoding)
 {
     return encoding == NanoEncoding::Default ? "float" : nameIn(encoding, kNanoEncodings);
@@ -136,12 +163,30 @@ const char* paramName(const FieldNoise& noise)
     return isCurl(noise) ? "curl" : noiseTypeName(std::get<NoiseType>(noise));
 }
 
-void parseParam(const std::string& name, CloudShape& value) { parseNamed(name, value, kShapes, "shape"); }
-void parseParam(const std::string& name, Compression& value) { value = parseCompression(name); }
-void parseParam(const std::string& name, Compat& value) { parseNamed(name, value, kCompats, "compat"); }
-void parseParam(const std::string& name, NoiseType& value) { value = parseNoiseType(name); }
-void parseParam(const std::string& name, WorleyFeature& value) { value = parseWorleyFeature(name); }
-void parseParam(const std::string& name, WorleyMetric& value) { value = parseWorleyMetric(name); }
+void parseParam(const std::string& name, CloudShape& value)
+{
+    parseNamed(name, value, kShapes, "shape");
+}
+void parseParam(const std::string& name, Compression& value)
+{
+    value = parseCompression(name);
+}
+void parseParam(const std::string& name, Compat& value)
+{
+    parseNamed(name, value, kCompats, "compat");
+}
+void parseParam(const std::string& name, NoiseType& value)
+{
+    value = parseNoiseType(name);
+}
+void parseParam(const std::string& name, WorleyFeature& value)
+{
+    value = parseWorleyFeature(name);
+}
+void parseParam(const std::string& name, WorleyMetric& value)
+{
+    value = parseWorleyMetric(name);
+}
 void parseParam(const std::string& name, NanoEncoding& value)
 {
     parseNamed(name, value, kNanoEncodings, "NanoVDB type");

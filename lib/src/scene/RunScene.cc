@@ -3,8 +3,8 @@
 
 #include "vdbnoise/scene/Scene.h"
 
-#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/vdb/Bricks.h"
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Lod.h"
@@ -29,7 +29,7 @@ namespace {
 /// Samples curl-noise velocity at every active voxel of block and returns {density, velocity};
 /// stats are updated to describe the velocity sampling.
 openvdb::GridPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGrid& block,
-                               const SamplerSettings& settings, SamplerStats& stats)
+                              const SamplerSettings& settings, SamplerStats& stats)
 {
     const auto start = std::chrono::steady_clock::now();
     // Velocity (12 bytes), its float topology copy and the density (4 bytes each) per voxel.
@@ -57,8 +57,10 @@ openvdb::GridPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGr
             for (openvdb::Index n = 0; n < openvdb::FloatTree::LeafNodeType::SIZE; ++n) {
                 if (!leaf->isValueOn(n)) continue;
                 const float d = float(openvdb::Vec3d(v->getValue(n)).length() / maxSpeed);
-                if (d > settings.cutoff) leaf->setValueOn(n, d);
-                else leaf->setValueOff(n, 0.0f);
+                if (d > settings.cutoff)
+                    leaf->setValueOn(n, d);
+                else
+                    leaf->setValueOff(n, 0.0f);
             }
         }
         openvdb::tools::pruneInactive(density->tree());
@@ -72,10 +74,10 @@ openvdb::GridPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGr
     stats.voxelsActive = density->activeVoxelCount();
     stats.tiles = 0;
     stats.memoryEstimate += estimate;
-    stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return {density, velocity};
 }
-
 
 /// The brick a scene asks for ("K/N" or "auto"), or none.
 std::optional<Brick> sceneBrick(const VolumeSettings& v)
@@ -92,13 +94,17 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
     const FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&scene.params);
     const bool curl = field && isCurl(field->noise);
     FieldPtr density;
-    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) density = makeCloudField(*cloud);
-    else if (field && !curl) density = makeNoiseVolumeField(*field);
+    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params))
+        density = makeCloudField(*cloud);
+    else if (field && !curl)
+        density = makeNoiseVolumeField(*field);
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
-    else density = constantField(1.0);
+    else
+        density = constantField(1.0);
     if (brick) {
-        settings = brickSettings(settings, partitionBricks(*density, settings, brick->count), brick->index);
+        settings = brickSettings(settings, partitionBricks(*density, settings, brick->count),
+                                 brick->index);
     }
 
     openvdb::FloatGrid::Ptr grid = sampleField(*density, settings, &stats);
@@ -116,7 +122,8 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
         openvdb::Vec3SGrid::Ptr c = sampleVectorField(*colour, *grid, settings);
         c->setName("color");
         c->setVectorType(openvdb::VEC_INVARIANT);
-        stats.octaves = octaveCount(settings.voxelSize * m->frequency * m->scale, m->fractal.maxOctaves);
+        stats.octaves =
+            octaveCount(settings.voxelSize * m->frequency * m->scale, m->fractal.maxOctaves);
         grids.push_back(c);
     }
     return grids;
@@ -202,7 +209,10 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
 }
 
 /// The NanoVDB type of a .nvdb output (Default: float).
-NanoType nanoTypeOf(NanoEncoding encoding) { return parseNanoType(paramName(encoding)); }
+NanoType nanoTypeOf(NanoEncoding encoding)
+{
+    return parseNanoType(paramName(encoding));
+}
 
 SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* interrupter)
 {
@@ -249,7 +259,8 @@ SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interru
     validate(scene);
     // The library, not only the CLI, keeps to the thread count: everything runs in an arena of
     // that many threads (the calling thread included).
-    tbb::task_arena arena(scene.volume.threads > 0 ? scene.volume.threads : tbb::task_arena::automatic);
+    tbb::task_arena arena(scene.volume.threads > 0 ? scene.volume.threads
+                                                   : tbb::task_arena::automatic);
     SceneResult result;
     arena.execute([&] { result = runSceneHere(scene, interrupter); });
     return result;

@@ -2,8 +2,8 @@
 
 #include "vdbnoise/scene/Scene.h"
 
-#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/vdb/Lod.h"
 #include "vdbnoise/vdb/Sampler.h"  // kMinVoxelSize
 
@@ -20,8 +20,7 @@ struct RangeCheck {
     void operator()(const ParamInfo& info, int value) const { checkRange(info, (long long)value); }
     template <typename T>
     void operator()(const ParamInfo&, const T&) const
-    {
-    }
+    {}
 };
 
 void validateVolume(VolumeSettings v)
@@ -44,7 +43,8 @@ void validateVolume(VolumeSettings v)
 /// runScene), a NanoVDB type and no half floats only for a .nvdb output.
 void validateOutputFormat(const VolumeSettings& v)
 {
-    if (v.lod.enabled && (v.lod.first < 0 || v.lod.last < v.lod.first || v.lod.last > kMaxLodLevel)) {
+    if (v.lod.enabled &&
+        (v.lod.first < 0 || v.lod.last < v.lod.first || v.lod.last > kMaxLodLevel)) {
         std::ostringstream m;
         m << "must be levels A-B with 0 <= A <= B <= " << kMaxLodLevel << ", got " << v.lod.first
           << "-" << v.lod.last;
@@ -75,7 +75,8 @@ void validateField(FieldVolumeParams p)
         const Interval natural = naturalRange(std::get<NoiseType>(p.noise));
         const double lo = std::isnan(p.low) ? natural.lo : p.low;
         const double hi = std::isnan(p.high) ? natural.hi : p.high;
-        if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) throw ValueError("field needs low < high");
+        if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
+            throw ValueError("field needs low < high");
     }
 }
 
@@ -90,7 +91,8 @@ LodLevels parseLodLevels(const std::string& text)
 bool isNvdbPath(const std::string& path)
 {
     const std::string ext = ".nvdb";
-    return path.size() >= ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+    return path.size() >= ext.size() &&
+           path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
 }
 
 NoiseSpec noiseSpec(const FieldVolumeParams& p)
@@ -108,15 +110,15 @@ NoiseSpec noiseSpec(const FieldVolumeParams& p)
 Interval naturalRange(NoiseType type)
 {
     switch (type) {
-    case NoiseType::Perlin:
-    case NoiseType::FBm: return {-0.6, 0.6};
-    case NoiseType::Windy: return {-0.15, 0.15};
-    case NoiseType::Turbulence:
-    case NoiseType::Wrinkled: return {0.0, 1.0};
-    case NoiseType::Worley: return {0.0, 1.0};
-    case NoiseType::Dots:
-    case NoiseType::Dots3D:
-    case NoiseType::Marble: return {0.0, 1.0};
+        case NoiseType::Perlin:
+        case NoiseType::FBm: return {-0.6, 0.6};
+        case NoiseType::Windy: return {-0.15, 0.15};
+        case NoiseType::Turbulence:
+        case NoiseType::Wrinkled: return {0.0, 1.0};
+        case NoiseType::Worley: return {0.0, 1.0};
+        case NoiseType::Dots:
+        case NoiseType::Dots3D:
+        case NoiseType::Marble: return {0.0, 1.0};
     }
     return {0.0, 1.0};
 }
@@ -132,17 +134,17 @@ void validate(const Scene& s)
     validateVolume(s.volume);
     validateOutputFormat(s.volume);
     switch (s.kind()) {
-    case VolumeKind::Cloud: {
-        CloudParams p = std::get<CloudParams>(s.params);
-        visitParams(p, RangeCheck{});
-        break;
-    }
-    case VolumeKind::Marble: {
-        MarbleVolumeParams p = std::get<MarbleVolumeParams>(s.params);
-        visitParams(p, RangeCheck{});
-        break;
-    }
-    case VolumeKind::Field: validateField(std::get<FieldVolumeParams>(s.params)); break;
+        case VolumeKind::Cloud: {
+            CloudParams p = std::get<CloudParams>(s.params);
+            visitParams(p, RangeCheck{});
+            break;
+        }
+        case VolumeKind::Marble: {
+            MarbleVolumeParams p = std::get<MarbleVolumeParams>(s.params);
+            visitParams(p, RangeCheck{});
+            break;
+        }
+        case VolumeKind::Field: validateField(std::get<FieldVolumeParams>(s.params)); break;
     }
 }
 

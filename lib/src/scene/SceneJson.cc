@@ -55,8 +55,8 @@ public:
             if (!v->is_number_integer()) fail(key, "must be an integer, got " + typeName(*v));
             const long long x = v->get<long long>();
             if (x < lo || x > hi) {
-                fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                              std::to_string(x));
+                fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                              "], got " + std::to_string(x));
             }
             out = int(x);
         }
@@ -94,12 +94,15 @@ public:
     {
         if (const json* v = find(key)) {
             const char* form = "must be [first, last] with integer levels 0 <= first <= last";
-            if (!v->is_array() || v->size() != 2) fail(key, std::string(form) + ", got " + typeName(*v));
+            if (!v->is_array() || v->size() != 2)
+                fail(key, std::string(form) + ", got " + typeName(*v));
             for (const json& level : *v) {
-                if (!level.is_number_integer()) fail(key, std::string(form) + ", got " + level.dump());
+                if (!level.is_number_integer())
+                    fail(key, std::string(form) + ", got " + level.dump());
             }
             const long long first = (*v)[0].get<long long>(), last = (*v)[1].get<long long>();
-            if (first < 0 || last < first || last > INT_MAX) fail(key, std::string(form) + ", got " + v->dump());
+            if (first < 0 || last < first || last > INT_MAX)
+                fail(key, std::string(form) + ", got " + v->dump());
             out = LodLevels{true, int(first), int(last)};
         }
     }
@@ -119,7 +122,8 @@ public:
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const
     {
-        const std::string where = key.empty() ? (mPath.empty() ? "the scene" : mPath) : path(key.c_str());
+        const std::string where =
+            key.empty() ? (mPath.empty() ? "the scene" : mPath) : path(key.c_str());
         throw ValueError("scene: '" + where + "' " + what);
     }
 
@@ -157,7 +161,8 @@ struct JsonRead {
     void operator()(const ParamInfo& i, int& v)
     {
         const bool ranged = i.range.kind == ParamRange::Closed;
-        r.integer(i.key, v, ranged ? long(i.range.lo) : INT_MIN, ranged ? long(i.range.hi) : INT_MAX);
+        r.integer(i.key, v, ranged ? long(i.range.lo) : INT_MIN,
+                  ranged ? long(i.range.hi) : INT_MAX);
     }
     void operator()(const ParamInfo& i, uint32_t& v) { r.seed(i.key, v); }
     void operator()(const ParamInfo& i, bool& v) { r.boolean(i.key, v); }
@@ -197,8 +202,10 @@ struct JsonWrite {
         if constexpr (std::is_same_v<T, NanoEncoding>) {
             if (v == NanoEncoding::Default) return;
         }
-        if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) out[i.key] = v;
-        else out[i.key] = paramName(v);
+        if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>)
+            out[i.key] = v;
+        else
+            out[i.key] = paramName(v);
     }
 };
 
@@ -266,9 +273,12 @@ Scene parseScene(const std::string& text)
     readSection(r, "marble", marble);
     readFieldSection(r, field);
     r.finish();
-    if (command == "cloud") s.params = cloud;
-    else if (command == "marble") s.params = marble;
-    else s.params = field;
+    if (command == "cloud")
+        s.params = cloud;
+    else if (command == "marble")
+        s.params = marble;
+    else
+        s.params = field;
     named(r, command.c_str(), [&] { validate(s); });
     return s;
 }
@@ -276,11 +286,14 @@ Scene parseScene(const std::string& text)
 std::string sceneToJson(const Scene& scene)
 {
     Scene s = scene;
-    json doc{{"generator", std::string("vdbnoise ") + kVersionString}, {"command", volumeKindName(s.kind())}};
+    json doc{{"generator", std::string("vdbnoise ") + kVersionString},
+             {"command", volumeKindName(s.kind())}};
     visitParams(s.volume, JsonWrite{doc});
     json section;
-    if (CloudParams* cloud = std::get_if<CloudParams>(&s.params)) visitParams(*cloud, JsonWrite{section});
-    if (MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&s.params)) visitParams(*m, JsonWrite{section});
+    if (CloudParams* cloud = std::get_if<CloudParams>(&s.params))
+        visitParams(*cloud, JsonWrite{section});
+    if (MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&s.params))
+        visitParams(*m, JsonWrite{section});
     if (FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&s.params)) {
         // The mapping is written resolved: NaN (the natural range) as its values.
         if (!isCurl(field->noise)) {

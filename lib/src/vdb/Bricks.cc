@@ -191,7 +191,8 @@ BrickPartition partitionBricks(const Field& field, const SamplerSettings& settin
         throw ValueError("voxel size must be finite and > 0");
     }
     BrickPartition p;
-    const Coord lo = settings.domain.min() & ~(kBlock - 1), hi = settings.domain.max() & ~(kBlock - 1);
+    const Coord lo = settings.domain.min() & ~(kBlock - 1),
+                hi = settings.domain.max() & ~(kBlock - 1);
     const uint64_t n = uint64_t((int64_t(hi.x()) - lo.x()) / kBlock + 1) *
                        uint64_t((int64_t(hi.y()) - lo.y()) / kBlock + 1) *
                        uint64_t((int64_t(hi.z()) - lo.z()) / kBlock + 1);

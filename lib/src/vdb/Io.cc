@@ -9,14 +9,14 @@
 
 #include <openvdb/io/Archive.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <fstream>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace vdbnoise {
@@ -81,7 +81,8 @@ bool isUuidText(const char* text)
 {
     for (size_t i = 0; i < kUuidLength; ++i) {
         const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
-        if (dash ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i]))) return false;
+        if (dash ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i])))
+            return false;
     }
     return true;
 }
@@ -107,13 +108,15 @@ public:
         word(load(mBytes));
         word(mLength);
         unsigned char b[16];
-        for (int i = 0; i < 8; ++i) b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
+        for (int i = 0; i < 8; ++i)
+            b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
         b[6] = uint8_t((b[6] & 0x0F) | 0x80);
         b[8] = uint8_t((b[8] & 0x3F) | 0x80);
         char text[kUuidLength + 1];
         std::snprintf(text, sizeof(text),
-                      "%02x%02x%02x%02x-%02x%02x-%02x%02x-%02x%02x-%02x%02x%02x%02x%02x%02x", b[0], b[1],
-                      b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12], b[13], b[14], b[15]);
+                      "%02x%02x%02x%02x-%02x%02x-%02x%02x-%02x%02x-%02x%02x%02x%02x%02x%02x", b[0],
+                      b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12],
+                      b[13], b[14], b[15]);
         return text;
     }
 
@@ -137,8 +140,9 @@ private:
 
 /// Writes the grids into tmp; throws IoError naming the cause (a full disk, a file size limit)
 /// when any byte could not be written.
-void writeArchive(const std::string& tmp, const std::string& path, const openvdb::GridCPtrVec& grids,
-                  uint32_t codec, const openvdb::MetaMap& fileMetadata)
+void writeArchive(const std::string& tmp, const std::string& path,
+                  const openvdb::GridCPtrVec& grids, uint32_t codec,
+                  const openvdb::MetaMap& fileMetadata)
 {
     std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
     if (!out) {
@@ -217,7 +221,8 @@ void finishFile(const std::string& tmp, const std::string& path)
             offset += n;
         }
         const std::string uuid = hash.uuid();
-        if (error == 0 && ::pwrite(fd, uuid.data(), kUuidLength, kUuidOffset) != ssize_t(kUuidLength)) {
+        if (error == 0 &&
+            ::pwrite(fd, uuid.data(), kUuidLength, kUuidOffset) != ssize_t(kUuidLength)) {
             error = errno != 0 ? errno : EIO;
         }
     }
@@ -245,9 +250,9 @@ Compression parseCompression(const std::string& name)
 const char* compressionName(Compression compression)
 {
     switch (compression) {
-    case Compression::None: return "none";
-    case Compression::Blosc: return "blosc";
-    case Compression::Zip: return "zip";
+        case Compression::None: return "none";
+        case Compression::Blosc: return "blosc";
+        case Compression::Zip: return "zip";
     }
     return "none";
 }
@@ -255,7 +260,8 @@ const char* compressionName(Compression compression)
 void checkWritable(const std::string& path)
 {
     if (path.empty()) OPENVDB_THROW(openvdb::IoError, "no output file given");
-    if (path.back() == '/') OPENVDB_THROW(openvdb::IoError, "output '" << path << "' is a directory");
+    if (path.back() == '/')
+        OPENVDB_THROW(openvdb::IoError, "output '" << path << "' is a directory");
     struct stat st;
     if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
         OPENVDB_THROW(openvdb::IoError, "output '" << path << "' is a directory");
@@ -270,9 +276,11 @@ void checkWritable(const std::string& path)
 void stampMetadata(openvdb::GridBase& grid, int64_t seed, const SamplerStats& stats,
                    const std::string& parameters)
 {
-    grid.insertMeta(meta::kGenerator, openvdb::StringMetadata(std::string("vdbnoise ") + kVersionString));
+    grid.insertMeta(meta::kGenerator,
+                    openvdb::StringMetadata(std::string("vdbnoise ") + kVersionString));
     grid.insertMeta(meta::kSeed, openvdb::Int64Metadata(seed));
-    if (!parameters.empty()) grid.insertMeta(meta::kParameters, openvdb::StringMetadata(parameters));
+    if (!parameters.empty())
+        grid.insertMeta(meta::kParameters, openvdb::StringMetadata(parameters));
     grid.insertMeta(meta::kOctaves, openvdb::DoubleMetadata(stats.octaves));
     grid.insertMeta(meta::kStats, openvdb::StringMetadata(stats.toJson()));
 }

@@ -34,7 +34,8 @@ int64_t floorDiv(int64_t a, int64_t b)
 LodRange parseLodRange(const std::string& text)
 {
     const size_t dash = text.find('-', 1);
-    const std::string a = text.substr(0, dash), b = dash == std::string::npos ? a : text.substr(dash + 1);
+    const std::string a = text.substr(0, dash),
+                      b = dash == std::string::npos ? a : text.substr(dash + 1);
     const int first = parseLevel(a), last = parseLevel(b);
     if (first < 0 || last < 0) {
         throw ValueError("LOD range '" + text +
@@ -54,8 +55,8 @@ void checkLodRange(const LodRange& range, const SamplerSettings& level0)
                          " is negative");
     }
     if (range.last < range.first) {
-        throw ValueError("LOD range " + std::to_string(range.first) + "-" + std::to_string(range.last) +
-                         " is reversed");
+        throw ValueError("LOD range " + std::to_string(range.first) + "-" +
+                         std::to_string(range.last) + " is reversed");
     }
     if (range.last > kMaxLodLevel) {
         throw ValueError("LOD level " + std::to_string(range.last) + " exceeds the deepest level " +
@@ -65,13 +66,15 @@ void checkLodRange(const LodRange& range, const SamplerSettings& level0)
     const int64_t extent = std::max({int64_t(dim.x()), int64_t(dim.y()), int64_t(dim.z())});
     if ((int64_t(1) << range.last) > extent) {
         std::ostringstream m;
-        m << "LOD level " << range.last << " is coarser than one voxel over the domain (its voxels are "
+        m << "LOD level " << range.last
+          << " is coarser than one voxel over the domain (its voxels are "
           << (int64_t(1) << range.last) << " level-0 voxels wide, the domain " << extent << ")";
         throw ValueError(m.str());
     }
     const double size = std::ldexp(level0.voxelSize, range.last);
     if (!std::isfinite(size)) {
-        throw ValueError("LOD level " + std::to_string(range.last) + " has a voxel size out of range");
+        throw ValueError("LOD level " + std::to_string(range.last) +
+                         " has a voxel size out of range");
     }
 }
 
@@ -104,8 +107,8 @@ SamplerSettings lodLevelSettings(const SamplerSettings& level0, int level)
     return s;
 }
 
-std::vector<LodLevel> sampleLod(const Field& field, const SamplerSettings& level0, const LodRange& range,
-                                const std::string& name)
+std::vector<LodLevel> sampleLod(const Field& field, const SamplerSettings& level0,
+                                const LodRange& range, const std::string& name)
 {
     checkLodRange(range, level0);
     std::vector<LodLevel> levels;
@@ -115,7 +118,8 @@ std::vector<LodLevel> sampleLod(const Field& field, const SamplerSettings& level
         level.level = k;
         level.grid = sampleField(field, s, &level.stats);
         level.grid->setName(lodGridName(name, k));
-        level.grid->insertMeta(meta::kOctaves, openvdb::DoubleMetadata(field.octavesUsed(s.voxelSize)));
+        level.grid->insertMeta(meta::kOctaves,
+                               openvdb::DoubleMetadata(field.octavesUsed(s.voxelSize)));
         level.grid->insertMeta(meta::kLodLevel, openvdb::Int64Metadata(k));
         level.grid->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(s.voxelSize));
         levels.push_back(std::move(level));

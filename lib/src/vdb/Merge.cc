@@ -19,9 +19,8 @@ namespace {
 
 /// Grid types a brick may hold (what the sampler and scenes write, and a few more).
 using MergeGridTypes = openvdb::TypeList<openvdb::FloatGrid, openvdb::DoubleGrid,
-                                         openvdb::Int32Grid, openvdb::Int64Grid,
-                                         openvdb::Vec3SGrid, openvdb::Vec3DGrid,
-                                         openvdb::BoolGrid, openvdb::MaskGrid>;
+                                         openvdb::Int32Grid, openvdb::Int64Grid, openvdb::Vec3SGrid,
+                                         openvdb::Vec3DGrid, openvdb::BoolGrid, openvdb::MaskGrid>;
 
 std::string stringMeta(const openvdb::GridBase& grid, const char* name)
 {
@@ -85,8 +84,8 @@ void checkSameGrids(const std::string& firstPath, const openvdb::GridPtrVec& fir
         same = first[i]->getName() == part[i]->getName() && first[i]->type() == part[i]->type();
     }
     if (!same) {
-        throw ValueError("'" + path + "' has grids [" + names(part) + "], '" + firstPath + "' has [" +
-                         names(first) + "]");
+        throw ValueError("'" + path + "' has grids [" + names(part) + "], '" + firstPath +
+                         "' has [" + names(first) + "]");
     }
     for (size_t i = 0; i < first.size(); ++i) {
         if (first[i]->transform() != part[i]->transform()) {
@@ -103,7 +102,8 @@ void stealInto(openvdb::GridBase& into, openvdb::GridBase& part)
         using GridT = typename std::decay<decltype(grid)>::type;
         grid.tree().merge(static_cast<GridT&>(part).tree(), openvdb::MERGE_ACTIVE_STATES);
     });
-    if (!known) throw ValueError("cannot merge grid '" + into.getName() + "' of type " + into.type());
+    if (!known)
+        throw ValueError("cannot merge grid '" + into.getName() + "' of type " + into.type());
 }
 
 void pruneGrid(openvdb::GridBase& grid)
@@ -125,7 +125,8 @@ void mergeBricks(const std::vector<std::string>& paths, const std::string& outpu
 {
     if (paths.empty()) throw ValueError("merge needs at least one part");
     for (const std::string& p : paths) {
-        if (sameFile(p, output)) throw ValueError("the output '" + output + "' is one of the parts");
+        if (sameFile(p, output))
+            throw ValueError("the output '" + output + "' is one of the parts");
     }
     checkWritable(output);
     openvdb::initialize();

@@ -15,14 +15,14 @@
 #include <nanovdb/util/NanoToOpenVDB.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <fstream>
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace vdbnoise {
 
@@ -39,25 +39,25 @@ Handle toNano(const openvdb::FloatGrid& grid, const NanoOptions& options)
     using nanovdb::StatsMode;
     const ChecksumMode full = ChecksumMode::Full;
     switch (options.type) {
-    case NanoType::Float: break;
-    case NanoType::Fp16:
-        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp16>(
-            grid, StatsMode::Default, full);
-    case NanoType::Fp8:
-        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp8>(
-            grid, StatsMode::Default, full);
-    case NanoType::Fp4:
-        return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp4>(
-            grid, StatsMode::Default, full);
-    case NanoType::FpN:
-        // NanoVDB's FpN encoder indexes its last leaf unconditionally: no leaves, no FpN.
-        if (grid.tree().leafCount() == 0) break;
-        nanovdb::OpenToNanoVDB<float, nanovdb::FpN, nanovdb::AbsDiff> converter;
-        converter.oracle() = nanovdb::AbsDiff(options.tolerance);
-        return converter(grid, StatsMode::Default, full, 0);
+        case NanoType::Float: break;
+        case NanoType::Fp16:
+            return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp16>(
+                grid, StatsMode::Default, full);
+        case NanoType::Fp8:
+            return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp8>(
+                grid, StatsMode::Default, full);
+        case NanoType::Fp4:
+            return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, nanovdb::Fp4>(
+                grid, StatsMode::Default, full);
+        case NanoType::FpN:
+            // NanoVDB's FpN encoder indexes its last leaf unconditionally: no leaves, no FpN.
+            if (grid.tree().leafCount() == 0) break;
+            nanovdb::OpenToNanoVDB<float, nanovdb::FpN, nanovdb::AbsDiff> converter;
+            converter.oracle() = nanovdb::AbsDiff(options.tolerance);
+            return converter(grid, StatsMode::Default, full, 0);
     }
     return nanovdb::openToNanoVDB<HostBuffer, openvdb::FloatTree, float>(grid, StatsMode::Default,
-                                                                          full);
+                                                                         full);
 }
 
 Handle toNano(const openvdb::GridBase& base, const NanoOptions& options)
@@ -75,19 +75,21 @@ Handle toNano(const openvdb::GridBase& base, const NanoOptions& options)
 
 /// Writes the handles into tmp as one uncompressed segment and flushes it to disk; throws
 /// IoError naming the cause.
-void writeHandles(const std::string& tmp, const std::string& path, const std::vector<Handle>& handles)
+void writeHandles(const std::string& tmp, const std::string& path,
+                  const std::vector<Handle>& handles)
 {
     int error = 0;
     {
         std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
         if (!out) {
-            OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
+            OPENVDB_THROW(openvdb::IoError,
+                          "cannot write '" << path << "': " << std::strerror(errno));
         }
         errno = 0;
         try {
             out.exceptions(std::ios::badbit | std::ios::failbit);
             nanovdb::io::writeGrids<nanovdb::HostBuffer, std::vector>(out, handles,
-                                                                     nanovdb::io::Codec::NONE);
+                                                                      nanovdb::io::Codec::NONE);
             out.flush();
             out.exceptions(std::ios::goodbit);
             out.close();
@@ -189,7 +191,8 @@ std::string checkStructure(const uint8_t* base, uint64_t size)
     const int64_t rootAt = treeAt + int64_t(tree->mNodeOffset[3]);
     if (!b.holds(rootAt, sizeof(RootT), treeEnd)) return "the root offset is out of range";
     const auto* root = reinterpret_cast<const RootT*>(base + rootAt);
-    const uint64_t rootBytes = sizeof(RootT) + uint64_t(root->tileCount()) * sizeof(typename RootT::Tile);
+    const uint64_t rootBytes =
+        sizeof(RootT) + uint64_t(root->tileCount()) * sizeof(typename RootT::Tile);
     if (!b.holds(rootAt, rootBytes, rootAt)) return "the root's tile table is cut off";
     const int64_t nodesLo = rootAt + int64_t(rootBytes);
 
@@ -198,7 +201,8 @@ std::string checkStructure(const uint8_t* base, uint64_t size)
     for (uint32_t i = 0; i < root->tileCount(); ++i) {
         const auto* tile = rootData->tile(i);
         if (!tile->isChild()) continue;
-        if (tile->child > b.size || tile->child < -b.size) return "a root child offset is out of range";
+        if (tile->child > b.size || tile->child < -b.size)
+            return "a root child offset is out of range";
         const int64_t upperAt = rootAt + tile->child;
         if (nodeBytes<UpperT>(base, upperAt, b, nodesLo) == 0) return "an upper node lies outside";
         ++counts[2];
@@ -207,28 +211,33 @@ std::string checkStructure(const uint8_t* base, uint64_t size)
             const int64_t rel = upper->data()->mTable[*it].child;
             if (rel > b.size || rel < -b.size) return "an upper child offset is out of range";
             const int64_t lowerAt = upperAt + rel;
-            if (nodeBytes<LowerT>(base, lowerAt, b, nodesLo) == 0) return "a lower node lies outside";
+            if (nodeBytes<LowerT>(base, lowerAt, b, nodesLo) == 0)
+                return "a lower node lies outside";
             ++counts[1];
             const auto* lower = reinterpret_cast<const LowerT*>(base + lowerAt);
             for (auto jt = lower->childMask().beginOn(); jt; ++jt) {
                 const int64_t relLeaf = lower->data()->mTable[*jt].child;
-                if (relLeaf > b.size || relLeaf < -b.size) return "a lower child offset is out of range";
+                if (relLeaf > b.size || relLeaf < -b.size)
+                    return "a lower child offset is out of range";
                 const int64_t leafAt = lowerAt + relLeaf;
                 const uint64_t leafBytes = nodeBytes<LeafT>(base, leafAt, b, nodesLo);
-                if (leafBytes == 0 || !b.holds(leafAt, leafBytes, nodesLo)) return "a leaf lies outside";
+                if (leafBytes == 0 || !b.holds(leafAt, leafBytes, nodesLo))
+                    return "a leaf lies outside";
                 ++counts[0];
             }
         }
     }
     for (int level = 0; level < 3; ++level) {
-        if (counts[level] != tree->mNodeCount[level]) return "the node counts do not match the tree";
+        if (counts[level] != tree->mNodeCount[level])
+            return "the node counts do not match the tree";
     }
     // The node manager walks fixed-size nodes linearly from the first node of each level.
-    const uint64_t fixedBytes[3] = {LeafT::FIXED_SIZE ? sizeof(LeafT) : 0,
-                                    sizeof(LowerT), sizeof(UpperT)};
+    const uint64_t fixedBytes[3] = {LeafT::FIXED_SIZE ? sizeof(LeafT) : 0, sizeof(LowerT),
+                                    sizeof(UpperT)};
     for (int level = 0; level < 3; ++level) {
         if (counts[level] == 0) continue;
-        if (tree->mNodeOffset[level] > uint64_t(b.size)) return "a first-node offset is out of range";
+        if (tree->mNodeOffset[level] > uint64_t(b.size))
+            return "a first-node offset is out of range";
         const int64_t firstAt = treeAt + int64_t(tree->mNodeOffset[level]);
         const uint64_t span = fixedBytes[level] ? counts[level] * fixedBytes[level] : 1;
         if (!b.holds(firstAt, span, nodesLo)) return "a node array lies outside";
@@ -240,13 +249,13 @@ std::string checkStructure(const uint8_t* base, uint64_t size)
 const char* valueTypeName(nanovdb::GridType type)
 {
     switch (type) {
-    case nanovdb::GridType::Float: return "float";
-    case nanovdb::GridType::Fp16: return "fp16";
-    case nanovdb::GridType::Fp8: return "fp8";
-    case nanovdb::GridType::Fp4: return "fp4";
-    case nanovdb::GridType::FpN: return "fpn";
-    case nanovdb::GridType::Vec3f: return "vec3f";
-    default: return nullptr;
+        case nanovdb::GridType::Float: return "float";
+        case nanovdb::GridType::Fp16: return "fp16";
+        case nanovdb::GridType::Fp8: return "fp8";
+        case nanovdb::GridType::Fp4: return "fp4";
+        case nanovdb::GridType::FpN: return "fpn";
+        case nanovdb::GridType::Vec3f: return "vec3f";
+        default: return nullptr;
     }
 }
 
@@ -257,12 +266,17 @@ auto visitGrid(const Handle& handle, F&& f)
 {
     const uint8_t* data = handle.data();
     switch (reinterpret_cast<const nanovdb::GridData*>(data)->mGridType) {
-    case nanovdb::GridType::Fp16: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp16>*>(data));
-    case nanovdb::GridType::Fp8: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp8>*>(data));
-    case nanovdb::GridType::Fp4: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp4>*>(data));
-    case nanovdb::GridType::FpN: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::FpN>*>(data));
-    case nanovdb::GridType::Vec3f: return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Vec3f>*>(data));
-    default: return f(*reinterpret_cast<const nanovdb::NanoGrid<float>*>(data));
+        case nanovdb::GridType::Fp16:
+            return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp16>*>(data));
+        case nanovdb::GridType::Fp8:
+            return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp8>*>(data));
+        case nanovdb::GridType::Fp4:
+            return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Fp4>*>(data));
+        case nanovdb::GridType::FpN:
+            return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::FpN>*>(data));
+        case nanovdb::GridType::Vec3f:
+            return f(*reinterpret_cast<const nanovdb::NanoGrid<nanovdb::Vec3f>*>(data));
+        default: return f(*reinterpret_cast<const nanovdb::NanoGrid<float>*>(data));
     }
 }
 
@@ -308,47 +322,58 @@ uint64_t regularFileSize(const std::string& path)
         OPENVDB_THROW(openvdb::IoError, "cannot access '" << path << "': " << std::strerror(errno));
     }
     if (S_ISDIR(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is a directory");
-    if (!S_ISREG(st.st_mode)) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is not a regular file");
+    if (!S_ISREG(st.st_mode))
+        OPENVDB_THROW(openvdb::IoError, "'" << path << "' is not a regular file");
     if (st.st_size == 0) OPENVDB_THROW(openvdb::IoError, "'" << path << "' is empty");
     return uint64_t(st.st_size);
 }
 
 /// Reads and validates every grid of a .nvdb file.
+/// Refuses a segment header that is not NanoVDB's (the first: not a NanoVDB file), of another
+/// major version, or compressed.
+void checkSegmentHeader(const nanovdb::io::Header& header, Reader& reader, bool first,
+                        const std::string& path)
+{
+    if (header.magic != NANOVDB_MAGIC_NUMBER) {
+        if (first) {
+            OPENVDB_THROW(openvdb::IoError,
+                          "'" << path << "' is not a NanoVDB file (no NanoVDB magic number)");
+        }
+        reader.fail("a segment header is corrupt");
+    }
+    if (header.version.getMajor() != NANOVDB_MAJOR_VERSION_NUMBER) {
+        reader.fail("NanoVDB version " + std::to_string(header.version.getMajor()) + "." +
+                    std::to_string(header.version.getMinor()) + " (this build reads " +
+                    std::to_string(NANOVDB_MAJOR_VERSION_NUMBER) + ".x)");
+    }
+    if (header.codec != nanovdb::io::Codec::NONE) {
+        if (header.codec == nanovdb::io::Codec::ZIP || header.codec == nanovdb::io::Codec::BLOSC) {
+            reader.fail(std::string("compressed with ") +
+                        (header.codec == nanovdb::io::Codec::ZIP ? "ZIP" : "BLOSC") +
+                        ", which this build does not read");
+        }
+        reader.fail("a segment header is corrupt (unknown codec)");
+    }
+}
+
 std::vector<Handle> readValidated(const std::string& path)
 {
     const uint64_t size = regularFileSize(path);
     std::ifstream in(path, std::ios::in | std::ios::binary);
-    if (!in) OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
+    if (!in)
+        OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
     Reader reader(path, in, size);
     std::vector<Handle> handles;
     while (reader.left() > 0) {
         nanovdb::io::Header header;
         reader.read(&header, kHeaderBytes, "a segment header");
-        if (header.magic != NANOVDB_MAGIC_NUMBER) {
-            if (handles.empty()) {
-                OPENVDB_THROW(openvdb::IoError,
-                              "'" << path << "' is not a NanoVDB file (no NanoVDB magic number)");
-            }
-            reader.fail("a segment header is corrupt");
-        }
-        if (header.version.getMajor() != NANOVDB_MAJOR_VERSION_NUMBER) {
-            reader.fail("NanoVDB version " + std::to_string(header.version.getMajor()) + "." +
-                        std::to_string(header.version.getMinor()) +
-                        " (this build reads " + std::to_string(NANOVDB_MAJOR_VERSION_NUMBER) + ".x)");
-        }
-        if (header.codec != nanovdb::io::Codec::NONE) {
-            if (header.codec == nanovdb::io::Codec::ZIP || header.codec == nanovdb::io::Codec::BLOSC) {
-                reader.fail(std::string("compressed with ") +
-                            (header.codec == nanovdb::io::Codec::ZIP ? "ZIP" : "BLOSC") +
-                            ", which this build does not read");
-            }
-            reader.fail("a segment header is corrupt (unknown codec)");
-        }
+        checkSegmentHeader(header, reader, handles.empty(), path);
         if (header.gridCount == 0) reader.fail("a segment has no grids");
         std::vector<nanovdb::io::GridMetaData> metas(header.gridCount);
         for (auto& meta : metas) {
             reader.read(static_cast<nanovdb::io::MetaData*>(&meta), kMetaBytes, "a grid header");
-            if (meta.nameSize == 0 || meta.nameSize > kMaxNameBytes) reader.fail("a grid name is corrupt");
+            if (meta.nameSize == 0 || meta.nameSize > kMaxNameBytes)
+                reader.fail("a grid name is corrupt");
             std::string name(meta.nameSize, '\0');
             reader.read(name.data(), meta.nameSize, "a grid name");
             if (name.back() != '\0' || name.find('\0') != name.size() - 1) {
@@ -375,10 +400,13 @@ std::vector<Handle> readValidated(const std::string& path)
                 reader.fail("grid '" + meta.gridName + "' is corrupt");
             }
             if (!type || data->mGridType != meta.gridType) {
-                reader.fail("grid '" + meta.gridName + "' has a value type this reader does not take");
+                reader.fail("grid '" + meta.gridName +
+                            "' has a value type this reader does not take");
             }
-            if (data->mBlindMetadataCount != 0 || (data->mFlags & uint32_t(nanovdb::GridFlags::HasLongGridName))) {
-                reader.fail("grid '" + meta.gridName + "' has blind data, which this reader does not take");
+            if (data->mBlindMetadataCount != 0 ||
+                (data->mFlags & uint32_t(nanovdb::GridFlags::HasLongGridName))) {
+                reader.fail("grid '" + meta.gridName +
+                            "' has blind data, which this reader does not take");
             }
             if (std::memchr(data->mGridName, '\0', nanovdb::GridData::MaxNameSize) == nullptr) {
                 reader.fail("the name of grid '" + meta.gridName + "' is corrupt");
@@ -413,19 +441,22 @@ NanoType parseNanoType(const std::string& name)
 const char* nanoTypeName(NanoType type)
 {
     switch (type) {
-    case NanoType::Float: return "float";
-    case NanoType::Fp16: return "fp16";
-    case NanoType::Fp8: return "fp8";
-    case NanoType::Fp4: return "fp4";
-    case NanoType::FpN: return "fpn";
+        case NanoType::Float: return "float";
+        case NanoType::Fp16: return "fp16";
+        case NanoType::Fp8: return "fp8";
+        case NanoType::Fp4: return "fp4";
+        case NanoType::FpN: return "fpn";
     }
     return "float";
 }
 
-void writeNvdb(const std::string& path, const openvdb::GridCPtrVec& grids, const NanoOptions& options)
+void writeNvdb(const std::string& path, const openvdb::GridCPtrVec& grids,
+               const NanoOptions& options)
 {
-    if (options.type == NanoType::FpN && !(std::isfinite(options.tolerance) && options.tolerance > 0)) {
-        throw ValueError("FpN tolerance must be finite and > 0, got " + std::to_string(options.tolerance));
+    if (options.type == NanoType::FpN &&
+        !(std::isfinite(options.tolerance) && options.tolerance > 0)) {
+        throw ValueError("FpN tolerance must be finite and > 0, got " +
+                         std::to_string(options.tolerance));
     }
     if (grids.empty()) throw ValueError("no grids to write to '" + path + "'");
     std::vector<Handle> handles;
@@ -471,8 +502,9 @@ std::vector<NanoGridInfo> readNvdbInfo(const std::string& path)
             info.activeVoxelCount = grid.activeVoxelCount();
             info.leafCount = grid.tree().nodeCount(0);
             const auto& ib = grid.indexBBox();
-            info.indexBBox = openvdb::CoordBBox(openvdb::Coord(ib.min()[0], ib.min()[1], ib.min()[2]),
-                                                openvdb::Coord(ib.max()[0], ib.max()[1], ib.max()[2]));
+            info.indexBBox =
+                openvdb::CoordBBox(openvdb::Coord(ib.min()[0], ib.min()[1], ib.min()[2]),
+                                   openvdb::Coord(ib.max()[0], ib.max()[1], ib.max()[2]));
             const auto& wb = grid.worldBBox();
             info.worldBBox = openvdb::BBoxd(openvdb::Vec3d(wb.min()[0], wb.min()[1], wb.min()[2]),
                                             openvdb::Vec3d(wb.max()[0], wb.max()[1], wb.max()[2]));
@@ -490,14 +522,15 @@ openvdb::GridPtrVecPtr readNvdb(const std::string& path)
     auto grids = std::make_shared<openvdb::GridPtrVec>();
     for (const Handle& handle : readValidated(path)) {
         try {
-            openvdb::GridBase::Ptr grid = visitGrid(handle, [](const auto& g) -> openvdb::GridBase::Ptr {
-                return nanovdb::nanoToOpenVDB(g);
-            });
+            openvdb::GridBase::Ptr grid = visitGrid(
+                handle,
+                [](const auto& g) -> openvdb::GridBase::Ptr { return nanovdb::nanoToOpenVDB(g); });
             grid->insertMeta("nanovdb_type",
                              openvdb::StringMetadata(valueTypeName(handle.gridType())));
             grids->push_back(grid);
         } catch (const std::exception& e) {
-            OPENVDB_THROW(openvdb::IoError, "cannot convert a grid of '" << path << "': " << e.what());
+            OPENVDB_THROW(openvdb::IoError,
+                          "cannot convert a grid of '" << path << "': " << e.what());
         }
     }
     return grids;

@@ -8,13 +8,13 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 namespace vdbnoise {
 
@@ -63,8 +63,7 @@ public:
     /// blocks: the sorted 128³ block origins to sample (nullptr: all).
     Walker(const Field& field, const SamplerSettings& s, const std::vector<Coord>* blocks)
         : mField(field), mS(s), mBlocks(blocks)
-    {
-    }
+    {}
 
     /// True when the region (level ≤ 1) lies in a selected 128³ block.
     bool selected(const Region& r) const
@@ -117,22 +116,22 @@ public:
         std::vector<std::vector<Tile>> kidTiles(parents.size());
         std::vector<uint64_t> kidSkipped(parents.size(), 0);
         forEachIndex(parents.size(), mS.threaded, 1, [&](size_t p) {
-                const Region& parent = parents[p];
-                const int child = parent.level - 1, step = kDim[child];
-                const CoordBBox clipped = clip(parent);
-                const Coord lo = clipped.min() & ~(step - 1), hi = clipped.max() & ~(step - 1);
-                for (int x = lo.x(); x <= hi.x(); x += step)
-                    for (int y = lo.y(); y <= hi.y(); y += step)
-                        for (int z = lo.z(); z <= hi.z(); z += step) {
-                            const Region r{Coord(x, y, z), child};
-                            if (child == 1 && !selected(r)) continue;
-                            float value = 0;
-                            switch (classify(r, value)) {
+            const Region& parent = parents[p];
+            const int child = parent.level - 1, step = kDim[child];
+            const CoordBBox clipped = clip(parent);
+            const Coord lo = clipped.min() & ~(step - 1), hi = clipped.max() & ~(step - 1);
+            for (int x = lo.x(); x <= hi.x(); x += step)
+                for (int y = lo.y(); y <= hi.y(); y += step)
+                    for (int z = lo.z(); z <= hi.z(); z += step) {
+                        const Region r{Coord(x, y, z), child};
+                        if (child == 1 && !selected(r)) continue;
+                        float value = 0;
+                        switch (classify(r, value)) {
                             case Verdict::Empty: kidSkipped[p] += leafSlots(clip(r)); break;
                             case Verdict::Constant: kidTiles[p].push_back({r, value}); break;
                             case Verdict::Descend: kids[p].push_back(r); break;
-                            }
                         }
+                    }
         });
         std::vector<Region> out;
         for (size_t p = 0; p < parents.size(); ++p) {
@@ -148,7 +147,8 @@ public:
     {
         double values[kLeafVoxels];
         // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
-        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff), values);
+        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff),
+                                 values);
         auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
         float* buffer = leaf->buffer().data();
         const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
@@ -238,12 +238,12 @@ std::vector<Region> topRegions(const Walker& walker, const SamplerSettings& sett
                 if (restrictTo && (parts = selectedChildren(r, *restrictTo)).empty()) continue;
                 float value = 0;
                 switch (walker.classify(r, value)) {
-                case Verdict::Empty: skipped += Walker::leafSlots(walker.clip(r)); break;
-                case Verdict::Constant:
-                    if (!restrictTo) parts.push_back(r);
-                    for (const Region& part : parts) tiles.push_back({part, value});
-                    break;
-                case Verdict::Descend: level2.push_back(r); break;
+                    case Verdict::Empty: skipped += Walker::leafSlots(walker.clip(r)); break;
+                    case Verdict::Constant:
+                        if (!restrictTo) parts.push_back(r);
+                        for (const Region& part : parts) tiles.push_back({part, value});
+                        break;
+                    case Verdict::Descend: level2.push_back(r); break;
                 }
             }
     return level2;
@@ -288,7 +288,8 @@ public:
     {
         const uint64_t done = ++mDone;
         if (mI && (done % 64 == 0 || done == mTotal)) {
-            if (mI->wasInterrupted(int(100 * done / std::max<uint64_t>(mTotal, 1)))) mCancelled = true;
+            if (mI->wasInterrupted(int(100 * done / std::max<uint64_t>(mTotal, 1))))
+                mCancelled = true;
         }
     }
 
@@ -316,8 +317,8 @@ void checkMemoryEstimate(uint64_t estimate, const SamplerSettings& s)
 {
     const uint64_t limit = s.maxMemoryBytes ? s.maxMemoryBytes : defaultMemoryLimit();
     if (estimate > limit) {
-        throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " + gib(limit) +
-                         " (use fewer voxels or raise the limit)");
+        throw ValueError("memory estimate " + gib(estimate) + " exceeds the limit of " +
+                         gib(limit) + " (use fewer voxels or raise the limit)");
     }
 }
 
@@ -357,7 +358,8 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
     // Bound the memory of the nodes before enumerating their children.
     checkMemoryEstimate(level2.size() * sizeof(Internal2), settings);
     const std::vector<Region> level1 = walker.descend(level2, tiles, stats.leavesSkipped);
-    checkMemoryEstimate(level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1), settings);
+    checkMemoryEstimate(level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1),
+                        settings);
     const std::vector<Region> leaves = walker.descend(level1, tiles, stats.leavesSkipped);
 
     stats.memoryEstimate = level2.size() * sizeof(Internal2) + level1.size() * sizeof(Internal1) +
@@ -414,7 +416,8 @@ void checkUniform(const openvdb::math::Transform& xform)
                              map.isType<openvdb::math::ScaleTranslateMap>() ||
                              map.isType<openvdb::math::ScaleMap>();
     if (!xform.isLinear() || !xform.hasUniformScale() || !axisAligned) {
-        throw ValueError("sampling into a grid needs an axis-aligned transform with uniform voxels");
+        throw ValueError(
+            "sampling into a grid needs an axis-aligned transform with uniform voxels");
     }
 }
 
@@ -437,12 +440,14 @@ openvdb::Vec3SGrid::Ptr sampleVectorField(const VectorField& field,
     forEachIndex(leaves.size(), settings.threaded, 8, [&](size_t i) {
         const LeafT& leaf = *leaves[i];
         glm::dvec3 values[kLeafVoxels];
-        field.evaluateLeaf(LeafPoints{leafOriginWorld(topology.transform(), leaf.origin()), h}, values);
+        field.evaluateLeaf(LeafPoints{leafOriginWorld(topology.transform(), leaf.origin()), h},
+                           values);
         auto* v = new openvdb::Vec3STree::LeafNodeType(leaf.origin(), openvdb::Vec3s(0.0f), false);
         for (auto it = leaf.cbeginValueOn(); it; ++it) {
             const glm::dvec3& c = values[it.pos()];
             const openvdb::Vec3s s(float(c.x), float(c.y), float(c.z));
-            const bool finite = std::isfinite(s.x()) && std::isfinite(s.y()) && std::isfinite(s.z());
+            const bool finite =
+                std::isfinite(s.x()) && std::isfinite(s.y()) && std::isfinite(s.z());
             v->setValueOn(it.pos(), finite ? s : openvdb::Vec3s(0.0f));
         }
         out[i] = v;
@@ -452,7 +457,8 @@ openvdb::Vec3SGrid::Ptr sampleVectorField(const VectorField& field,
     return grid;
 }
 
-void sampleIntoTopology(const Field& field, openvdb::FloatGrid& grid, const SamplerSettings& settings)
+void sampleIntoTopology(const Field& field, openvdb::FloatGrid& grid,
+                        const SamplerSettings& settings)
 {
     checkUniform(grid.transform());
     const double h = grid.voxelSize()[0];

@@ -41,26 +41,26 @@ struct GridPlane {
 };
 
 /// The voxel of pixel (px, py) of the plane at index k along axis (see the mapping in Slice.h).
-inline openvdb::Coord voxelOfPixel(SliceAxis axis, int k, int px, int py) {
+inline openvdb::Coord voxelOfPixel(SliceAxis axis, int k, int px, int py)
+{
     const int u = px, v = -py;
     switch (axis) {
-        case SliceAxis::X:
-            return openvdb::Coord(k, u, v);
-        case SliceAxis::Y:
-            return openvdb::Coord(u, k, v);
-        case SliceAxis::Z:
-            break;
+        case SliceAxis::X: return openvdb::Coord(k, u, v);
+        case SliceAxis::Y: return openvdb::Coord(u, k, v);
+        case SliceAxis::Z: break;
     }
     return openvdb::Coord(u, v, k);
 }
 
 /// The index-space axes (u, v) of the image of a slice perpendicular to axis.
-inline void planeAxes(SliceAxis axis, int& u, int& v) {
+inline void planeAxes(SliceAxis axis, int& u, int& v)
+{
     u = axis == SliceAxis::X ? 1 : 0;
     v = axis == SliceAxis::Z ? 1 : 2;
 }
 
-inline int axisIndex(SliceAxis axis) {
+inline int axisIndex(SliceAxis axis)
+{
     return axis == SliceAxis::X ? 0 : axis == SliceAxis::Y ? 1 : 2;
 }
 
@@ -72,7 +72,8 @@ struct SamplePlane {
     GridPlane* plane;
 
     template <typename GridT>
-    void operator()(const GridT& grid) const {
+    void operator()(const GridT& grid) const
+    {
         using ValueT = typename GridT::ValueType;
         constexpr bool isVec = openvdb::VecTraits<ValueT>::IsVec;
         plane->isVector = isVec;
@@ -95,26 +96,30 @@ struct SamplePlane {
 using SliceableGridTypes =
     openvdb::NumericGridTypes::Append<openvdb::BoolGrid>::Append<openvdb::Vec3GridTypes>;
 
-bool isSliceable(const openvdb::GridBase& grid) {
+bool isSliceable(const openvdb::GridBase& grid)
+{
     return grid.apply<SliceableGridTypes>([](const auto&) {});
 }
 
 /// Temporary files beside their targets, removed unless committed.
 class TempFiles {
 public:
-    ~TempFiles() {
+    ~TempFiles()
+    {
         for (const auto& entry : mEntries) std::remove(entry.first.c_str());
     }
 
     /// Creates an empty temporary file beside target and returns its name.
-    std::string create(const std::string& target) {
+    std::string create(const std::string& target)
+    {
         std::string name = detail::makeTemporaryBeside(target);
         mEntries.emplace_back(name, target);
         return name;
     }
 
     /// Renames every temporary file over its target.
-    void commit() {
+    void commit()
+    {
         for (const auto& entry : mEntries) {
             if (std::rename(entry.first.c_str(), entry.second.c_str()) != 0) {
                 OPENVDB_THROW(openvdb::IoError, "cannot rename into '" << entry.second << "': "
@@ -129,7 +134,8 @@ private:
 };
 
 /// Throws IoError unless path can be written as a new or replaced regular file.
-void checkOutput(const std::string& path) {
+void checkOutput(const std::string& path)
+{
     if (path.empty()) OPENVDB_THROW(openvdb::IoError, "no output file given");
     struct stat st;
     if (path.back() == '/' || (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))) {
@@ -139,7 +145,8 @@ void checkOutput(const std::string& path) {
 }
 
 /// Copies the grid's metadata into EXR attributes named "GRID.KEY".
-void addGridAttributes(Imf::Header& header, const openvdb::GridBase& grid) {
+void addGridAttributes(Imf::Header& header, const openvdb::GridBase& grid)
+{
     const std::string prefix = grid.getName() + ".";
     for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
         const std::string name = prefix + it->first;
@@ -181,7 +188,8 @@ void addGridAttributes(Imf::Header& header, const openvdb::GridBase& grid) {
 }
 
 /// Smallest and largest finite value over the channels of a plane.
-void planeRange(const GridPlane& plane, double& low, double& high) {
+void planeRange(const GridPlane& plane, double& low, double& high)
+{
     low = std::numeric_limits<double>::infinity();
     high = -low;
     for (const auto& channel : plane.channels) {
@@ -196,7 +204,8 @@ void planeRange(const GridPlane& plane, double& low, double& high) {
 
 /// Writes an 8-bit grayscale or RGB PNG of a plane, levels mapped linearly from [low, high].
 void writePng(const std::string& path, const GridPlane& plane, int width, int height, double low,
-              double high) {
+              double high)
+{
     const int components = plane.isVector ? 3 : 1;
     std::vector<unsigned char> pixels(size_t(width) * height * components);
     const double scale = high > low ? 255.0 / (high - low) : 0.0;
@@ -221,7 +230,8 @@ void writePng(const std::string& path, const GridPlane& plane, int width, int he
     }
 }
 
-std::string number(double v) {
+std::string number(double v)
+{
     char text[32];
     std::snprintf(text, sizeof(text), "%.6g", v);
     return text;
@@ -229,26 +239,26 @@ std::string number(double v) {
 
 }  // namespace
 
-SliceAxis parseSliceAxis(const std::string& name) {
+SliceAxis parseSliceAxis(const std::string& name)
+{
     if (name == "x") return SliceAxis::X;
     if (name == "y") return SliceAxis::Y;
     if (name == "z") return SliceAxis::Z;
     throw ValueError("unknown axis '" + name + "' (valid: x, y, z)");
 }
 
-const char* sliceAxisName(SliceAxis axis) {
+const char* sliceAxisName(SliceAxis axis)
+{
     switch (axis) {
-        case SliceAxis::X:
-            return "x";
-        case SliceAxis::Y:
-            return "y";
-        case SliceAxis::Z:
-            return "z";
+        case SliceAxis::X: return "x";
+        case SliceAxis::Y: return "y";
+        case SliceAxis::Z: return "z";
     }
     return "z";
 }
 
-std::string slicePngPath(const std::string& exrPath, const std::string& grid) {
+std::string slicePngPath(const std::string& exrPath, const std::string& grid)
+{
     std::string stem = exrPath;
     const size_t slash = stem.find_last_of('/');
     const size_t dot = stem.find_last_of('.');
@@ -264,7 +274,8 @@ namespace {
 
 /// Throws for contradictory options, an unwritable output or an output that is the input.
 void checkSliceRequest(const std::string& vdbPath, const std::string& exrPath,
-                       const SliceOptions& options) {
+                       const SliceOptions& options)
+{
     if (options.index && options.world) {
         throw ValueError("give either a voxel index or a world coordinate for the slice, not both");
     }
@@ -281,7 +292,8 @@ void checkSliceRequest(const std::string& vdbPath, const std::string& exrPath,
 }
 
 /// The grids to slice (options.grid, or every sliceable grid for "all"), sharing one transform.
-openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& options) {
+openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& options)
+{
     openvdb::GridPtrVec grids;
     // A .nvdb file (Nano.h) is validated and converted whole; its grids are picked like a .vdb's.
     const size_t n = vdbPath.size();
@@ -327,7 +339,8 @@ openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& o
 /// The index of the plane along the slice axis: options.world or options.index if given, else
 /// the middle of bounds (0 if bounds is empty).
 int64_t requestedIndex(const SliceOptions& options, const openvdb::math::Transform& transform,
-                       const openvdb::CoordBBox& bounds, const std::string& whose) {
+                       const openvdb::CoordBBox& bounds, const std::string& whose)
+{
     const int a = axisIndex(options.axis);
     const char* axisName = sliceAxisName(options.axis);
     if (options.world) {
@@ -352,7 +365,8 @@ int64_t requestedIndex(const SliceOptions& options, const openvdb::math::Transfo
 
 /// The plane's index along the slice axis (requestedIndex); throws if it misses non-empty bounds.
 int64_t sliceIndex(const SliceOptions& options, const openvdb::math::Transform& transform,
-                   const openvdb::CoordBBox& bounds, const std::string& whose) {
+                   const openvdb::CoordBBox& bounds, const std::string& whose)
+{
     const int64_t k = requestedIndex(options, transform, bounds, whose);
     const int a = axisIndex(options.axis);
     const char* axisName = sliceAxisName(options.axis);
@@ -378,7 +392,8 @@ int64_t sliceIndex(const SliceOptions& options, const openvdb::math::Transform& 
 /// bounds; throws if the image would be too large.
 void setSliceWindow(const SliceOptions& options, int64_t k,
                     const openvdb::math::Transform& transform, const openvdb::CoordBBox& bounds,
-                    SliceResult& result) {
+                    SliceResult& result)
+{
     int ua, va;
     planeAxes(options.axis, ua, va);
     result.axis = options.axis;
@@ -407,8 +422,9 @@ void setSliceWindow(const SliceOptions& options, int64_t k,
 
 /// The EXR header of a slice (channels and attributes) and the frame buffer of its planes.
 void makeExrHeader(const std::string& vdbPath, const openvdb::GridPtrVec& grids,
-                   const std::vector<GridPlane>& planes, SliceResult& result,
-                   Imf::Header& header, Imf::FrameBuffer& frameBuffer) {
+                   const std::vector<GridPlane>& planes, SliceResult& result, Imf::Header& header,
+                   Imf::FrameBuffer& frameBuffer)
+{
     const Imath::Box2i window(Imath::V2i(result.window[0], result.window[1]),
                               Imath::V2i(result.window[2], result.window[3]));
     header = Imf::Header(window, window);
@@ -447,7 +463,8 @@ void makeExrHeader(const std::string& vdbPath, const openvdb::GridPtrVec& grids,
 /// Writes the EXR (and with png the PNGs) to temporary files, then renames them into place.
 void writeSliceFiles(const std::string& exrPath, const Imf::Header& header,
                      const Imf::FrameBuffer& frameBuffer, const std::vector<GridPlane>& planes,
-                     bool png, SliceResult& result) {
+                     bool png, SliceResult& result)
+{
     const int width = result.window[2] - result.window[0] + 1;
     const int height = result.window[3] - result.window[1] + 1;
     TempFiles temps;
@@ -477,7 +494,8 @@ void writeSliceFiles(const std::string& exrPath, const Imf::Header& header,
 }  // namespace
 
 SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
-                       const SliceOptions& options) {
+                       const SliceOptions& options)
+{
     checkSliceRequest(vdbPath, exrPath, options);
     // 1. The grids.
     const openvdb::GridPtrVec grids = sliceGrids(vdbPath, options);
@@ -511,7 +529,8 @@ SliceResult writeSlice(const std::string& vdbPath, const std::string& exrPath,
     return result;
 }
 
-std::string describeSlice(const SliceResult& result) {
+std::string describeSlice(const SliceResult& result)
+{
     const int width = result.window[2] - result.window[0] + 1;
     const int height = result.window[3] - result.window[1] + 1;
     std::string line = "wrote " + result.exrPath + ": " + sliceAxisName(result.axis) +

@@ -48,7 +48,8 @@ constexpr int kChildNoSuchGrid = 2;
 
 /// One line of printable text of at most maxChars characters: control and non-ASCII bytes become
 /// '?', whitespace runs collapse to one space, and a longer message ends in "...".
-std::string clipMessage(const std::string& message, size_t maxChars = kMaxForeignMessage) {
+std::string clipMessage(const std::string& message, size_t maxChars = kMaxForeignMessage)
+{
     std::string out;
     out.reserve(std::min(message.size(), maxChars + 3));
     bool space = false;
@@ -71,7 +72,8 @@ std::string clipMessage(const std::string& message, size_t maxChars = kMaxForeig
 
 /// Checks what can be checked without OpenVDB: the file exists, is a regular non-empty file,
 /// can be opened and starts with the VDB magic number. Returns its size in bytes.
-off_t checkFileBasics(const std::string& path) {
+off_t checkFileBasics(const std::string& path)
+{
     struct stat st;
     if (::stat(path.c_str(), &st) != 0) {
         if (errno == ENOENT) OPENVDB_THROW(openvdb::IoError, "'" << path << "' does not exist");
@@ -108,7 +110,8 @@ off_t checkFileBasics(const std::string& path) {
 /// Reads every value of a grid of a known type, so that any lazily decoded buffer is decoded.
 struct TouchValues {
     template <typename GridT>
-    void operator()(const GridT& grid) const {
+    void operator()(const GridT& grid) const
+    {
         for (auto it = grid.cbeginValueAll(); it; ++it) {
             volatile auto value = *it;
             (void)value;
@@ -121,14 +124,16 @@ using TouchedGridTypes =
                                                                       openvdb::MaskGrid>;
 
 /// "grids: a, b" for the grids read, or a note that there are none.
-std::string gridNameList(const openvdb::GridPtrVec& grids) {
+std::string gridNameList(const openvdb::GridPtrVec& grids)
+{
     std::string names;
     for (const auto& grid : grids) names += (names.empty() ? "" : ", ") + grid->getName();
     return names.empty() ? std::string("the file has no grids") : "grids: " + names;
 }
 
 /// The grid called gridName, or null.
-openvdb::GridBase::Ptr findGrid(const openvdb::GridPtrVec& grids, const std::string& gridName) {
+openvdb::GridBase::Ptr findGrid(const openvdb::GridPtrVec& grids, const std::string& gridName)
+{
     for (const auto& grid : grids)
         if (grid && grid->getName() == gridName) return grid;
     return nullptr;
@@ -138,7 +143,8 @@ openvdb::GridBase::Ptr findGrid(const openvdb::GridPtrVec& grids, const std::str
 /// checks that the stream never ran dry (io::File quietly returns no grids for a file cut inside
 /// its header, and ignores a short read of uncompressed data). The child and the parent read
 /// the same way, so what the child validated is exactly what the parent does.
-openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
+openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path)
+{
     std::ifstream in(path, std::ios::in | std::ios::binary);
     if (!in) {
         OPENVDB_THROW(openvdb::IoError, "cannot open '" << path << "': " << std::strerror(errno));
@@ -163,7 +169,8 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
 }
 
 /// Virtual memory the process maps now, in bytes (0 if unknown).
-[[maybe_unused]] size_t currentVirtualMemory() {
+[[maybe_unused]] size_t currentVirtualMemory()
+{
     std::FILE* f = std::fopen("/proc/self/statm", "r");
     if (!f) return 0;
     unsigned long pages = 0;
@@ -174,7 +181,8 @@ openvdb::GridPtrVecPtr readGridsUnchecked(const std::string& path) {
 
 /// Quiets the validating child: OpenVDB's and Blosc's printing off the caller's terminal, no core
 /// file on a crash, sanitizer reports into their own files.
-void quietChild() {
+void quietChild()
+{
     // Keep OpenVDB's and Blosc's own printing off the caller's terminal.
     const int devNull = ::open("/dev/null", O_WRONLY);
     if (devNull >= 0) {
@@ -203,7 +211,8 @@ void quietChild() {
 }
 
 /// Limits the validating child's address space to what a valid file of fileSize could need.
-void limitChildMemory(off_t fileSize) {
+void limitChildMemory(off_t fileSize)
+{
     // A corrupt size field must fail as bad_alloc, not exhaust the machine: allow what a valid
     // file of this size could need (in-memory grids are at most a few ten times the file size).
 #if defined(__SANITIZE_ADDRESS__) || VDBNOISE_HAS_ASAN
@@ -229,7 +238,8 @@ void limitChildMemory(off_t fileSize) {
 
 /// Reads the file (and checks for gridName) in the validating child; returns its exit code
 /// (kChildOk, kChildNoSuchGrid, kChildCorrupt) and sets message.
-int readInChild(const std::string& path, const std::string& gridName, std::string& message) {
+int readInChild(const std::string& path, const std::string& gridName, std::string& message)
+{
     int code = kChildOk;
     try {
         const openvdb::GridPtrVecPtr grids = readGridsUnchecked(path);
@@ -266,7 +276,8 @@ int readInChild(const std::string& path, const std::string& gridName, std::strin
 
 /// Body of the validating child: reads the file and reports through fd; never returns.
 [[noreturn]] void runChild(const std::string& path, const std::string& gridName, off_t fileSize,
-                           int reportFd) {
+                           int reportFd)
+{
     quietChild();
     limitChildMemory(fileSize);
     std::string message;
@@ -282,7 +293,8 @@ int readInChild(const std::string& path, const std::string& gridName, std::strin
 }
 
 /// Runs the validating child and turns its fate into IoError; returns normally if it succeeded.
-void validateInChild(const std::string& path, const std::string& gridName, off_t fileSize) {
+void validateInChild(const std::string& path, const std::string& gridName, off_t fileSize)
+{
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) {
         OPENVDB_THROW(openvdb::IoError,
@@ -340,7 +352,8 @@ void validateInChild(const std::string& path, const std::string& gridName, off_t
 }
 
 /// Reads after a successful validation; anything unexpected still becomes a one-line IoError.
-openvdb::GridPtrVecPtr readValidated(const std::string& path) {
+openvdb::GridPtrVecPtr readValidated(const std::string& path)
+{
     try {
         return readGridsUnchecked(path);
     } catch (const std::exception& e) {
@@ -351,7 +364,8 @@ openvdb::GridPtrVecPtr readValidated(const std::string& path) {
 // ---- statistics -----------------------------------------------------------------------------
 
 template <typename T>
-double scalarOf(const T& value) {
+double scalarOf(const T& value)
+{
     if constexpr (openvdb::VecTraits<T>::IsVec) {
         double sum = 0.0;
         for (int i = 0; i < openvdb::VecTraits<T>::Size; ++i)
@@ -367,7 +381,8 @@ struct CollectStats {
     GridInfo* info;
 
     template <typename GridT>
-    void operator()(const GridT& grid) const {
+    void operator()(const GridT& grid) const
+    {
         using ValueT = typename GridT::ValueType;
         info->isVector = openvdb::VecTraits<ValueT>::IsVec;
         double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0.0;
@@ -392,55 +407,29 @@ using StatsGridTypes =
     openvdb::NumericGridTypes::Append<openvdb::Vec3GridTypes>::Append<openvdb::BoolGrid>;
 
 template <typename MetaT>
-const MetaT* metaAs(const openvdb::GridBase& grid, const char* name) {
+const MetaT* metaAs(const openvdb::GridBase& grid, const char* name)
+{
     const openvdb::Metadata::ConstPtr m = grid[name];
     return dynamic_cast<const MetaT*>(m.get());
 }
 
-// ---- formatting -----------------------------------------------------------------------------
-
-std::string number(double v) {
-    char text[32];
-    std::snprintf(text, sizeof(text), "%.6g", v);
-    return text;
-}
-
-template <typename VecT>
-std::string vec3Text(const VecT& v) {
-    return "[" + number(v[0]) + ", " + number(v[1]) + ", " + number(v[2]) + "]";
-}
-
-std::string bytesText(openvdb::Index64 bytes) {
-    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
-    double v = double(bytes);
-    int u = 0;
-    while (v >= 1024.0 && u < 4) v /= 1024.0, ++u;
-    char text[48];
-    std::snprintf(text, sizeof(text), u == 0 ? "%.0f %s" : "%.3g %s", v, units[u]);
-    return text;
-}
-
-/// A metadata JSON string as a JSON value, or the string itself when it does not parse.
-nlohmann::ordered_json embeddedJson(const std::string& text) {
-    nlohmann::ordered_json value = nlohmann::ordered_json::parse(text, nullptr, false);
-    if (value.is_discarded()) return text;
-    return value;
-}
-
 }  // namespace
 
-void validateVdb(const std::string& path, const std::string& gridName) {
+void validateVdb(const std::string& path, const std::string& gridName)
+{
     const off_t size = checkFileBasics(path);
     openvdb::initialize();
     validateInChild(path, gridName, size);
 }
 
-openvdb::GridPtrVecPtr readVdb(const std::string& path) {
+openvdb::GridPtrVecPtr readVdb(const std::string& path)
+{
     validateVdb(path);
     return readValidated(path);
 }
 
-openvdb::GridBase::Ptr readVdbGrid(const std::string& path, const std::string& gridName) {
+openvdb::GridBase::Ptr readVdbGrid(const std::string& path, const std::string& gridName)
+{
     if (gridName.empty())
         OPENVDB_THROW(openvdb::IoError, "no grid name given for '" << path << "'");
     validateVdb(path, gridName);
@@ -449,7 +438,8 @@ openvdb::GridBase::Ptr readVdbGrid(const std::string& path, const std::string& g
     return grid;
 }
 
-GridInfo inspectGrid(const openvdb::GridBase& grid) {
+GridInfo inspectGrid(const openvdb::GridBase& grid)
+{
     GridInfo info;
     info.name = grid.getName();
     info.valueType = grid.valueType();
@@ -486,91 +476,12 @@ GridInfo inspectGrid(const openvdb::GridBase& grid) {
     return info;
 }
 
-std::vector<GridInfo> inspectVdb(const std::string& path) {
+std::vector<GridInfo> inspectVdb(const std::string& path)
+{
     const openvdb::GridPtrVecPtr grids = readVdb(path);
     std::vector<GridInfo> infos;
     for (const auto& grid : *grids) infos.push_back(inspectGrid(*grid));
     return infos;
-}
-
-std::string gridInfoJson(const std::string& path, const std::vector<GridInfo>& grids, int indent) {
-    using Json = nlohmann::ordered_json;
-    const auto optional = [](const std::optional<double>& v) {
-        return v ? Json(*v) : Json(nullptr);
-    };
-    const auto vec3 = [](const auto& v) { return Json::array({v[0], v[1], v[2]}); };
-    Json list = Json::array();
-    for (const GridInfo& g : grids) {
-        Json j;
-        j["name"] = g.name;
-        j["type"] = g.valueType;
-        j["class"] = g.gridClass;
-        j["vector"] = g.isVector;
-        j["voxel_size"] = vec3(g.voxelSize);
-        j["active_voxel_count"] = g.activeVoxelCount;
-        j["active_tile_count"] = g.activeTileCount;
-        j["leaf_count"] = g.leafCount;
-        if (g.indexBBox.empty()) {
-            j["index_bbox"] = nullptr;
-            j["world_bbox"] = nullptr;
-        } else {
-            j["index_bbox"] = {{"min", vec3(g.indexBBox.min())}, {"max", vec3(g.indexBBox.max())}};
-            j["world_bbox"] = {{"min", vec3(g.worldBBox.min())}, {"max", vec3(g.worldBBox.max())}};
-        }
-        j["values_of"] = g.isVector ? "magnitude" : "value";
-        j["min"] = optional(g.minValue);
-        j["max"] = optional(g.maxValue);
-        j["mean"] = optional(g.meanValue);
-        j["memory_bytes"] = g.memoryBytes;
-        Json ours = Json::object();
-        if (g.generator) ours["generator"] = *g.generator;
-        if (g.seed) ours["seed"] = *g.seed;
-        if (g.octaves) ours["octaves"] = *g.octaves;
-        if (g.parametersJson) ours["parameters"] = embeddedJson(*g.parametersJson);
-        if (g.statsJson) ours["stats"] = embeddedJson(*g.statsJson);
-        j["vdbnoise"] = ours;
-        list.push_back(j);
-    }
-    Json doc;
-    doc["file"] = path;
-    doc["grids"] = list;
-    return doc.dump(indent, ' ', false, Json::error_handler_t::replace);
-}
-
-std::string gridInfoText(const std::string& path, const std::vector<GridInfo>& grids) {
-    std::ostringstream out;
-    out << path << ": " << grids.size() << (grids.size() == 1 ? " grid" : " grids") << "\n";
-    for (const GridInfo& g : grids) {
-        const bool uniform = g.voxelSize[0] == g.voxelSize[1] && g.voxelSize[1] == g.voxelSize[2];
-        out << "  " << g.name << ": " << g.valueType << ", " << g.gridClass << ", voxel size "
-            << (uniform ? number(g.voxelSize[0]) : vec3Text(g.voxelSize)) << "\n";
-        out << "    active voxels " << g.activeVoxelCount << " (" << g.leafCount << " leaves, "
-            << g.activeTileCount << " active tiles), memory " << bytesText(g.memoryBytes) << "\n";
-        if (g.indexBBox.empty()) {
-            out << "    no active voxels\n";
-        } else {
-            const openvdb::Coord dim = g.indexBBox.dim();
-            out << "    index bbox " << vec3Text(g.indexBBox.min()) << " -> "
-                << vec3Text(g.indexBBox.max()) << " (" << dim[0] << " x " << dim[1] << " x "
-                << dim[2] << ")\n";
-            out << "    world bbox " << vec3Text(g.worldBBox.min()) << " -> "
-                << vec3Text(g.worldBBox.max()) << "\n";
-        }
-        if (g.minValue) {
-            out << "    " << (g.isVector ? "|value|" : "value") << " min " << number(*g.minValue)
-                << ", max " << number(*g.maxValue) << ", mean " << number(*g.meanValue) << "\n";
-        }
-        std::string ours;
-        if (g.generator) ours += "generator '" + *g.generator + "'";
-        if (g.seed)
-            ours += (ours.empty() ? "" : ", ") + std::string("seed ") + std::to_string(*g.seed);
-        if (g.octaves)
-            ours += (ours.empty() ? "" : ", ") + std::string("octaves ") + number(*g.octaves);
-        if (!ours.empty()) out << "    " << ours << "\n";
-        if (g.parametersJson) out << "    parameters " << *g.parametersJson << "\n";
-        if (g.statsJson) out << "    stats " << *g.statsJson << "\n";
-    }
-    return out.str();
 }
 
 }  // namespace vdbnoise

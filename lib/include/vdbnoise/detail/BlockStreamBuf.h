@@ -55,7 +55,8 @@ protected:
 
     int sync() override { return flushBlock() && mSink->pubsync() == 0 ? 0 : -1; }
 
-    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir,
+                     std::ios_base::openmode which) override
     {
         if (!flushBlock()) return pos_type(off_type(-1));
         return mSink->pubseekoff(off, dir, which);

@@ -2,9 +2,9 @@
 
 /// @file detail/KernelAbi.h
 /// @brief Plain data shared by the per-instruction-set leaf kernels and their callers (not API).
-///        No GLM, no inline functions with external linkage: lib/src/kernels/LeafKernels.inl is compiled
-///        once per instruction set, and anything inline it shared with the rest of the library
-///        could be linked in its AVX-512 copy and run on a CPU without AVX-512.
+///        No GLM, no inline functions with external linkage: lib/src/kernels/LeafKernels.inl is
+///        compiled once per instruction set, and anything inline it shared with the rest of the
+///        library could be linked in its AVX-512 copy and run on a CPU without AVX-512.
 
 #include "vdbnoise/detail/LeafSize.h"
 
@@ -18,37 +18,40 @@ inline constexpr int kMaxLeafLattice = 16;
 
 /// Gradient components of pbrt's 16 hash codes (u = x if h < 8 or h ∈ {12, 13}, else y; v = y if
 /// h < 4 or h ∈ {12, 13}, else z; bit 0 negates u, bit 1 negates v).
-alignas(64) inline constexpr float kGridGradX[16] = {1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, -1, 0, 0};
-alignas(64) inline constexpr float kGridGradY[16] = {1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, 1, 1, -1};
-alignas(64) inline constexpr float kGridGradZ[16] = {0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 0, -1, -1};
+alignas(64) inline constexpr float kGridGradX[16] = {1, -1, 1, -1, 1, -1, 1, -1,
+                                                     0, 0,  0, 0,  1, -1, 0, 0};
+alignas(64) inline constexpr float kGridGradY[16] = {1, 1,  -1, -1, 0, 0, 0, 0,
+                                                     1, -1, 1,  -1, 1, 1, 1, -1};
+alignas(64) inline constexpr float kGridGradZ[16] = {0, 0, 0,  0,  1, 1, -1, -1,
+                                                     1, 1, -1, -1, 0, 0, -1, -1};
 
 /// One axis of a leaf for one octave.
 struct PerlinAxisTable {
     float w0[kLeafDim], w1[kLeafDim], a0[kLeafDim], a1[kLeafDim];
-    int32_t corner0[kLeafDim];        ///< index into lattice of voxel t's lower corner
-    int32_t corner1[kLeafDim];        ///< index into lattice of voxel t's upper corner
+    int32_t corner0[kLeafDim];         ///< index into lattice of voxel t's lower corner
+    int32_t corner1[kLeafDim];         ///< index into lattice of voxel t's upper corner
     int32_t lattice[kMaxLeafLattice];  ///< distinct lattice coordinates (mod 256), in order
     int count;                         ///< entries of lattice (no initialiser: a trivial type,
-                                       ///< so no inline constructor is shared between the ISA builds)
+                ///< so no inline constructor is shared between the ISA builds)
 };
 
 /// How a leaf octave is combined into the running sum s (per voxel, N the octave's noise).
 enum class OctaveOp : int {
-    Store,      ///< s = N
-    Add,        ///< s += w·N
-    AddAbs,     ///< s += w·|N|
-    AddLerpAbs, ///< s += w·(c + t·|N|), c = (1 − t)·a precomputed in float (pbrt's Lerp)
+    Store,       ///< s = N
+    Add,         ///< s += w·N
+    AddAbs,      ///< s += w·|N|
+    AddLerpAbs,  ///< s += w·(c + t·|N|), c = (1 − t)·a precomputed in float (pbrt's Lerp)
 };
 
 /// One term of a fractal sum.
 struct OctaveTerm {
     OctaveOp op = OctaveOp::Add;
-    int octave = 0;              ///< seed-offset index
-    double lambda = 1.0;         ///< frequency multiplier 1.99ⁱ (pbrt: 1.99f)
-    int32_t lattice[3] = {};     ///< lattice offset of the octave's seed
-    float weight = 1.0f;         ///< w
-    float t = 0.0f;              ///< lerp parameter (AddLerpAbs)
-    float c = 0.0f;              ///< (1 − t)·a (AddLerpAbs)
+    int octave = 0;           ///< seed-offset index
+    double lambda = 1.0;      ///< frequency multiplier 1.99ⁱ (pbrt: 1.99f)
+    int32_t lattice[3] = {};  ///< lattice offset of the octave's seed
+    float weight = 1.0f;      ///< w
+    float t = 0.0f;           ///< lerp parameter (AddLerpAbs)
+    float c = 0.0f;           ///< (1 − t)·a (AddLerpAbs)
 };
 
 /// A fractal sum over the float grid kernel, equal to fbmOctaves<float> / turbulenceOctaves<float>
@@ -75,9 +78,9 @@ struct WorleyLeafPoints {
     const double* x;
     const double* y;
     const double* z;
-    int count;        ///< points
-    int stride;       ///< row length of x and y (count rounded up to 8; padding is +inf)
-    int first;        ///< points tested against every voxel before pruning starts
+    int count;   ///< points
+    int stride;  ///< row length of x and y (count rounded up to 8; padding is +inf)
+    int first;   ///< points tested against every voxel before pruning starts
 };
 
 /// Function table of one instruction set.
@@ -85,8 +88,8 @@ struct LeafKernelTable {
     /// One term of a fractal plan over a leaf whose voxels have noise-space coordinates (qx[i],
     /// qy[j], qz[k]), combined into sum[64i + 8j + k] per term.op; false (sum untouched) when a
     /// coordinate is not finite or an axis touches more than kMaxLeafLattice lattice coordinates.
-    bool (*octaveLeaf)(const OctaveTerm& term, const double* qx, const double* qy,
-                       const double* qz, float* sum);
+    bool (*octaveLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+                       float* sum);
     /// Combines per-voxel noise values (one term computed voxel by voxel) into sum per term.op.
     void (*combineValues)(const OctaveTerm& term, const float* values, float* sum);
     /// Adds the constants in order to every voxel of sum, then out[n] = double(sum[n]).

@@ -3,8 +3,8 @@
 /// @file detail/LeafKernels.h
 /// @brief Grid-coherent kernels over one 8×8×8 leaf (not API): the float grid Perlin kernel and
 ///        its fractal sums, the leaf-coherent exact Worley search, and packing values into leaf
-///        buffers. Compiled once per instruction set (lib/src/kernels/LeafKernels.inl) and chosen at run
-///        time; every path gives the same bits.
+///        buffers. Compiled once per instruction set (lib/src/kernels/LeafKernels.inl) and chosen
+///        at run time; every path gives the same bits.
 ///
 /// **The float grid kernel.** Along each axis the voxel centres of a leaf are an arithmetic
 /// sequence, so lattice cells, fractions and fade weights are per-axis tables of 8 values. Inside
@@ -12,9 +12,9 @@
 /// with W₀ = 1 − fade(f), W₁ = fade(f), A₀ = W₀·f, A₁ = W₁·(f − 1) per axis and g the corner
 /// gradients (components in {−1, 0, 1}),
 ///
-///     Qx_ab = Wz0·gx_ab0 + Wz1·gx_ab1,  Qy_ab = Wz0·gy_ab0 + Wz1·gy_ab1,  Qz_ab = Az0·gz_ab0 + Az1·gz_ab1
-///     Rx_a  = Wy0·Qx_a0 + Wy1·Qx_a1,    S_a   = (Ay0·Qy_a0 + Ay1·Qy_a1) + (Wy0·Qz_a0 + Wy1·Qz_a1)
-///     N     = (Ax0·Rx_0 + Wx0·S_0) + (Ax1·Rx_1 + Wx1·S_1)
+///     Qx_ab = Wz0·gx_ab0 + Wz1·gx_ab1,  Qy_ab = Wz0·gy_ab0 + Wz1·gy_ab1,  Qz_ab = Az0·gz_ab0 +
+///     Az1·gz_ab1 Rx_a  = Wy0·Qx_a0 + Wy1·Qx_a1,    S_a   = (Ay0·Qy_a0 + Ay1·Qy_a1) + (Wy0·Qz_a0 +
+///     Wy1·Qz_a1) N     = (Ax0·Rx_0 + Wx0·S_0) + (Ax1·Rx_1 + Wx1·S_1)
 ///
 /// (a contraction over z, then y, then x). Mathematically this is pbrt's trilinear lerp of the
 /// eight gradient dot products; in float it differs from perlin<float> by a few ulps (≤ 2e-7),
@@ -28,9 +28,9 @@
 /// number of voxels per instruction, so the scalar, SSE2, AVX2 and AVX-512 builds of a kernel and
 /// the single-point functions return identical bits (TestLeafKernels checks every path).
 
-#include "vdbnoise/noise/Worley.h"
 #include "vdbnoise/detail/KernelAbi.h"
 #include "vdbnoise/detail/PerlinPerm.h"
+#include "vdbnoise/noise/Worley.h"
 
 #include <glm/vec3.hpp>
 
@@ -75,9 +75,9 @@ void setKernelIsa(KernelIsa isa);
 
 /// The per-axis values of the grid kernel at one coordinate.
 struct GridAxisValue {
-    int cell;        ///< lattice cell, (floor(q) + lattice offset) mod 256
-    float w0, w1;    ///< 1 − fade(f), fade(f)
-    float a0, a1;    ///< w0·f, w1·(f − 1)
+    int cell;      ///< lattice cell, (floor(q) + lattice offset) mod 256
+    float w0, w1;  ///< 1 − fade(f), fade(f)
+    float a0, a1;  ///< w0·f, w1·(f − 1)
 };
 
 /// Splits q exactly (docs/NOISE.md §"Numerical stability": cell residue via int64, fraction in
@@ -99,7 +99,8 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q);
 /// out[64i + 8j + k]; equal, bit for bit, to evaluateFractalPlan at each voxel. With a finite
 /// threshold the octaves stop once the partial sums plus a bound of everything still to come
 /// (1.04 per unit of octave weight, the constants, a rounding margin) are at most threshold over
-/// the whole leaf, and out holds the partial sums, all at most threshold (Field::evaluateLeafAbove).
+/// the whole leaf, and out holds the partial sums, all at most threshold
+/// (Field::evaluateLeafAbove).
 void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
                              const double qy[kLeafDim], const double qz[kLeafDim], double* out,
                              double threshold = -std::numeric_limits<double>::infinity());

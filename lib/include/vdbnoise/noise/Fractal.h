@@ -132,13 +132,14 @@ Real turbulenceOctaves(const glm::dvec3& p, double n, const FractalParams& param
             return std::abs(detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index));
         };
         switch (term) {
-        case TurbulenceTerm::Abs: sum += Real(o.weight) * absNoise(); break;
-        case TurbulenceTerm::Lerp: {
-            const Real absN = schedule.lerpUsesNoise() ? absNoise() : Real(0);
-            sum += Real(o.weight) * detail::lerp<Real>(Real(o.blend), Real(rule.partialMean), absN);
-            break;
-        }
-        case TurbulenceTerm::Mean: sum += Real(o.weight * rule.clampedMean); break;
+            case TurbulenceTerm::Abs: sum += Real(o.weight) * absNoise(); break;
+            case TurbulenceTerm::Lerp: {
+                const Real absN = schedule.lerpUsesNoise() ? absNoise() : Real(0);
+                sum += Real(o.weight) *
+                       detail::lerp<Real>(Real(o.blend), Real(rule.partialMean), absN);
+                break;
+            }
+            case TurbulenceTerm::Mean: sum += Real(o.weight * rule.clampedMean); break;
         }
     });
     return sum;

@@ -28,7 +28,10 @@ enum class NoiseType { Perlin, FBm, Turbulence, Windy, Wrinkled, Dots, Dots3D, M
 inline constexpr double kAutoOctaveBias = std::numeric_limits<double>::quiet_NaN();
 
 /// True for kAutoOctaveBias (any NaN).
-inline bool isAutoOctaveBias(double bias) { return std::isnan(bias); }
+inline bool isAutoOctaveBias(double bias)
+{
+    return std::isnan(bias);
+}
 
 /// FractalParams' defaults with the automatic octave bias: NoiseSpec's fractal.
 inline FractalParams autoBiasFractalParams()

@@ -103,8 +103,8 @@ struct OctaveRule {
         if (compat != Compat::Pbrt) return OctaveRule{};
         // pbrt-v3 texture.cpp: lambda *= 1.99f, SmoothStep(.3f, .7f, ·), Lerp(·, 0.2, |N|) for the
         // partial octave (a double literal), then o * 0.2f for octaves nInt..maxOctaves−1.
-        return OctaveRule{double(1.99f), double(.3f), double(.7f), 0.2, double(.2f), true,
-                          OctaveWeighting::Blend};
+        return OctaveRule{double(1.99f), double(.3f), double(.7f),           0.2,
+                          double(.2f),   true,        OctaveWeighting::Blend};
     }
 };
 
@@ -232,7 +232,7 @@ private:
     double mCount = 0;
     int mFull = 0;
     double mPartial = 0;
-    int mEnd = 0;              // Nyquist: octaves touched, ceil(n)
+    int mEnd = 0;             // Nyquist: octaves touched, ceil(n)
     double mLog2Cutoff0 = 0;  // Nyquist: log2 of octave 0's cutoff
 };
 

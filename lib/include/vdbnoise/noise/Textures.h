@@ -47,7 +47,8 @@ inline glm::dvec3 marbleSpline(double t)
     glm::dvec3 out;
     for (int c = 0; c < 3; ++c) {
         const double c0 = detail::kMarbleColors[first][c], c1 = detail::kMarbleColors[first + 1][c];
-        const double c2 = detail::kMarbleColors[first + 2][c], c3 = detail::kMarbleColors[first + 3][c];
+        const double c2 = detail::kMarbleColors[first + 2][c],
+                     c3 = detail::kMarbleColors[first + 3][c];
         // de Casteljau, in pbrt's order.
         double s0 = (1.f - t) * c0 + t * c1;
         double s1 = (1.f - t) * c1 + t * c2;
@@ -65,7 +66,8 @@ double marbleParameter(const glm::dvec3& p, const glm::dvec3& dpdx, const glm::d
                        const MarbleParams& params)
 {
     const glm::dvec3 ps = p * params.scale;
-    const double f = double(fbm<Real>(ps, params.scale * dpdx, params.scale * dpdy, params.fractal));
+    const double f =
+        double(fbm<Real>(ps, params.scale * dpdx, params.scale * dpdy, params.fractal));
     const double marble = ps.y + params.variation * f;
     if (!std::isfinite(marble)) return 0.5;
     return .5f + .5f * std::sin(marble);
@@ -102,9 +104,9 @@ Real wrinkled(const glm::dvec3& p, const glm::dvec3& dpdx, const glm::dvec3& dpd
 
 /// Result of a polka-dot lookup.
 struct DotSample {
-    bool hasDot = false;    ///< whether the point's cell holds a dot
-    bool inside = false;    ///< whether the point lies inside that dot
-    glm::dvec3 center{0};   ///< the dot's centre (z = 0 for 2D); valid when hasDot
+    bool hasDot = false;   ///< whether the point's cell holds a dot
+    bool inside = false;   ///< whether the point lies inside that dot
+    glm::dvec3 center{0};  ///< the dot's centre (z = 0 for 2D); valid when hasDot
 };
 
 /// Dot radius and largest centre shift of pbrt's polka dots, in cell units.

@@ -129,14 +129,23 @@ struct ReciprocalTable {
 inline constexpr ReciprocalTable kReciprocals{};
 
 /// A double uniform in [0, 1 − 2⁻⁵³] from the top 53 bits of r (exact: k · 2⁻⁵³).
-inline double uniform53(uint64_t r) { return double(r >> 11) * 0x1.0p-53; }
+inline double uniform53(uint64_t r)
+{
+    return double(r >> 11) * 0x1.0p-53;
+}
 
 /// The start of every cube hash of a seed (salted, so apart from Perlin's seed hashes).
-inline uint64_t worleySeedKey(uint32_t seed) { return mix64(0x5A17C0DE3E11F00Dull ^ seed); }
+inline uint64_t worleySeedKey(uint32_t seed)
+{
+    return mix64(0x5A17C0DE3E11F00Dull ^ seed);
+}
 
 /// One step of a cube hash: folds one axis index into h. A search hashes x once per slab and y
 /// once per row of cubes, so a cube costs one step.
-inline uint64_t worleyHashStep(uint64_t h, int64_t index) { return mix64(h ^ uint64_t(index)); }
+inline uint64_t worleyHashStep(uint64_t h, int64_t index)
+{
+    return mix64(h ^ uint64_t(index));
+}
 
 /// Hash of a cube's index and a seed: the state of the cube's generator, x then y then z folded
 /// into the seed's key.

@@ -152,7 +152,10 @@ struct CurlNoise {
 using FieldNoise = std::variant<NoiseType, CurlNoise>;
 
 /// True for curl noise.
-inline bool isCurl(const FieldNoise& noise) { return std::holds_alternative<CurlNoise>(noise); }
+inline bool isCurl(const FieldNoise& noise)
+{
+    return std::holds_alternative<CurlNoise>(noise);
+}
 
 /// One noise sampled over the unit cube and mapped linearly from [low, high] to density [0, 1];
 /// or, for curl noise, a Vec3SGrid `velocity` from curlVelocityField over the potential FBm
@@ -231,24 +234,32 @@ template <typename V>
 void visitParams(VolumeSettings& s, V&& v)
 {
     v(ParamInfo{"output", {}, "output .vdb file (.nvdb: NanoVDB)", "-o,--output"}, s.output);
-    v(ParamInfo{"res", ParamRange::closed(1, 65536), "voxels per axis over the unit cube, 1..65536"}, s.res);
+    v(ParamInfo{"res", ParamRange::closed(1, 65536),
+                "voxels per axis over the unit cube, 1..65536"},
+      s.res);
     // `vdbnoise field` offers --voxel-size; validate() checks it against kMinVoxelSize.
     v(ParamInfo{"voxel_size", {}, "voxel size (0: 1/res)", ""}, s.voxelSize);
     v(ParamInfo{"size", ParamRange::nonNegative(),
                 "world extent in metres (0: cloud 30, marble 6, field 1)"},
       s.size);
-    v(ParamInfo{"brick", {}, "write brick K/N of the volume only, or 'auto' (SLURM_ARRAY_TASK_ID/COUNT)",
-                nullptr, false},
+    v(ParamInfo{"brick",
+                {},
+                "write brick K/N of the volume only, or 'auto' (SLURM_ARRAY_TASK_ID/COUNT)",
+                nullptr,
+                false},
       s.brick);
-    v(ParamInfo{"threads", ParamRange::closed(0, 4096), "worker threads (0: all cores)", nullptr, false},
+    v(ParamInfo{"threads", ParamRange::closed(0, 4096), "worker threads (0: all cores)", nullptr,
+                false},
       s.threads);
     v(ParamInfo{"half", {}, "store floats as 16-bit halves"}, s.half);
     v(ParamInfo{"compression", {}, "none|blosc|zip"}, s.compression);
     v(ParamInfo{"max_memory_gib", ParamRange::nonNegative(),
-                "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)", "--max-memory"},
+                "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)",
+                "--max-memory"},
       s.maxMemoryGiB);
     v(ParamInfo{"lod", {}, "levels A-B of a level-of-detail pyramid: grids NAME_level_K"}, s.lod);
-    v(ParamInfo{"nano_type", {}, ".nvdb output: float|fp16|fp8|fp4|fpn (default float)"}, s.nanoType);
+    v(ParamInfo{"nano_type", {}, ".nvdb output: float|fp16|fp8|fp4|fpn (default float)"},
+      s.nanoType);
 }
 
 template <typename V>
@@ -259,19 +270,27 @@ void visitParams(CloudParams& p, V&& v)
     v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
                 "most FBm octaves (the voxel size may allow fewer)"},
       p.fractal.maxOctaves);
-    v(ParamInfo{"frequency", ParamRange::positive(), "large-scale FBm cells per unit"}, p.frequency);
+    v(ParamInfo{"frequency", ParamRange::positive(), "large-scale FBm cells per unit"},
+      p.frequency);
     v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
-    v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count"}, p.fractal.octaveBias);
-    v(ParamInfo{"warp", ParamRange::nonNegative(), "large-scale FBm displacement, domain units"}, p.warp);
-    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the shape is filled, 0..1"}, p.coverage);
-    v(ParamInfo{"billow", ParamRange::nonNegative(), "billow displacement, domain units"}, p.billow);
-    v(ParamInfo{"billow_frequency", ParamRange::positive(), "cells of the largest billows per unit"},
+    v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count"},
+      p.fractal.octaveBias);
+    v(ParamInfo{"warp", ParamRange::nonNegative(), "large-scale FBm displacement, domain units"},
+      p.warp);
+    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the shape is filled, 0..1"},
+      p.coverage);
+    v(ParamInfo{"billow", ParamRange::nonNegative(), "billow displacement, domain units"},
+      p.billow);
+    v(ParamInfo{"billow_frequency", ParamRange::positive(),
+                "cells of the largest billows per unit"},
       p.billowFrequency);
-    v(ParamInfo{"billow_octaves", ParamRange::closed(1, 8), "scales of billows, 1..8"}, p.billowOctaves);
+    v(ParamInfo{"billow_octaves", ParamRange::closed(1, 8), "scales of billows, 1..8"},
+      p.billowOctaves);
     v(ParamInfo{"billow_omega", ParamRange::closed(0, 1), "weight ratio between billow scales"},
       p.billowOmega);
     v(ParamInfo{"edge", ParamRange::positive(), "boundary width, domain units"}, p.edge);
-    v(ParamInfo{"erosion", ParamRange::halfOpen(0, 1), "Worley erosion of the edges, 0..1"}, p.erosion);
+    v(ParamInfo{"erosion", ParamRange::halfOpen(0, 1), "Worley erosion of the edges, 0..1"},
+      p.erosion);
     v(ParamInfo{"detail_frequency", ParamRange::positive(), "erosion detail cells per unit"},
       p.detailFrequency);
     v(ParamInfo{"density", ParamRange::positive(),
@@ -284,11 +303,13 @@ void visitParams(MarbleVolumeParams& p, V&& v)
 {
     v(ParamInfo{"scale", ParamRange::positive(), "marble scale"}, p.scale);
     v(ParamInfo{"variation", ParamRange::finite(), "marble variation"}, p.variation);
-    v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit), "most FBm octaves"}, p.fractal.maxOctaves);
+    v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit), "most FBm octaves"},
+      p.fractal.maxOctaves);
     v(ParamInfo{"omega", ParamRange::closed(0, 1), "FBm weight ratio"}, p.fractal.omega);
     v(ParamInfo{"frequency", ParamRange::positive(), "noise cells per unit"}, p.frequency);
     v(ParamInfo{"seed", {}, "seed"}, p.fractal.seed);
-    v(ParamInfo{"density", ParamRange::positive(), "vein density: extinction per metre"}, p.density);
+    v(ParamInfo{"density", ParamRange::positive(), "vein density: extinction per metre"},
+      p.density);
 }
 
 /// The noise parameters `vdbnoise sample` and `vdbnoise field` share (after the noise itself).
@@ -298,13 +319,15 @@ void visitNoiseParams(FractalParams& f, double& scale, double& variation, Worley
     v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
                 "most octaves (the footprint may allow fewer); at most 64"},
       f.maxOctaves);
-    v(ParamInfo{"omega", ParamRange::closed(0, 1), "weight ratio between octaves, in [0, 1]"}, f.omega);
+    v(ParamInfo{"omega", ParamRange::closed(0, 1), "weight ratio between octaves, in [0, 1]"},
+      f.omega);
     v(ParamInfo{"octave_bias", ParamRange::finite(), "octaves added to pbrt's count -1-log2(len)"},
       f.octaveBias);
     v(ParamInfo{"seed", {}, "seed (0 is pbrt's noise)"}, f.seed);
     v(ParamInfo{"scale", ParamRange::positive(), "marble: scale"}, scale);
     v(ParamInfo{"variation", ParamRange::finite(), "marble: variation"}, variation);
-    v(ParamInfo{"compat", {}, "default|pbrt (pbrt: its Log2, float literals and turbulence)"}, f.compat);
+    v(ParamInfo{"compat", {}, "default|pbrt (pbrt: its Log2, float literals and turbulence)"},
+      f.compat);
     v(ParamInfo{"feature", {}, "worley: F1|F2|F3|F4|F2-F1"}, w.feature);
     v(ParamInfo{"metric", {}, "worley: euclidean|manhattan|chebyshev"}, w.metric);
     v(ParamInfo{"density", ParamRange::closed(kWorleyMinDensity, kWorleyMaxDensity),

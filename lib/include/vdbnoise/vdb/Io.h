@@ -21,12 +21,12 @@ namespace vdbnoise {
 
 /// Metadata names the library writes on every grid it makes.
 namespace meta {
-inline constexpr const char* kGenerator = "vdbnoise_generator";  ///< "vdbnoise <version>"
-inline constexpr const char* kSeed = "vdbnoise_seed";            ///< int64 seed
+inline constexpr const char* kGenerator = "vdbnoise_generator";    ///< "vdbnoise <version>"
+inline constexpr const char* kSeed = "vdbnoise_seed";              ///< int64 seed
 inline constexpr const char* kParameters = "vdbnoise_parameters";  ///< resolved scene, JSON
-inline constexpr const char* kOctaves = "vdbnoise_octaves";      ///< octave count used, double
-inline constexpr const char* kStats = "vdbnoise_stats";          ///< sampler statistics, JSON
-inline constexpr const char* kMaxSpeed = "vdbnoise_max_speed";  ///< curl: |v| at density 1
+inline constexpr const char* kOctaves = "vdbnoise_octaves";        ///< octave count used, double
+inline constexpr const char* kStats = "vdbnoise_stats";            ///< sampler statistics, JSON
+inline constexpr const char* kMaxSpeed = "vdbnoise_max_speed";     ///< curl: |v| at density 1
 }  // namespace meta
 
 /// Throws openvdb::IoError unless a file can be created in path's directory (checked before any

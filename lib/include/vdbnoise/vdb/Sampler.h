@@ -55,9 +55,9 @@ struct SamplerSettings {
     /// Progress and cancellation (nullptr: none). Cancelling throws vdbnoise::Cancelled.
     openvdb::util::NullInterrupter* interrupter = nullptr;
     /// Sample only these 128³ blocks (origins, multiples of 128; unset: the whole domain; empty:
-    /// nothing), e.g. a brick (Bricks.h). The tree is walked as for the whole domain, so every voxel inside the
-    /// blocks equals the whole grid's, bit for bit; a tile larger than a block is written as
-    /// 128³ tiles of the blocks, which merging and pruning join again.
+    /// nothing), e.g. a brick (Bricks.h). The tree is walked as for the whole domain, so every
+    /// voxel inside the blocks equals the whole grid's, bit for bit; a tile larger than a block is
+    /// written as 128³ tiles of the blocks, which merging and pruning join again.
     std::optional<std::vector<openvdb::Coord>> blocks;
 };
 

@@ -40,15 +40,15 @@ struct WriteOptions {
 
 /// What the sampler did, for --stats and metadata.
 struct SamplerStats {
-    uint64_t voxelsInDomain = 0;    ///< voxels of the domain box
-    uint64_t voxelsEvaluated = 0;   ///< voxels whose field value was computed
-    uint64_t voxelsActive = 0;      ///< active voxels in the grid (tiles counted by volume)
-    uint64_t leavesEvaluated = 0;   ///< leaves evaluated in batch
-    uint64_t leavesSkipped = 0;     ///< leaf-sized regions left empty because of bounds
-    uint64_t tiles = 0;             ///< constant regions written as tiles
-    uint64_t memoryEstimate = 0;    ///< bytes estimated before allocation
-    double octaves = -1;            ///< largest octave count used (−1: no fractal)
-    double seconds = 0;             ///< wall time of sampling
+    uint64_t voxelsInDomain = 0;   ///< voxels of the domain box
+    uint64_t voxelsEvaluated = 0;  ///< voxels whose field value was computed
+    uint64_t voxelsActive = 0;     ///< active voxels in the grid (tiles counted by volume)
+    uint64_t leavesEvaluated = 0;  ///< leaves evaluated in batch
+    uint64_t leavesSkipped = 0;    ///< leaf-sized regions left empty because of bounds
+    uint64_t tiles = 0;            ///< constant regions written as tiles
+    uint64_t memoryEstimate = 0;   ///< bytes estimated before allocation
+    double octaves = -1;           ///< largest octave count used (−1: no fractal)
+    double seconds = 0;            ///< wall time of sampling
 
     /// The statistics as a JSON object (for metadata and --stats).
     std::string toJson() const;
