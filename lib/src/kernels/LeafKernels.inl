@@ -36,6 +36,7 @@ namespace VDBNOISE_KERNEL_NS {
 namespace {
 
 #include "LeafSimd16.inl"
+
 #include "LeafSimd.inl"
 
 #include "PerlinLeaf.inl"
