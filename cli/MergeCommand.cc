@@ -3,6 +3,7 @@
 
 #include "Commands.h"
 
+#include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Merge.h"
 
 #include <memory>

@@ -121,7 +121,9 @@ void checkCase(const BrickCase& c, int n)
     for (int k = 0; k < n; ++k) work += part.work(k), most = std::max(most, part.work(k));
     std::cout << "[ bricks   ] " << c.name << " N=" << n << ": " << expected
               << " blocks, max/mean work " << part.imbalance() << "\n";
-    if (work) EXPECT_DOUBLE_EQ(part.imbalance(), double(most) * n / double(work));
+    if (work) {
+        EXPECT_DOUBLE_EQ(part.imbalance(), double(most) * n / double(work));
+    }
 
     TempDir dir;
     std::vector<std::string> paths;

@@ -276,7 +276,7 @@ std::vector<BadInput> cases()
         {"SliceOutputInMissingDirectory", "slice '{dir}/in.vdb' -o '{dir}/no/dir/out.exr'",
          "no/dir", vdbInput([](std::string&) {})},
         {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr,
-         "File too large", vdbInput([](std::string&) {}), "", "ulimit -f 2; "},
+         "File too large", vdbInput([](std::string&) {}), "", "ulimit -f 1; "},
 
         // Scene files.
         {"SceneEmpty", "run '{dir}/scene.json'", "not valid JSON", scene("")},

@@ -1,7 +1,7 @@
 // LOD pyramids sampled directly (vdb/Lod.h): names, voxel sizes, octaves, sparsity, cost, bad
 // ranges, transforms equal to vdb_lod's, and the accuracy of each level against the field
-// ideally band-limited to the level's Nyquist (DESIGN §3), ours vs vdb_lod's level made from our
-// level 0 (issue #14 item 2).
+// ideally band-limited to the level's Nyquist (docs/NOISE.md, Alias error), ours vs vdb_lod's
+// level made from our level 0.
 
 #include "TestUtil.h"
 
