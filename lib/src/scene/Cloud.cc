@@ -56,7 +56,7 @@ double defaultWorldSize(VolumeKind kind)
 {
     switch (kind) {
         case VolumeKind::Cloud: return 30.0;
-        case VolumeKind::Marble: return 8.0;
+        case VolumeKind::Marble: return 6.0;
         case VolumeKind::Field: return 1.0;
     }
     return 1.0;

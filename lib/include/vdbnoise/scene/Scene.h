@@ -240,7 +240,7 @@ void visitParams(VolumeSettings& s, V&& v)
     // `vdbnoise field` offers --voxel-size; validate() checks it against kMinVoxelSize.
     v(ParamInfo{"voxel_size", {}, "voxel size (0: 1/res)", ""}, s.voxelSize);
     v(ParamInfo{"size", ParamRange::nonNegative(),
-                "world extent in metres (0: cloud 30, marble 8, field 1)"},
+                "world extent in metres (0: cloud 30, marble 6, field 1)"},
       s.size);
     v(ParamInfo{"brick",
                 {},
@@ -386,7 +386,7 @@ FieldPtr makeMarbleDensityField(const MarbleVolumeParams& params);
 
 /// The world extent of a scene's domain in metres: volume.size, or the kind's default when 0
 /// (a cloud 30 m: optically thick like a real cumulus at density 1 per metre; a marble block
-/// 8 m; a field the unit cube, 1).
+/// 6 m; a field the unit cube, 1).
 double defaultWorldSize(VolumeKind kind);
 double worldSize(const Scene& scene);
 
