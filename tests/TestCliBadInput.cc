@@ -276,7 +276,13 @@ std::vector<BadInput> cases()
         {"SliceOutputInMissingDirectory", "slice '{dir}/in.vdb' -o '{dir}/no/dir/out.exr'",
          "no/dir", vdbInput([](std::string&) {})},
         {"SliceOutputFileSizeLimit", "slice '{dir}/in.vdb' --grid all --png" + exr,
-         "File too large", vdbInput([](std::string&) {}), "", "ulimit -f 1; "},
+         "File too large",
+         [](const std::string& dir) {  // a dense field: its slice is well over the 2 KiB limit
+             return vdbnoise::test::runCli("field --noise fbm --res 64 --quiet -o '" + dir +
+                                           "/in.vdb'")
+                        .exitCode == 0;
+         },
+         "", "ulimit -f 2; "},
 
         // Scene files.
         {"SceneEmpty", "run '{dir}/scene.json'", "not valid JSON", scene("")},

@@ -297,7 +297,9 @@ TEST_F(DocExamples, RunningAScene)
     const std::vector<vdbnoise::GridInfo> info = vdbnoise::inspectVdb("cloud.vdb");
     ASSERT_EQ(info.size(), 1u);
     ASSERT_TRUE(info[0].parametersJson.has_value());
-    EXPECT_EQ(*info[0].parametersJson, vdbnoise::sceneToJson(scene));
+    vdbnoise::Scene resolved = scene;  // the metadata records the world size used
+    resolved.volume.size = vdbnoise::worldSize(scene);
+    EXPECT_EQ(*info[0].parametersJson, vdbnoise::sceneToJson(resolved));
     // The stored JSON regenerates the file byte for byte (`vdbnoise run`).
     const std::string first = readBytes("cloud.vdb");
     ASSERT_EQ(std::remove("cloud.vdb"), 0);

@@ -35,7 +35,8 @@ __all__ = [
 ]
 
 #: Scene keys that belong to the volume (grid and file settings), not to the command.
-_VOLUME_KEYS = ("output", "res", "voxel_size", "threads", "max_memory_gib", "compression", "half")
+_VOLUME_KEYS = ("output", "res", "voxel_size", "size", "threads", "max_memory_gib", "compression", "half",
+                "brick", "lod", "nano_type")
 
 
 def _single(points, values):

@@ -231,6 +231,9 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     SceneResult result;
     Scene resolved = scene;  // the metadata records the world size used, not 0 for "default"
     resolved.volume.size = worldSize(scene);
+    // The bricks of a volume record one scene: their output names differ, so none is recorded
+    // (`vdbnoise run` of a brick's or merged file's parameters takes -o).
+    if (!v.brick.empty()) resolved.volume.output.clear();
     const std::string parameters = sceneToJson(resolved);
     const std::optional<Brick> brick = sceneBrick(v);
     const openvdb::GridPtrVec grids =

@@ -17,7 +17,10 @@ class Generation:
         self.error = None
         self._cancel = False
         self._function = function
-        self._kwargs = kwargs
+        # The add-on's volumes are the unit cube; the object's scale gives them their size in
+        # metres (the library's own default world size would be 30 m for a cloud).
+        self._kwargs = dict(kwargs)
+        self._kwargs.setdefault("size", 1.0)
         self._thread = threading.Thread(target=self._run, name="vdbnoise", daemon=True)
 
     def start(self):
