@@ -1,6 +1,6 @@
 // The default value range from the parameters (naturalRange) and the Nyquist octave weighting
-// (OctaveWeighting::Nyquist, perlinPowerBelow): clamped fraction counted on real grids, the
-// tabulated spectrum against a fresh FFT of Perlin samples, the schedule's special cases and
+// (OctaveWeighting::Nyquist, perlinPowerBelow): clamped fraction counted at 100 000 random points,
+// the tabulated spectrum against a fresh FFT of Perlin samples, the schedule's special cases and
 // bit-identity of the leaf kernels across instruction sets.
 
 #include "vdbnoise/detail/LeafKernels.h"
@@ -19,19 +19,19 @@ using namespace vdbnoise;
 
 namespace {
 
-/// Fraction of voxels of `leaves` random 8³ leaves (voxel size h, anywhere in the noise period)
-/// outside [low, high].
-double clampedFraction(const Field& field, double h, ValueRange range, int leaves)
+/// Fraction of `points` independent random points (footprint h, anywhere in the noise period)
+/// whose value lies outside [low, high]. Points, not leaves: at a fine footprint the 512 voxels of
+/// a leaf see nearly one value, so a few hundred leaves would be a few hundred samples.
+double clampedFraction(const Field& field, double h, ValueRange range, int points)
 {
     std::mt19937_64 rng(12345);
     std::uniform_real_distribution<double> u(0.0, 256.0);
-    double values[kLeafVoxels];
     long outside = 0;
-    for (int l = 0; l < leaves; ++l) {
-        field.evaluateLeaf(LeafPoints{glm::dvec3(u(rng), u(rng), u(rng)), h}, values);
-        for (double v : values) outside += v < range.low || v > range.high ? 1 : 0;
+    for (int i = 0; i < points; ++i) {
+        const double v = field.evaluate(glm::dvec3(u(rng), u(rng), u(rng)), h);
+        outside += v < range.low || v > range.high ? 1 : 0;
     }
-    return double(outside) / (double(leaves) * kLeafVoxels);
+    return double(outside) / double(points);
 }
 
 void fft(std::vector<std::complex<double>>& a)
@@ -74,7 +74,7 @@ TEST(NaturalRange, ClampsAtMostOneVoxelInAThousand)
                     for (double h : {1.0 / 1024, 1.0 / 64}) {
                         const double n = field->octavesUsed(h);
                         const ValueRange range = naturalRange(spec, n);
-                        const double f = clampedFraction(*field, h, range, 384);
+                        const double f = clampedFraction(*field, h, range, 100000);
                         EXPECT_LE(f, 0.001) << noiseTypeName(type) << " omega " << omega
                                             << " octaves " << octaves << " h " << h << " n " << n
                                             << " range " << range.low << " " << range.high;
@@ -88,7 +88,7 @@ TEST(NaturalRange, PerlinAndTheOthers)
     spec.type = NoiseType::Perlin;
     const ValueRange p = naturalRange(spec, 8);
     EXPECT_NEAR(p.high, 3.5 * kPerlinStd, 1e-12);
-    EXPECT_LE(clampedFraction(*noiseField(spec, 1.0), 1.0 / 16, p, 256), 0.001);
+    EXPECT_LE(clampedFraction(*noiseField(spec, 1.0), 1.0 / 16, p, 100000), 0.001);
     spec.type = NoiseType::Worley;
     EXPECT_EQ(naturalRange(spec, 8).low, 0.0);
     EXPECT_EQ(naturalRange(spec, 8).high, 1.0);
