@@ -8,6 +8,8 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/c
      /usr/local/lib/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# Mesh shapes (src/vdb/Shape.cc): Debian's libassimp-dev.
+find_package(assimp REQUIRED)
 
 # Two libraries, one per dependency level (docs/ARCHITECTURE.md):
 #   vdbnoise::core      noise, leaf kernels, fields: GLM and TBB only, no OpenVDB
@@ -42,6 +44,7 @@ add_library(vdbnoise
   src/vdb/VdbFile.cc
   src/vdb/Slice.cc
   src/vdb/Sampler.cc
+  src/vdb/Shape.cc
   src/scene/Scene.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)
@@ -71,6 +74,15 @@ target_sources(vdbnoise_core PRIVATE ${vdbnoise_kernel_sources})
 # Slices: OpenEXR's C++ API and libpng, private (a static library still exports them as
 # link-only dependencies, which the package config finds).
 target_link_libraries(vdbnoise PRIVATE OpenEXR::OpenEXR PNG::PNG)
+# Mesh import, private to Shape.cc; a static library exports it as a link-only dependency, which
+# the package config then finds (VDBNOISE_FIND_ASSIMP).
+target_link_libraries(vdbnoise PRIVATE assimp::assimp)
+get_target_property(vdbnoise_library_type vdbnoise TYPE)
+if(vdbnoise_library_type STREQUAL "STATIC_LIBRARY")
+  set(VDBNOISE_FIND_ASSIMP ON)
+else()
+  set(VDBNOISE_FIND_ASSIMP OFF)
+endif()
 
 # The installed package: headers, both libraries and an exported config giving vdbnoise::core
 # and vdbnoise::vdbnoise.

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config
   libopenvdb-dev libopenvdb-tools python3-openvdb
   libopenexr-dev libimath-dev libtbb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev
-  libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev
+  libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
   python3-numpy python3-matplotlib

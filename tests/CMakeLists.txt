@@ -72,6 +72,8 @@ endif()
 vdbnoise_add_test(TestGradient SOURCES TestGradient.cc)
 vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
+# Shapes from mesh and .vdb files, and the time-evolving noise (issue 12).
+vdbnoise_add_test(TestShape SOURCES TestShape.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
 endif()
