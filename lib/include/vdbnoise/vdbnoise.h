@@ -9,5 +9,6 @@
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
 #include "vdbnoise/vdb/Settings.h"
+#include "vdbnoise/vdb/Shape.h"
 #include "vdbnoise/vdb/Slice.h"
 #include "vdbnoise/vdb/VdbFile.h"
