@@ -20,6 +20,7 @@ add_library(vdbnoise_core
   src/noise/Noise.cc
   src/noise/Worley.cc
   src/noise/Batch.cc
+  src/noise/Animation.cc
   src/kernels/LeafKernels.cc
   src/kernels/WorleyLeaf.cc
   src/field/Field.cc

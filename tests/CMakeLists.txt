@@ -74,6 +74,7 @@ vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 # Shapes from mesh and .vdb files, and the time-evolving noise (issue 12).
 vdbnoise_add_test(TestShape SOURCES TestShape.cc)
+vdbnoise_add_test(TestAnimation SOURCES TestAnimation.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
 endif()

@@ -12,6 +12,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Animation.h"
 #include "vdbnoise/noise/Batch.h"
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/noise/Fractal.h"

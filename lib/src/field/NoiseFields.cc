@@ -4,6 +4,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/detail/LeafKernels.h"
+#include "vdbnoise/noise/Animation.h"
 
 #include "field/FieldMath.h"
 
@@ -260,8 +261,10 @@ public:
                                                         : 0.0;
             if (w > 0) {
                 double s[3][kLeafDim];
+                const glm::dvec3 drift = octaveDrift(i);
                 for (int a = 0; a < 3; ++a)
-                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * lambda;
+                    for (int t = 0; t < kLeafDim; ++t)
+                        s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * lambda : q[a][t] * lambda;
                 const WorleyPointProcess process(mParams.density, octaveSeed(i));
                 detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
             }
@@ -288,6 +291,13 @@ private:
 
     uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
 
+    /// The octave's time offset (Animation.h), its directions apart from a Perlin FBm's of the
+    /// same seed.
+    glm::dvec3 octaveDrift(int octave) const
+    {
+        return octaveTimeOffset(mFractal.seed ^ 0x68E31DA4u, octave, mFractal.time);
+    }
+
     double octaveValue(const glm::dvec3& q, int octave) const
     {
         WorleyParams p = mParams;
@@ -304,7 +314,8 @@ private:
             const double w = i < int(std::floor(n)) ? 1.0
                              : i == int(std::floor(n)) ? detail::smoothStep(0.3, 0.7, n - std::floor(n))
                                                         : 0.0;
-            const double v = w > 0 ? octaveValue(q * lambda, i) : 0.0;
+            const glm::dvec3 qi = mFractal.time != 0.0 ? q + octaveDrift(i) : q;
+            const double v = w > 0 ? octaveValue(qi * lambda, i) : 0.0;
             sum += o * (w * v + (1 - w) * mMean);
             total += o;
             lambda *= 2;

@@ -204,7 +204,10 @@ void addConstant(FractalPlan& plan, float c) { plan.constants[plan.constantCount
 
 }  // namespace
 
-FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& params)
+namespace {
+
+/// makeFractalPlan for a still fractal (time 0).
+FractalPlan makeStillPlan(NoiseType type, double n, const FractalParams& params)
 {
     FractalPlan plan;
     const FractalConstants k = fractalConstants(params.compat);
@@ -274,6 +277,34 @@ FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& param
     return plan;
 }
 
+/// Whether a term carries a time offset.
+bool shifted(const OctaveTerm& t)
+{
+    return t.shift[0] != 0.0 || t.shift[1] != 0.0 || t.shift[2] != 0.0;
+}
+
+/// q + the term's time offset (q itself when still, keeping its bits).
+glm::dvec3 shiftedPoint(const OctaveTerm& t, const glm::dvec3& q)
+{
+    return shifted(t) ? q + glm::dvec3(t.shift[0], t.shift[1], t.shift[2]) : q;
+}
+
+}  // namespace
+
+FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& params)
+{
+    FractalPlan plan = makeStillPlan(type, n, params);
+    // Time: each octave of a fractal drifts by its own offset (single Perlin noise stays still).
+    if (params.time != 0.0 && !plan.single) {
+        for (int i = 0; i < plan.termCount; ++i) {
+            OctaveTerm& t = plan.terms[i];
+            const glm::dvec3 o = octaveTimeOffset(params.seed, t.octave, params.time);
+            for (int a = 0; a < 3; ++a) t.shift[a] = o[a];
+        }
+    }
+    return plan;
+}
+
 float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
 {
     if (plan.single) {
@@ -283,7 +314,8 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
     float sum = 0.0f;
     for (int i = 0; i < plan.termCount; ++i) {
         const OctaveTerm& t = plan.terms[i];
-        const float v = gridPerlin(t.lambda * q, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
+        const float v = gridPerlin(t.lambda * shiftedPoint(t, q),
+                                   glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
         switch (t.op) {
         case OctaveOp::Store: sum = v; break;
         case OctaveOp::Add: sum = sum + t.weight * v; break;
@@ -331,13 +363,24 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafAxis]
     for (int i = 0; i < plan.termCount; ++i) {
         OctaveTerm term = plan.terms[i];
         if (plan.single) term.op = OctaveOp::Store;
-        if (!kernels.octaveLeaf(term, qx, qy, qz, sum)) {
+        // A time offset moves the octave's coordinates (in double, before the lattice split).
+        double sx[kLeafAxis], sy[kLeafAxis], sz[kLeafAxis];
+        const double *tx = qx, *ty = qy, *tz = qz;
+        if (shifted(term)) {
+            for (int t = 0; t < kLeafAxis; ++t) {
+                sx[t] = qx[t] + term.shift[0];
+                sy[t] = qy[t] + term.shift[1];
+                sz[t] = qz[t] + term.shift[2];
+            }
+            tx = sx, ty = sy, tz = sz;
+        }
+        if (!kernels.octaveLeaf(term, tx, ty, tz, sum)) {
             // Voxels more than about two lattice cells apart (or coordinates beyond double
             // range): this octave one voxel at a time, the same arithmetic, combined the same way.
             alignas(64) float values[kVoxels];
             const glm::ivec3 lattice(term.lattice[0], term.lattice[1], term.lattice[2]);
             for (int n = 0; n < kVoxels; ++n) {
-                values[n] = gridPerlin(term.lambda * glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), lattice);
+                values[n] = gridPerlin(term.lambda * glm::dvec3(tx[n >> 6], ty[(n >> 3) & 7], tz[n & 7]), lattice);
             }
             kernels.combineValues(term, values, sum);
         }

@@ -50,6 +50,8 @@ struct OctaveTerm {
     float weight = 1.0f;         ///< w
     float t = 0.0f;              ///< lerp parameter (AddLerpAbs)
     float c = 0.0f;              ///< (1 − t)·a (AddLerpAbs)
+    /// Time offset of the octave (Animation.h), added to q before lambda; all 0 when still.
+    double shift[3] = {};
 };
 
 /// A fractal sum over the float grid kernel, equal to fbmOctaves<float> / turbulenceOctaves<float>

@@ -9,6 +9,7 @@
 /// (the bias fades in over the first octave, see octaveCount);
 /// floor(n) octaves are summed in full and one more is faded in by smoothstep(0.3, 0.7, frac(n)).
 
+#include "vdbnoise/noise/Animation.h"
 #include "vdbnoise/noise/Perlin.h"
 
 #include <glm/geometric.hpp>
@@ -57,6 +58,8 @@ struct FractalParams {
     uint32_t seed = 0;
     /// Definitions to follow (Compat::Pbrt for bit-exact comparison with pbrt).
     Compat compat = Compat::Default;
+    /// Time (Animation.h): octave i is offset by octaveTimeOffset(seed, i, time); 0 is still.
+    double time = 0.0;
 };
 
 /// Continuous octave count for a footprint of length footprintLength in noise space:
@@ -95,10 +98,16 @@ inline FractalConstants fractalConstants(Compat compat)
     return {1.99, 0.3, 0.7, kPerlinMeanAbs};
 }
 
-/// Octave i of a fractal: noise at lambda·p on the lattice of (seed, i).
+/// Octave i of a fractal: noise at lambda·(p + octaveTimeOffset(seed, i, time)) on the lattice
+/// of (seed, i); at time 0, lambda·p.
 template <typename Real>
-inline Real octaveNoise(const glm::dvec3& p, double lambda, uint32_t seed, int octave)
+inline Real octaveNoise(const glm::dvec3& p, double lambda, uint32_t seed, int octave,
+                        double time = 0.0)
 {
+    if (time != 0.0) {
+        return perlin<Real>(lambda * (p + octaveTimeOffset(seed, octave, time)),
+                            seedOffset(seed, octave));
+    }
     return perlin<Real>(lambda * p, seedOffset(seed, octave));
 }
 
@@ -116,13 +125,14 @@ Real fbmOctaves(const glm::dvec3& p, double n, const FractalParams& params)
     Real sum = 0;
     double lambda = 1, o = 1;
     for (int i = 0; i < nInt; ++i) {
-        sum += Real(o) * detail::octaveNoise<Real>(p, lambda, params.seed, i);
+        sum += Real(o) * detail::octaveNoise<Real>(p, lambda, params.seed, i, params.time);
         lambda *= k.lacunarity;
         o *= params.omega;
     }
     const double partial = detail::smoothStep(k.blendLow, k.blendHigh, n - nInt);
     if (partial > 0) {
-        sum += Real(o * partial) * detail::octaveNoise<Real>(p, lambda, params.seed, nInt);
+        sum += Real(o * partial) *
+               detail::octaveNoise<Real>(p, lambda, params.seed, nInt, params.time);
     }
     return sum;
 }
@@ -140,14 +150,16 @@ Real turbulenceOctaves(const glm::dvec3& p, double n, const FractalParams& param
     Real sum = 0;
     double lambda = 1, o = 1;
     for (int i = 0; i < nInt; ++i) {
-        sum += Real(o) * std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, i));
+        sum += Real(o) *
+               std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, i, params.time));
         lambda *= k.lacunarity;
         o *= params.omega;
     }
     const double partial = detail::smoothStep(k.blendLow, k.blendHigh, n - nInt);
     if (params.compat == Compat::Pbrt) {
         // pbrt-v3: Lerp(partial, 0.2, |N|) at weight o, then 0.2f for octaves nInt..max−1.
-        const Real absN = std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt));
+        const Real absN =
+            std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt, params.time));
         sum += Real(o) * detail::lerp<Real>(Real(partial), Real(0.2), absN);
         for (int i = nInt; i < maxOctaves; ++i) {
             sum += Real(o * k.clampedMean);
@@ -157,7 +169,8 @@ Real turbulenceOctaves(const glm::dvec3& p, double n, const FractalParams& param
     }
     if (nInt < maxOctaves) {
         const Real absN = partial > 0
-                              ? std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt))
+                              ? std::abs(detail::octaveNoise<Real>(p, lambda, params.seed, nInt,
+                                                                   params.time))
                               : Real(0);
         sum += Real(o) * detail::lerp<Real>(Real(partial), Real(k.clampedMean), absN);
         o *= params.omega;
