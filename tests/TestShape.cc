@@ -177,6 +177,7 @@ TEST_F(ShapeTest, TorusMeshLiesWhereTheFilePutsIt)
     const TriMesh m = torus(kTorusCentre, kMajor, kMinor);
     ShapeOptions o;
     o.resolution = 96;
+    o.interiorWidth = 0.25;  // deep enough for the edge below: no rebuild
     for (const std::string& file : {writeObj("torus.obj", m), writePly("torus.ply", m),
                                     writeStl("torus.stl", m)}) {
         SCOPED_TRACE(file);
@@ -262,6 +263,67 @@ TEST_F(ShapeTest, FogVolumeVdb)
     EXPECT_EQ(f->evaluate({0, 0, 0}, 0.02), 1.0);
     EXPECT_EQ(f->evaluate({0.3, 0, 0}, 0.02), 1.0);
     EXPECT_EQ(f->evaluate({0, 0.7, 0}, 0.02), 0.0);
+}
+
+std::string base64(const std::vector<uint8_t>& bytes)
+{
+    static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < bytes.size(); i += 3) {
+        uint32_t v = uint32_t(bytes[i]) << 16;
+        if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
+        if (i + 2 < bytes.size()) v |= bytes[i + 2];
+        const size_t n = bytes.size() - i;
+        out += k[(v >> 18) & 63];
+        out += k[(v >> 12) & 63];
+        out += n > 1 ? k[(v >> 6) & 63] : '=';
+        out += n > 2 ? k[v & 63] : '=';
+    }
+    return out;
+}
+
+TEST_F(ShapeTest, GltfNodeTransformsAndYUp)
+{
+    // A unit cube mesh used by two nodes of a Y-up glTF scene: translated to (2, 1, 0) and
+    // (−3, 1, 0) in file coordinates, i.e. (2, 0, 1) and (−3, 0, 1) in the Z-up world.
+    TriMesh cube;
+    addCube(cube, {-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5});
+    std::vector<uint8_t> bytes;
+    for (const auto& p : cube.points)
+        for (int a = 0; a < 3; ++a) {
+            const float f = float(p[a]);
+            const auto* b = reinterpret_cast<const uint8_t*>(&f);
+            bytes.insert(bytes.end(), b, b + 4);
+        }
+    for (const auto& t : cube.triangles)
+        for (int a = 0; a < 3; ++a) {
+            const auto i = uint16_t(t[a]);
+            bytes.push_back(uint8_t(i & 255));
+            bytes.push_back(uint8_t(i >> 8));
+        }
+    const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+"nodes":[{"mesh":0,"translation":[2,1,0]},{"mesh":0,"translation":[-3,1,0]}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+"buffers":[{"byteLength":168,"uri":"data:application/octet-stream;base64,)" +
+                             base64(bytes) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":96},{"buffer":0,"byteOffset":96,"byteLength":72}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":8,"type":"VEC3","min":[-0.5,-0.5,-0.5],"max":[0.5,0.5,0.5]},
+{"bufferView":1,"componentType":5123,"count":36,"type":"SCALAR"}]})";
+    ASSERT_EQ(bytes.size(), 168u);
+    const std::string file = writeText("cubes.gltf", json);
+    ShapeOptions o;
+    o.resolution = 80;
+    o.up = UpAxis::Y;
+    const Shape s = loadShape(file, o);
+    EXPECT_NEAR(s.worldBox.min().x(), -3.5, 1e-6);
+    EXPECT_NEAR(s.worldBox.max().x(), 2.5, 1e-6);
+    EXPECT_NEAR(s.worldBox.min().z(), 0.5, 1e-6);
+    EXPECT_NEAR(s.worldBox.max().y(), 0.5, 1e-6);
+    const FieldPtr f = levelSetShapeField(s.levelSet, 0.05);
+    EXPECT_EQ(f->evaluate({2, 0, 1}, 0.05), 1.0);
+    EXPECT_EQ(f->evaluate({-3, 0, 1}, 0.05), 1.0);
+    EXPECT_EQ(f->evaluate({0, 0, 1}, 0.05), 0.0);
+    EXPECT_EQ(f->evaluate({2, 1, 0}, 0.05), 0.0);
 }
 
 TEST_F(ShapeTest, OverlappingPartsGiveTheirUnion)
