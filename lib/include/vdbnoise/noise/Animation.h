@@ -19,7 +19,10 @@
 /// one does. Time is in seconds at the default rate: scale it for faster or slower evolution.
 /// Wind (a common translation of every octave) is the caller's: offset the position.
 ///
-/// Single Perlin noise has no octaves to move against each other and ignores time.
+/// Time reaches every fractal that takes the FractalParams: FBm, turbulence, wrinkled, marble's
+/// FBm and worleyFbmField (whose octave directions are drawn apart from a Perlin FBm's of the
+/// same seed). Single Perlin noise has no octaves to move against each other, and windy (fixed
+/// parameters), the analytic gradients and curl noise (Gradient.h, Curl.h) ignore time.
 
 #include <glm/vec3.hpp>
 
