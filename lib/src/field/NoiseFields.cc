@@ -4,6 +4,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/detail/LeafKernels.h"
+#include "vdbnoise/noise/Animation.h"
 
 #include "field/FieldMath.h"
 
@@ -266,8 +267,11 @@ public:
         octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
             if (o.blend > 0) {
                 double s[3][kLeafDim];
+                const glm::dvec3 drift = octaveDrift(o.index);
                 for (int a = 0; a < 3; ++a)
-                    for (int t = 0; t < kLeafDim; ++t) s[a][t] = q[a][t] * o.frequency;
+                    for (int t = 0; t < kLeafDim; ++t)
+                        s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
+                                                       : q[a][t] * o.frequency;
                 const WorleyPointProcess process(mParams.density, octaveSeed(o.index));
                 detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
             }
@@ -302,6 +306,13 @@ private:
     /// Octave i's point process seed (each octave its own process).
     uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
 
+    /// The octave's time offset (Animation.h), its directions apart from a Perlin FBm's of the
+    /// same seed.
+    glm::dvec3 octaveDrift(int octave) const
+    {
+        return octaveTimeOffset(mFractal.seed ^ 0x68E31DA4u, octave, mFractal.time);
+    }
+
     double octaveValue(const glm::dvec3& q, int octave) const
     {
         WorleyParams p = mParams;
@@ -315,7 +326,8 @@ private:
         double sum = 0, total = 0;
         const OctaveSchedule octaves = schedule(n);
         octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
-            const double v = o.blend > 0 ? octaveValue(q * o.frequency, o.index) : 0.0;
+            const glm::dvec3 qi = mFractal.time != 0.0 ? q + octaveDrift(o.index) : q;
+            const double v = o.blend > 0 ? octaveValue(qi * o.frequency, o.index) : 0.0;
             sum += o.weight * (o.blend * v + (1 - o.blend) * mMean);
             total += o.weight;
         });
