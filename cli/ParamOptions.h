@@ -9,10 +9,38 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <type_traits>
 
 namespace vdbnoise::cli {
+
+/// "X,Y,Z" with %g.
+inline std::string formatVector(const glm::dvec3& v)
+{
+    char text[96];
+    std::snprintf(text, sizeof text, "%g,%g,%g", v.x, v.y, v.z);
+    return text;
+}
+
+/// Parses "X,Y,Z" (three finite numbers); returns an error message, empty when it parsed.
+inline std::string parseVector(const std::string& text, glm::dvec3& out)
+{
+    const std::string bad = "must be X,Y,Z (three finite numbers), got '" + text + "'";
+    size_t start = 0;
+    for (int a = 0; a < 3; ++a) {
+        const size_t end = a < 2 ? text.find(',', start) : text.size();
+        if (end == std::string::npos) return bad;
+        const std::string part = text.substr(start, end - start);
+        char* stop = nullptr;
+        const double x = std::strtod(part.c_str(), &stop);
+        if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(x)) return bad;
+        out[a] = x;
+        start = end + 1;
+    }
+    return std::string();
+}
 
 /// Adds an option for each visited parameter to a command. Named parameters (shapes, noises,
 /// compressions, ...) take their names; a wrong one fails parsing with the library's message.
@@ -30,6 +58,23 @@ public:
     {
         const std::string flag = flagFor(info);
         if (!flag.empty()) mCmd.add_flag(flag, value, info.help);
+    }
+
+    void operator()(const ParamInfo& info, glm::dvec3& value)
+    {
+        const std::string flag = flagFor(info);
+        if (flag.empty()) return;
+        CLI::Validator vector(
+            [](std::string& text) {
+                glm::dvec3 v;
+                return parseVector(text, v);
+            },
+            "");
+        mCmd.add_option_function<std::string>(
+                flag, [&value](const std::string& text) { parseVector(text, value); }, info.help)
+            ->check(vector)
+            ->type_name("X,Y,Z")
+            ->default_str(formatVector(value));
     }
 
     template <typename T>

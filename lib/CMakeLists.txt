@@ -49,6 +49,7 @@ add_library(vdbnoise
   src/scene/Params.cc
   src/scene/Scene.cc
   src/scene/CloudRecipe.cc
+  src/scene/LevelSetDistance.cc
   src/scene/SceneJson.cc
   src/scene/Cloud.cc
   src/scene/RunScene.cc

@@ -9,6 +9,8 @@
 
 #include "TestUtil.h"
 
+#include <openvdb/openvdb.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -142,6 +144,19 @@ Setup flippedVdb(std::function<size_t()> offset, unsigned char mask)
     return vdbInput([=](std::string& b) { b[offset()] = char(b[offset()] ^ mask); });
 }
 
+/// A .vdb holding only a vector grid (no level set, no fog volume) as dir/name.
+Setup vectorOnlyVdb(const std::string& name)
+{
+    return [=](const std::string& dir) {
+        openvdb::initialize();
+        auto grid = openvdb::Vec3SGrid::create();
+        grid->setName("velocity");
+        grid->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1, 0, 0));
+        openvdb::io::File(dir + "/" + name).write({grid});
+        return true;
+    };
+}
+
 /// A tmpfs of the given size at dir/mnt, read-only on request.
 Setup tinyMount(const std::string& options)
 {
@@ -211,6 +226,30 @@ std::vector<BadInput> cases()
         {"UnexpectedArgument", "cloud extra" + out, "extra"},
         {"UnknownNoise", "field --noise nosuch" + out, "unknown noise 'nosuch'"},
         {"UnknownShape", "cloud --shape blob" + out, "--shape"},
+        // Shape files (issue 12): bad meshes and .vdb files, each named in the message.
+        {"ShapeMissing", "cloud --shape '{dir}/none.obj'" + out, "no such file"},
+        {"ShapeEmpty", "cloud --shape '{dir}/m.obj'" + out, "is empty", file("m.obj", "")},
+        {"ShapeUnreadable", "cloud --shape '{dir}/m.obj'" + out, "m.obj",
+         file("m.obj", std::string("\x01\x02garbage\xff\xfe not a mesh", 24))},
+        {"ShapeNoFaces", "cloud --shape '{dir}/m.obj'" + out, "no faces",
+         file("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n")},
+        {"ShapeNotClosed", "cloud --shape '{dir}/m.obj'" + out, "is not closed",
+         file("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n")},
+        {"ShapeVdbNoLevelSet", "cloud --shape '{dir}/v.vdb'" + out, "has no level set or fog volume",
+         vectorOnlyVdb("v.vdb")},
+        {"ShapeGridAbsent", "cloud --shape '{dir}/in.vdb' --shape-grid nope" + out, "no grid named 'nope'",
+         vdbInput([](std::string&) {})},
+        {"ShapeGridWithoutFile", "cloud --shape-grid density" + out, "shape 'file' only"},
+        // Animation: frame ranges and output names.
+        {"FramesReversed", "cloud --frames 5:2 -o '{dir}/c_####.vdb'", "reversed"},
+        {"FramesEmpty", "cloud --frames : -o '{dir}/c_####.vdb'", "--frames must be A:B"},
+        {"FramesNotNumbers", "cloud --frames a:b -o '{dir}/c_####.vdb'", "--frames must be A:B"},
+        {"FramesNoHash", "cloud --res 8 --frames 1:3" + out, "need '#'"},
+        {"FrameAndFrames", "cloud --frame 1 --frames 1:3 -o '{dir}/c_####.vdb'", "exclude"},
+        {"FpsZero", "cloud --frame 1 --fps 0 -o '{dir}/c_####.vdb'", "--fps"},
+        {"WindTwoNumbers", "cloud --wind 1,2" + out, "--wind"},
+        {"WindNaN", "cloud --wind 1,nan,0" + out, "--wind"},
+        {"FieldTimeInf", "field --time inf" + out, "time"},
         {"UnknownWorleyFeature", "field --noise worley --feature F9" + out, "F9"},
 
         // Missing files, directories given as files, unwritable outputs, full disks.

@@ -34,7 +34,27 @@ FieldPtr boxDistanceField(const glm::dvec3& lo, const glm::dvec3& hi)
     return d;
 }
 
+/// The noise-space offset of a noise at `frequency` whose domain is shifted by c.noiseShift (the
+/// offset itself, bit for bit, when there is no shift).
+glm::dvec3 shiftedOffset(const Cumulus& c, const glm::dvec3& offset, double frequency)
+{
+    if (c.noiseShift == glm::dvec3(0.0)) return offset;
+    return offset - frequency * c.noiseShift;
+}
+
+/// |FBm| ≤ this times the warp's octave weights (fractalWeightSum; Perlin's bound 1.04 with room).
+constexpr double kWarpBound = 1.05;
+
 }  // namespace
+
+CumulusReach cumulusReach(const Cumulus& c)
+{
+    // Billows add billow·(0.35 − B)·weight with B ∈ [0, 1] and weight ∈ [0, 1]; the warp adds
+    // warp·FBm.
+    const double warp = c.warp * kWarpBound *
+                        fractalWeightSum(double(c.warpFractal.maxOctaves), c.warpFractal.omega);
+    return {0.65 * c.billow + warp, 0.35 * c.billow + warp + c.edge};
+}
 
 ShapeDistance cumulusShape(double scale)
 {
@@ -83,9 +103,11 @@ FieldPtr makeCumulusField(const Cumulus& c)
     //    middle, so billows mostly push out and the valleys between them stay shallow.
     WorleyParams worley;
     worley.seed = c.seed;
-    const FractalParams billowFractal{c.billowOmega, c.billowOctaves, kGridOctaveBias, c.seed,
-                                      Compat::Default};
-    const FieldPtr billows = worleyFbmField(worley, billowFractal, c.billowFrequency, glm::dvec3(17.3));
+    FractalParams billowFractal{c.billowOmega, c.billowOctaves, kGridOctaveBias, c.seed,
+                                Compat::Default};
+    billowFractal.time = c.time;
+    const FieldPtr billows = worleyFbmField(worley, billowFractal, c.billowFrequency,
+                                            shiftedOffset(c, glm::dvec3(17.3), c.billowFrequency));
     const FieldPtr h01 = clampField(affineField(z, 1.0 / height, -c.zBase / height), 0.0, 1.0);
     const double rise = std::max(c.billowRise, 1e-6);
     const FieldPtr billowWeight =
@@ -97,7 +119,10 @@ FieldPtr makeCumulusField(const Cumulus& c)
     warp.type = NoiseType::FBm;
     warp.fractal = c.warpFractal;
     warp.fractal.seed = c.seed;
-    distance = addField(distance, affineField(noiseField(warp, c.warpFrequency), c.warp, 0.0));
+    warp.fractal.time = c.time;
+    const FieldPtr warpNoise =
+        noiseField(warp, c.warpFrequency, shiftedOffset(c, glm::dvec3(0.0), c.warpFrequency));
+    distance = addField(distance, affineField(warpNoise, c.warp, 0.0));
 
     // 4. A flat base, and a sharp boundary: density rises from 0 at the surface to 1 at `edge`
     //    inside.
@@ -107,9 +132,10 @@ FieldPtr makeCumulusField(const Cumulus& c)
     // 5. Erosion by high-frequency Worley detail: wispy (the detail) at the base, billowy (its
     //    inverse) at the top, strongest low on the cloud; only where density is partial, so the
     //    interior stays saturated.
-    const FractalParams detailFractal{0.5, 3, kGridOctaveBias, c.seed + 7, Compat::Default};
-    const FieldPtr detail =
-        cachedField(worleyFbmField(worley, detailFractal, c.detailFrequency, glm::dvec3(-41.7)));
+    FractalParams detailFractal{0.5, 3, kGridOctaveBias, c.seed + 7, Compat::Default};
+    detailFractal.time = c.time;
+    const FieldPtr detail = cachedField(worleyFbmField(
+        worley, detailFractal, c.detailFrequency, shiftedOffset(c, glm::dvec3(-41.7), c.detailFrequency)));
     const FieldPtr upper = clampField(affineField(h01, 4.0, 0.0), 0.0, 1.0);
     // mix(detail, 1 − detail, upper) = detail + (1 − 2·detail)·upper, exactly within [0, 1].
     const FieldPtr mixed =

@@ -36,7 +36,18 @@ struct Cumulus {
     double erosion = 0.15, detailFrequency = 30.0;
     /// Density inside (the value of saturated voxels).
     double density = 1.0;
+    /// Time (FractalParams::time of every fractal: the noise evolves) and the shift of every
+    /// noise's domain (unit lengths: wind·time / world size); the shape does not move.
+    double time = 0.0;
+    glm::dvec3 noiseShift{0.0};
 };
+
+/// How far the recipe's displacements move the surface, in unit lengths: outward (billows at
+/// their highest, the warp at its bound) and inward.
+struct CumulusReach {
+    double outward, inward;
+};
+CumulusReach cumulusReach(const Cumulus& c);
 
 /// The cloud's density field.
 FieldPtr makeCumulusField(const Cumulus& c);

@@ -108,7 +108,9 @@ const char* nameIn(E value, const std::pair<E, const char*> (&table)[N])
 }
 
 constexpr std::pair<CloudShape, const char*> kShapes[] = {
-    {CloudShape::Sphere, "sphere"}, {CloudShape::Box, "box"}, {CloudShape::Cumulus, "cumulus"}};
+    {CloudShape::Sphere, "sphere"}, {CloudShape::Box, "box"}, {CloudShape::Cumulus, "cumulus"},
+    {CloudShape::File, "file"}};
+constexpr std::pair<UpAxis, const char*> kUpAxes[] = {{UpAxis::Z, "z"}, {UpAxis::Y, "y"}};
 constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"}, {Compat::Pbrt, "pbrt"}};
 constexpr std::pair<VolumeKind, const char*> kKinds[] = {
     {VolumeKind::Cloud, "cloud"}, {VolumeKind::Marble, "marble"}, {VolumeKind::Field, "field"}};
@@ -118,6 +120,7 @@ constexpr std::pair<VolumeKind, const char*> kKinds[] = {
 const char* volumeKindName(VolumeKind kind) { return nameIn(kind, kKinds); }
 
 const char* paramName(CloudShape shape) { return nameIn(shape, kShapes); }
+const char* paramName(UpAxis up) { return nameIn(up, kUpAxes); }
 const char* paramName(Compression compression) { return compressionName(compression); }
 const char* paramName(Compat compat) { return nameIn(compat, kCompats); }
 const char* paramName(NoiseType type) { return noiseTypeName(type); }
@@ -129,6 +132,7 @@ const char* paramName(const FieldNoise& noise)
 }
 
 void parseParam(const std::string& name, CloudShape& value) { parseNamed(name, value, kShapes, "shape"); }
+void parseParam(const std::string& name, UpAxis& value) { parseNamed(name, value, kUpAxes, "up axis"); }
 void parseParam(const std::string& name, Compression& value) { value = parseCompression(name); }
 void parseParam(const std::string& name, Compat& value) { parseNamed(name, value, kCompats, "compat"); }
 void parseParam(const std::string& name, NoiseType& value) { value = parseNoiseType(name); }

@@ -72,14 +72,26 @@ openvdb::GridPtrVec curlGrids(const FieldVolumeParams& p, const openvdb::FloatGr
 }
 
 
-/// Samples the density grid, and the colour or velocity grid of marble or curl noise.
-openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& settings, SamplerStats& stats)
+/// Where the unit cube lies in the world: world = origin + size·p.
+struct Placement {
+    double size = 1.0;
+    glm::dvec3 origin{0.0};
+};
+
+/// Samples the density grid, and the colour or velocity grid of marble or curl noise; placement
+/// is set to where the unit cube lies in the world.
+openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& settings, SamplerStats& stats,
+                                Placement& placement)
 {
     const FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&scene.params);
     const bool curl = field && isCurl(field->noise);
+    placement.size = worldSize(scene);
     FieldPtr density;
-    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) density = makeCloudField(*cloud);
-    else if (field && !curl) density = makeNoiseVolumeField(*field);
+    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) {
+        const CloudVolume v = makeCloudVolume(*cloud, scene.volume.res, placement.size);
+        density = v.density;
+        placement = {v.size, v.origin};
+    } else if (field && !curl) density = makeNoiseVolumeField(*field);
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
     else density = constantField(1.0);
@@ -105,14 +117,18 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, const SamplerSettings& setti
     return grids;
 }
 
-/// Scales the unit-cube grids to the scene's world size: the transform (voxel size and origin),
-/// and velocities, which are lengths per second. The voxels keep their values and topology.
-void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings, double size)
+/// Scales the unit-cube grids to the scene's world size and moves them to its origin: the
+/// transform (voxel size and origin), and velocities, which are lengths per second. The voxels
+/// keep their values and topology.
+void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings, const Placement& placement)
 {
-    if (size == 1.0) return;
+    const double size = placement.size;
+    const bool moved = placement.origin != glm::dvec3(0.0);
+    if (size == 1.0 && !moved) return;
     SamplerSettings world = settings;
     world.voxelSize = settings.voxelSize * size;
     world.origin = settings.origin * size;
+    if (moved) world.origin += placement.origin;
     for (const auto& g : grids) {
         g->setTransform(samplerTransform(world));
         if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
@@ -145,8 +161,9 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
-    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density);
-    scaleToWorld(grids, settings, worldSize(scene));
+    Placement placement;
+    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density, placement);
+    scaleToWorld(grids, settings, placement);
     const std::string parameters = sceneToJson(scene);
     for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
     // A cancel that arrived after sampling still leaves no file.

@@ -17,6 +17,10 @@ namespace {
 struct RangeCheck {
     void operator()(const ParamInfo& info, double value) const { checkRange(info, value); }
     void operator()(const ParamInfo& info, int value) const { checkRange(info, (long long)value); }
+    void operator()(const ParamInfo& info, const glm::dvec3& value) const
+    {
+        for (int a = 0; a < 3; ++a) checkRange(info, value[a]);
+    }
     template <typename T>
     void operator()(const ParamInfo&, const T&) const
     {
@@ -54,6 +58,18 @@ void validateField(FieldVolumeParams p)
         const double lo = std::isnan(p.low) ? natural.lo : p.low;
         const double hi = std::isnan(p.high) ? natural.hi : p.high;
         if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) throw ValueError("field needs low < high");
+    }
+}
+
+/// A shape file goes with shape 'file', and places the cloud itself.
+void validateCloudShape(const CloudParams& p, const VolumeSettings& v)
+{
+    if (p.shape == CloudShape::File) {
+        if (p.shapeFile.empty()) throw ValueError("shape 'file' needs a shape file");
+        if (v.voxelSize > 0) throw ValueError("a shape file takes res, not a voxel size");
+        if (v.size > 0) throw ValueError("a shape file gives the world size (its own coordinates)");
+    } else if (!p.shapeFile.empty() || !p.shapeGrid.empty() || p.up != UpAxis::Z) {
+        throw ValueError("shape file, shape grid and up apply to shape 'file' only");
     }
 }
 
@@ -100,6 +116,7 @@ void validate(const Scene& s)
     case VolumeKind::Cloud: {
         CloudParams p = std::get<CloudParams>(s.params);
         visitParams(p, RangeCheck{});
+        validateCloudShape(p, s.volume);
         break;
     }
     case VolumeKind::Marble: {

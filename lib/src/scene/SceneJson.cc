@@ -81,6 +81,18 @@ public:
         }
     }
 
+    void vector(const char* key, glm::dvec3& out)
+    {
+        if (const json* v = find(key)) {
+            if (!v->is_array() || v->size() != 3) fail(key, "must be an array [x, y, z], got " + typeName(*v));
+            for (int a = 0; a < 3; ++a) {
+                if (!(*v)[a].is_number()) fail(key, "must hold numbers, got " + typeName((*v)[a]));
+                out[a] = (*v)[a].get<double>();
+                if (!std::isfinite(out[a])) fail(key, "must be finite");
+            }
+        }
+    }
+
     void boolean(const char* key, bool& out)
     {
         if (const json* v = find(key)) {
@@ -144,6 +156,7 @@ struct JsonRead {
     void operator()(const ParamInfo& i, uint32_t& v) { r.seed(i.key, v); }
     void operator()(const ParamInfo& i, bool& v) { r.boolean(i.key, v); }
     void operator()(const ParamInfo& i, std::string& v) { r.string(i.key, v); }
+    void operator()(const ParamInfo& i, glm::dvec3& v) { r.vector(i.key, v); }
     template <typename Named>
     void operator()(const ParamInfo& i, Named& v)
     {
@@ -162,6 +175,7 @@ struct JsonWrite {
     {
         if (!i.written) return;
         if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) out[i.key] = v;
+        else if constexpr (std::is_same_v<T, glm::dvec3>) out[i.key] = {v.x, v.y, v.z};
         else out[i.key] = paramName(v);
     }
 };

@@ -20,6 +20,9 @@
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/scene/Params.h"
 #include "vdbnoise/vdb/Settings.h"
+#include "vdbnoise/vdb/Shape.h"
+
+#include <glm/vec3.hpp>
 
 #include <cstdint>
 #include <limits>
@@ -53,12 +56,13 @@ struct VolumeSettings {
 /// more, e.g. a cloudscape of many clouds).
 enum class VolumeKind { Cloud, Marble, Field };
 
-/// The shape mask of a cloud. A mesh or VDB-file shape is planned (it will add a path parameter
-/// beside CloudParams::shape); none is implemented.
+/// The shape mask of a cloud: a built-in shape over the unit cube, or the artist's own from a
+/// file (CloudParams::shapeFile), in the file's own coordinates.
 enum class CloudShape {
     Sphere,   ///< one sphere
     Box,      ///< a rounded box
     Cumulus,  ///< a few spheres on a flat base
+    File,     ///< a mesh or .vdb level set or fog volume (vdb/Shape.h, loadShape)
 };
 
 /// A cumulus after Schneider & Vos, "The Real-Time Volumetric Cloudscapes of Horizon Zero Dawn"
@@ -69,6 +73,16 @@ enum class CloudShape {
 struct CloudParams {
     /// Shape mask.
     CloudShape shape = CloudShape::Cumulus;
+    /// CloudShape::File: the mesh (.obj, .ply, .stl, .gltf, .glb) or .vdb file, the .vdb grid to
+    /// use (empty: loadShape's choice) and the file's up axis. The cloud then lies in the file's
+    /// coordinates: the unit cube maps to the shape's box padded by the displacements' reach.
+    std::string shapeFile;
+    std::string shapeGrid;
+    UpAxis up = UpAxis::Z;
+    /// Wind in world units per second: every noise's domain moves by wind·time (fractal.time, in
+    /// seconds, evolves the noise itself; frame F of an animation at fps frames per second is
+    /// time F / fps). The shape stays where it is.
+    glm::dvec3 wind{0.0};
     /// The large-scale FBm displacement: ω, most octaves (the voxel size may allow fewer),
     /// octaves added to pbrt's count −1 − log2(footprint), and the seed of every noise in the
     /// cloud (compat is not used: clouds follow Compat::Default).
@@ -175,6 +189,7 @@ const char* volumeKindName(VolumeKind kind);
 
 /// Names of the choices of named parameters, as scene files and the CLI write them.
 const char* paramName(CloudShape shape);
+const char* paramName(UpAxis up);
 const char* paramName(Compression compression);
 const char* paramName(Compat compat);
 const char* paramName(NoiseType type);
@@ -184,6 +199,7 @@ const char* paramName(const FieldNoise& noise);
 
 /// Parses a name from paramName into value; throws ValueError listing the valid names.
 void parseParam(const std::string& name, CloudShape& value);
+void parseParam(const std::string& name, UpAxis& value);
 void parseParam(const std::string& name, Compression& value);
 void parseParam(const std::string& name, Compat& value);
 void parseParam(const std::string& name, NoiseType& value);
@@ -194,7 +210,7 @@ void parseParam(const std::string& name, FieldNoise& value);
 // -------------------------------------------------------------------------------------------------
 // The parameter tables. visitParams(params, v) calls v(const ParamInfo&, member&) once for each
 // parameter, in the order the CLI lists them; members are double, int, uint32_t (seeds), bool,
-// std::string or a named type above. Adding a parameter is one line here.
+// std::string, glm::dvec3 (scene files: [x, y, z]; the CLI: X,Y,Z) or a named type above. Adding a parameter is one line here.
 
 /// Grid and file settings.
 template <typename V>
@@ -219,7 +235,12 @@ void visitParams(VolumeSettings& s, V&& v)
 template <typename V>
 void visitParams(CloudParams& p, V&& v)
 {
-    v(ParamInfo{"shape", {}, "sphere|box|cumulus"}, p.shape);
+    // The CLI's --shape takes a built-in name or a file (cli/CloudCommand.cc).
+    v(ParamInfo{"shape", {}, "sphere|box|cumulus|file", ""}, p.shape);
+    v(ParamInfo{"shape_file", {}, "shape file (shape 'file'): mesh or .vdb", ""}, p.shapeFile);
+    v(ParamInfo{"shape_grid", {}, ".vdb shape: the level set or fog grid (default: the first)"},
+      p.shapeGrid);
+    v(ParamInfo{"up", {}, "shape file's up axis: z|y (y: exported Y-up)"}, p.up);
     v(ParamInfo{"seed", {}, "seed of every noise in the cloud"}, p.fractal.seed);
     v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
                 "most FBm octaves (the voxel size may allow fewer)"},
@@ -242,6 +263,10 @@ void visitParams(CloudParams& p, V&& v)
     v(ParamInfo{"density", ParamRange::positive(),
                 "interior density: extinction per metre at renderer density 1"},
       p.density);
+    // The CLI sets the time from --frame/--frames and --fps (cli/CloudCommand.cc).
+    v(ParamInfo{"time", ParamRange::finite(), "time in seconds: the noise evolves", ""},
+      p.fractal.time);
+    v(ParamInfo{"wind", ParamRange::finite(), "wind X,Y,Z in world units per second"}, p.wind);
 }
 
 template <typename V>
@@ -291,6 +316,9 @@ void visitParams(FieldVolumeParams& p, V&& v)
       p.noise);
     visitNoiseParams(p.fractal, p.scale, p.variation, p.worley, v);
     v(ParamInfo{"frequency", ParamRange::positive(), "noise cells per unit"}, p.frequency);
+    v(ParamInfo{"time", ParamRange::finite(),
+                "time in seconds: fractal octaves drift apart, the noise evolves (noise/Animation.h)"},
+      p.fractal.time);
 }
 
 /// The parameters of a field that apply to its noise only: curl's amplitude, or the mapping of
@@ -320,8 +348,23 @@ std::string sceneToJson(const Scene& scene);
 /// value outside its parameter's range).
 void validate(const Scene& scene);
 
-/// The density field of a cloud, over the unit cube.
-FieldPtr makeCloudField(const CloudParams& params);
+/// The density field of a cloud, over the unit cube (a built-in shape; a shape file is placed
+/// by makeCloudVolume). worldSize converts the wind to unit-cube lengths.
+FieldPtr makeCloudField(const CloudParams& params, double worldSize = 30.0);
+
+/// A cloud's density over the unit cube and where the unit cube lies in the world:
+/// world = origin + size·p.
+struct CloudVolume {
+    FieldPtr density;
+    double size = 1.0;
+    glm::dvec3 origin{0.0};
+};
+
+/// The cloud of params at res voxels along the longest side. A built-in shape is the unit cube
+/// scaled by worldSize; a shape file (loadShape) keeps its coordinates: the unit cube maps to its
+/// box padded by the reach of the billows and warp and a few voxels (size = the padded box's
+/// longest side, origin = its min), the base cut flat a little above the shape's bottom.
+CloudVolume makeCloudVolume(const CloudParams& params, int res, double worldSize);
 
 /// The density field of a marble block, over the unit cube.
 FieldPtr makeMarbleDensityField(const MarbleVolumeParams& params);
