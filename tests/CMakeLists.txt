@@ -82,6 +82,7 @@ vdbnoise_add_test(TestShape SOURCES TestShape.cc)
 vdbnoise_add_test(TestAnimation SOURCES TestAnimation.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
+  vdbnoise_add_test(TestCliCloudShape SOURCES TestCliCloudShape.cc LABELS cli)
 endif()
 # Reliability: the CLI on bad input (one ctest per case), numerical stress, determinism and load.
 if(TARGET vdbnoise_cli)
@@ -155,6 +156,19 @@ if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
       PASS_REGULAR_EXPRESSION "render_default: OK"
       FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
   endforeach()
+  # A 4-frame animation (`--frames 1:4 -o cloud_####.vdb`) loads in Blender as one sequence.
+  add_test(NAME Blender.WriteSequence
+           COMMAND sh -c "mkdir -p '${blender_dir}/sequence' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet --res 48 --frames 1:4 -o '${blender_dir}/sequence/cloud_####.vdb'")
+  set_tests_properties(Blender.WriteSequence PROPERTIES FIXTURES_SETUP blender_sequence LABELS blender)
+  add_test(NAME Blender.Sequence.cloud
+           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
+                   "${blender_dir}/sequence/cloud_0001.vdb" "${blender_dir}/sequence.png"
+                   --res 48 --samples 4 --sequence 4)
+  set_tests_properties(Blender.Sequence.cloud PROPERTIES
+    FIXTURES_REQUIRED blender_sequence LABELS blender TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "render_default: OK"
+    FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
 endif()
 
 # Curl noise through the sampler and `field --noise curl` (issue 5).
