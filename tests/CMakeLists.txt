@@ -83,6 +83,7 @@ vdbnoise_add_test(TestAnimation SOURCES TestAnimation.cc)
 if(TARGET vdbnoise_cli)
   vdbnoise_add_test(TestCliVolume SOURCES TestCliVolume.cc LABELS cli)
   vdbnoise_add_test(TestCliCloudShape SOURCES TestCliCloudShape.cc LABELS cli)
+  target_include_directories(TestCliCloudShape PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 endif()
 # Reliability: the CLI on bad input (one ctest per case), numerical stress, determinism and load.
 if(TARGET vdbnoise_cli)

@@ -2,6 +2,7 @@
 // test writes, the cloud in the file's coordinates, and frames that evolve smoothly.
 
 #include "TestUtil.h"
+#include "scene/LevelSetDistance.h"  // lib/src: the private shape-distance adapter
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
@@ -192,6 +193,43 @@ TEST_F(CliCloudShape, FramesEvolveSmoothlyAndFrameAloneMatches)
     EXPECT_GT(step23, 0.0);
     EXPECT_LT(step12, 0.25 * distant) << step12 << " vs " << distant;
     EXPECT_LT(step23, 0.25 * distant) << step23 << " vs " << distant;
+}
+
+// The shape distance's bounds hold every value a dense evaluation finds inside the box, for boxes
+// of every size, in the band and beyond it (where the stored values are clamped).
+TEST(LevelSetDistance, BoundHoldsDenseEvaluation)
+{
+    openvdb::initialize();
+    auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.3f, -0.2f, 1.0f),
+                                                                         0.04f, 4.0f);
+    const glm::dvec3 origin(-1.2, -1.7, -0.5);
+    const double size = 3.0;
+    const vdbnoise::FieldPtr d = vdbnoise::recipe::levelSetDistanceField(sphere, origin, size);
+    uint32_t state = 12345;
+    const auto uniform = [&] {
+        state = state * 1664525u + 1013904223u;
+        return double(state >> 8) / double(1u << 24);
+    };
+    size_t checked = 0;
+    for (int b = 0; b < 400; ++b) {
+        const double extent = std::pow(2.0, -1.0 - 6.0 * uniform());
+        vdbnoise::Box box;
+        box.min = glm::dvec3(uniform(), uniform(), uniform()) * (1.0 - extent);
+        box.max = box.min + glm::dvec3(extent);
+        const vdbnoise::Interval bound = d->bound(box, 1.0 / 128);
+        const int n = 8;
+        for (int i = 0; i <= n; ++i)
+            for (int j = 0; j <= n; ++j)
+                for (int k = 0; k <= n; ++k, ++checked) {
+                    const glm::dvec3 p = box.min + (box.max - box.min) * glm::dvec3(i, j, k) / double(n);
+                    const double v = d->evaluate(p, 1.0 / 128);
+                    ASSERT_GE(v, bound.lo) << "box " << b;
+                    ASSERT_LE(v, bound.hi) << "box " << b;
+                }
+    }
+    EXPECT_GT(checked, 100000u);
+    // Unit lengths: the centre of the sphere is a radius (1 / size) deep.
+    EXPECT_NEAR(d->evaluate((glm::dvec3(0.3, -0.2, 1.0) - origin) / size, 0.01), -4 * 0.04 / size, 1e-6);
 }
 
 }  // namespace
