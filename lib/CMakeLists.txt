@@ -47,6 +47,8 @@ add_library(vdbnoise
   src/vdb/Sampler.cc
   src/vdb/Shape.cc
   src/scene/Params.cc
+  src/vdb/Bricks.cc
+  src/vdb/Merge.cc
   src/scene/Scene.cc
   src/scene/CloudRecipe.cc
   src/scene/LevelSetDistance.cc

@@ -10,8 +10,10 @@ packages=(
   libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
+  clang-format  # .ci/check_style.sh (clang-format 14)
   python3-numpy python3-matplotlib
   pybind11-dev python3-pytest  # the Python module and its tests
+  slurm-wlm munge  # tests/slurm: a one-node Slurm cluster (ctest -L slurm)
 )
 if [[ "${1:-}" == "--with-blender" ]]; then
   packages+=(blender)

@@ -164,7 +164,12 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     Placement placement;
     const openvdb::GridPtrVec grids = sampleGrids(scene, settings, result.density, placement);
     scaleToWorld(grids, settings, placement);
-    const std::string parameters = sceneToJson(scene);
+    // The metadata records the world size used, not 0 for "default"; a shape file places the
+    // cloud itself (its size stays 0, so `vdbnoise run` on the metadata places it again).
+    Scene resolved = scene;
+    const CloudParams* cloud = std::get_if<CloudParams>(&scene.params);
+    if (!cloud || cloud->shape != CloudShape::File) resolved.volume.size = worldSize(scene);
+    const std::string parameters = sceneToJson(resolved);
     for (const auto& g : grids) stampMetadata(*g, seedOf(scene), result.density, parameters);
     // A cancel that arrived after sampling still leaves no file.
     if (interrupter && interrupter->wasInterrupted()) throw Cancelled();
