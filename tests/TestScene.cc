@@ -106,7 +106,10 @@ TEST(SceneFormat, FilesOfThePreviousVersionReadBackToTheSameJson)
     // marble's vein density) are written with their defaults; every recorded key keeps its value.
     const std::set<std::string> added = {"/size",          "/cloud/billow",   "/cloud/billow_frequency",
                                          "/cloud/billow_octaves", "/cloud/billow_omega", "/cloud/edge",
-                                         "/cloud/warp",    "/marble/density"};
+                                         "/cloud/warp",    "/marble/density",
+                                         // shape files and animation (issue 12)
+                                         "/cloud/shape_file", "/cloud/shape_grid", "/cloud/up",
+                                         "/cloud/time", "/cloud/wind", "/field/time"};
     for (const char* json : recorded) {
         const nlohmann::json was = nlohmann::json::parse(withThisVersion(json));
         const std::string written = sceneToJson(parseScene(json));
