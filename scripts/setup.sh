@@ -8,7 +8,7 @@ packages=(
   libopenvdb-dev libopenvdb-tools python3-openvdb
   libnanovdb-dev libnanovdb-tools  # .nvdb output; nanovdb_validate and nanovdb_convert in tests
   libopenexr-dev libimath-dev libtbb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev
-  libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev
+  libglm-dev libcli11-dev nlohmann-json3-dev libpng-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev llvm  # .ci/sanitize.sh: clang, libFuzzer runtime, llvm-symbolizer
   clang-format  # .ci/check_style.sh (clang-format 14)

@@ -172,7 +172,7 @@ def test_mesh_cloud():
     bpy.context.view_layer.objects.active = shape
     before = state()
     try:
-        result = bpy.ops.object.vdbnoise_mesh_cloud_add(res=16)
+        result = bpy.ops.object.vdbnoise_mesh_cloud_add(res=32)
     except RuntimeError as error:
         print("test_addon: mesh cloud: %s" % error, flush=True)
         check(operators.NO_MESH_SUPPORT in str(error), "message: %s" % error)
@@ -181,27 +181,46 @@ def test_mesh_cloud():
         check(not leftovers, "temporary mesh files left: %s" % leftovers)
     else:
         check(result == {"FINISHED"}, "mesh cloud: %s" % result)
-        check_volume(["density"], {"Density Attribute": "density"})
+        obj = check_volume(["density"], {"Density Attribute": "density"})
+        check_in_mesh_box(obj, (0.5, 0.5, 0.5), (1.5, 1.5, 1.5))
     test_mesh_export(shape)
     bpy.data.objects.remove(shape)
     bpy.data.meshes.remove(mesh)
 
 
+def check_in_mesh_box(obj, lo, hi):
+    """The volume's active voxels (world space, read back with pyopenvdb) lie around the mesh's
+    box lo..hi (within a third of its size: billows and warp reach out that far on a shape of
+    one metre) and fill most of it."""
+    import pyopenvdb
+    grid = pyopenvdb.read(bpy.path.abspath(obj.data.filepath), "density")
+    box = grid.evalActiveVoxelBoundingBox()
+    world = [grid.transform.indexToWorld(c) for c in box]
+    print("test_addon: mesh cloud's active box %s..%s" % (world[0], world[1]), flush=True)
+    size = [h - l for l, h in zip(lo, hi)]
+    for axis in range(3):
+        check(world[0][axis] >= lo[axis] - size[axis] / 3 and
+              world[1][axis] <= hi[axis] + size[axis] / 3,
+              "active voxels %s..%s outside the mesh box" % (world[0], world[1]))
+        check(world[1][axis] - world[0][axis] >= 0.5 * size[axis],
+              "active voxels %s..%s fill too little of the mesh box" % (world[0], world[1]))
+
+
 def test_mesh_export(shape):
     """What the mesh cloud hands the module, whether or not it knows mesh shapes: the module's
-    cloud() stands in a wrapper that reads the shape file and calls the real one without it."""
+    cloud() stands in a wrapper that reads the shape file before calling the real one."""
     from vdbnoise_blender import operators, vdbnoise
     real, seen = vdbnoise.cloud, {}
 
     def cloud(**kwargs):
-        with open(kwargs.pop(operators.SHAPE_FILE_KEY)) as f:
+        with open(kwargs[operators.SHAPE_FILE_KEY]) as f:
             seen["lines"] = f.read().splitlines()
         return real(**kwargs)
 
     bpy.context.view_layer.objects.active = shape
     vdbnoise.cloud = cloud
     try:
-        result = bpy.ops.object.vdbnoise_mesh_cloud_add(res=16, seed=5)
+        result = bpy.ops.object.vdbnoise_mesh_cloud_add(res=32, seed=5)
     finally:
         vdbnoise.cloud = real
     check(result == {"FINISHED"}, "mesh cloud with the wrapper: %s" % result)

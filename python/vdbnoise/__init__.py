@@ -199,9 +199,11 @@ def _volume(command, kwargs):
 def cloud(**kwargs):
     """A cloud density volume, as ``vdbnoise cloud``.
 
-    Keywords: shape ("cumulus", "sphere", "box"), seed, octaves, frequency, omega, octave_bias,
-    coverage, erosion, detail_frequency, density; and the volume keys output (a .vdb path), res
-    (voxels per axis over the unit cube, default 128), voxel_size, threads, max_memory_gib,
+    Keywords: shape ("cumulus", "sphere", "box", or "file" with shape_file: a mesh .obj, .ply,
+    .stl, .gltf/.glb or a .vdb level set, placed in its own coordinates; shape_grid, up "z"|"y"),
+    seed, octaves, frequency, omega, octave_bias, coverage, erosion, detail_frequency, density,
+    time and wind (animation); and the volume keys output (a .vdb path), res (voxels along the
+    longest side, default 128), size (world extent in metres), voxel_size, threads, max_memory_gib,
     compression ("blosc", "zip", "none"), half; progress (a callable, see ``run``). With
     output: writes it and returns the path; without: returns {"density": pyopenvdb.FloatGrid}.
     """

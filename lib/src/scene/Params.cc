@@ -110,8 +110,11 @@ const char* nameIn(E value, const std::pair<E, const char*> (&table)[N])
     return "unknown";
 }
 
-constexpr std::pair<CloudShape, const char*> kShapes[] = {
-    {CloudShape::Sphere, "sphere"}, {CloudShape::Box, "box"}, {CloudShape::Cumulus, "cumulus"}};
+constexpr std::pair<CloudShape, const char*> kShapes[] = {{CloudShape::Sphere, "sphere"},
+                                                          {CloudShape::Box, "box"},
+                                                          {CloudShape::Cumulus, "cumulus"},
+                                                          {CloudShape::File, "file"}};
+constexpr std::pair<UpAxis, const char*> kUpAxes[] = {{UpAxis::Z, "z"}, {UpAxis::Y, "y"}};
 constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"},
                                                        {Compat::Pbrt, "pbrt"}};
 constexpr std::pair<VolumeKind, const char*> kKinds[] = {
@@ -133,6 +136,10 @@ const char* volumeKindName(VolumeKind kind)
 const char* paramName(CloudShape shape)
 {
     return nameIn(shape, kShapes);
+}
+const char* paramName(UpAxis up)
+{
+    return nameIn(up, kUpAxes);
 }
 const char* paramName(Compression compression)
 {
@@ -166,6 +173,10 @@ const char* paramName(const FieldNoise& noise)
 void parseParam(const std::string& name, CloudShape& value)
 {
     parseNamed(name, value, kShapes, "shape");
+}
+void parseParam(const std::string& name, UpAxis& value)
+{
+    parseNamed(name, value, kUpAxes, "up axis");
 }
 void parseParam(const std::string& name, Compression& value)
 {

@@ -86,17 +86,27 @@ std::optional<Brick> sceneBrick(const VolumeSettings& v)
     return v.brick == "auto" ? brickFromEnvironment() : parseBrick(v.brick);
 }
 
+/// Where the unit cube lies in the world: world = origin + size·p.
+struct Placement {
+    double size = 1.0;
+    glm::dvec3 origin{0.0};
+};
+
 /// Samples the density grid, and the colour or velocity grid of marble or curl noise (only the
-/// blocks of `brick` when one is given: vdb/Bricks.h).
+/// blocks of `brick` when one is given: vdb/Bricks.h); placement is set to where the unit cube
+/// lies in the world.
 openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, SamplerStats& stats,
-                                const std::optional<Brick>& brick)
+                                const std::optional<Brick>& brick, Placement& placement)
 {
     const FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&scene.params);
     const bool curl = field && isCurl(field->noise);
+    placement.size = worldSize(scene);
     FieldPtr density;
-    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params))
-        density = makeCloudField(*cloud);
-    else if (field && !curl)
+    if (const CloudParams* cloud = std::get_if<CloudParams>(&scene.params)) {
+        const CloudVolume v = makeCloudVolume(*cloud, scene.volume.res, placement.size);
+        density = v.density;
+        placement = {v.size, v.origin};
+    } else if (field && !curl)
         density = makeNoiseVolumeField(*field);
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
@@ -129,14 +139,19 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
     return grids;
 }
 
-/// Scales the unit-cube grids to the scene's world size: the transform (voxel size and origin),
-/// and velocities, which are lengths per second. The voxels keep their values and topology.
-void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings, double size)
+/// Scales the unit-cube grids to the scene's world size and moves them to its origin: the
+/// transform (voxel size and origin), and velocities, which are lengths per second. The voxels
+/// keep their values and topology.
+void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& settings,
+                  const Placement& placement)
 {
-    if (size == 1.0) return;
+    const double size = placement.size;
+    const bool moved = placement.origin != glm::dvec3(0.0);
+    if (size == 1.0 && !moved) return;
     SamplerSettings world = settings;
     world.voxelSize = settings.voxelSize * size;
     world.origin = settings.origin * size;
+    if (moved) world.origin += placement.origin;
     for (const auto& g : grids) {
         g->setTransform(samplerTransform(world));
         if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
@@ -160,8 +175,9 @@ openvdb::GridPtrVec sampleStamped(const Scene& scene, const SamplerSettings& set
                                   const std::string& parameters, SamplerStats& stats,
                                   const std::optional<Brick>& brick)
 {
-    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, stats, brick);
-    scaleToWorld(grids, settings, worldSize(scene));
+    Placement placement;
+    const openvdb::GridPtrVec grids = sampleGrids(scene, settings, stats, brick, placement);
+    scaleToWorld(grids, settings, placement);
     for (const auto& g : grids) {
         stampMetadata(*g, seedOf(scene), stats, parameters);
         if (brick) g->insertMeta(meta::kBrick, openvdb::StringMetadata(brickName(*brick)));
@@ -184,7 +200,6 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
 {
     const LodRange range{scene.volume.lod.first, scene.volume.lod.last};
     checkLodRange(range, level0);
-    const double size = worldSize(scene);
     openvdb::GridPtrVec all;
     for (int k = range.first; k <= range.last; ++k) {
         const SamplerSettings settings = lodLevelSettings(level0, k);
@@ -192,7 +207,7 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
         for (const auto& g : sampleStamped(scene, settings, parameters, s, brick)) {
             g->setName(lodGridName(g->getName(), k));
             g->insertMeta(meta::kLodLevel, openvdb::Int64Metadata(k));
-            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(settings.voxelSize * size));
+            g->insertMeta(meta::kVoxelSize, openvdb::DoubleMetadata(g->voxelSize()[0]));
             all.push_back(g);
         }
         if (k == range.first) stats.octaves = s.octaves;
@@ -229,8 +244,11 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
-    Scene resolved = scene;  // the metadata records the world size used, not 0 for "default"
-    resolved.volume.size = worldSize(scene);
+    // The metadata records the world size used, not 0 for "default"; a shape file places the
+    // cloud itself (its size stays 0, so `vdbnoise run` on the metadata places it again).
+    Scene resolved = scene;
+    const CloudParams* cloud = std::get_if<CloudParams>(&scene.params);
+    if (!cloud || cloud->shape != CloudShape::File) resolved.volume.size = worldSize(scene);
     // The bricks of a volume record one scene: their output names differ, so none is recorded
     // (`vdbnoise run` of a brick's or merged file's parameters takes -o).
     if (!v.brick.empty()) resolved.volume.output.clear();

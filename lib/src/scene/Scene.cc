@@ -18,6 +18,10 @@ namespace {
 struct RangeCheck {
     void operator()(const ParamInfo& info, double value) const { checkRange(info, value); }
     void operator()(const ParamInfo& info, int value) const { checkRange(info, (long long)value); }
+    void operator()(const ParamInfo& info, const glm::dvec3& value) const
+    {
+        for (int a = 0; a < 3; ++a) checkRange(info, value[a]);
+    }
     template <typename T>
     void operator()(const ParamInfo&, const T&) const
     {}
@@ -80,6 +84,18 @@ void validateField(FieldVolumeParams p)
     }
 }
 
+/// A shape file goes with shape 'file', and places the cloud itself.
+void validateCloudShape(const CloudParams& p, const VolumeSettings& v)
+{
+    if (p.shape == CloudShape::File) {
+        if (p.shapeFile.empty()) throw ValueError("shape 'file' needs a shape file");
+        if (v.voxelSize > 0) throw ValueError("a shape file takes res, not a voxel size");
+        if (v.size > 0) throw ValueError("a shape file gives the world size (its own coordinates)");
+    } else if (!p.shapeFile.empty() || !p.shapeGrid.empty() || p.up != UpAxis::Z) {
+        throw ValueError("shape file, shape grid and up apply to shape 'file' only");
+    }
+}
+
 }  // namespace
 
 LodLevels parseLodLevels(const std::string& text)
@@ -137,6 +153,7 @@ void validate(const Scene& s)
         case VolumeKind::Cloud: {
             CloudParams p = std::get<CloudParams>(s.params);
             visitParams(p, RangeCheck{});
+            validateCloudShape(p, s.volume);
             break;
         }
         case VolumeKind::Marble: {

@@ -81,6 +81,19 @@ public:
         }
     }
 
+    void vector(const char* key, glm::dvec3& out)
+    {
+        if (const json* v = find(key)) {
+            if (!v->is_array() || v->size() != 3)
+                fail(key, "must be an array [x, y, z], got " + typeName(*v));
+            for (int a = 0; a < 3; ++a) {
+                if (!(*v)[a].is_number()) fail(key, "must hold numbers, got " + typeName((*v)[a]));
+                out[a] = (*v)[a].get<double>();
+                if (!std::isfinite(out[a])) fail(key, "must be finite");
+            }
+        }
+    }
+
     void boolean(const char* key, bool& out)
     {
         if (const json* v = find(key)) {
@@ -175,6 +188,7 @@ struct JsonRead {
         r.string(i.key, name);
         if (r.has(i.key)) named(r, i.key, [&] { parseParam(name, v); });
     }
+    void operator()(const ParamInfo& i, glm::dvec3& v) { r.vector(i.key, v); }
     template <typename Named>
     void operator()(const ParamInfo& i, Named& v)
     {
@@ -204,6 +218,8 @@ struct JsonWrite {
         }
         if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>)
             out[i.key] = v;
+        else if constexpr (std::is_same_v<T, glm::dvec3>)
+            out[i.key] = {v.x, v.y, v.z};
         else
             out[i.key] = paramName(v);
     }

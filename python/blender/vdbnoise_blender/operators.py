@@ -329,7 +329,8 @@ class OBJECT_OT_vdbnoise_mesh_cloud_add(VolumeOperator, bpy.types.Operator):
             raise ValueError("the mesh '%s' has no faces" % obj.name)
         kwargs = {"res": self.res, "seed": self.seed, "coverage": self.coverage,
                   "erosion": self.erosion, "frequency": self.frequency,
-                  SHAPE_FILE_KEY: mesh_path}
+                  "shape": "file", SHAPE_FILE_KEY: mesh_path,
+                  "size": 0.0}  # the mesh gives the world size and place
         return _module().cloud, kwargs
 
     def key_parameters(self, kwargs):

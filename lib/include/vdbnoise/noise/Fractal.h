@@ -19,6 +19,7 @@
 /// double t = vdbnoise::turbulence(p, dpdx, dpdy, params);
 /// @endcode
 
+#include "vdbnoise/noise/Animation.h"
 #include "vdbnoise/noise/OctaveSchedule.h"
 #include "vdbnoise/noise/Perlin.h"
 
@@ -56,6 +57,8 @@ struct FractalParams {
     /// nyquistOctaveCount's and the bias shifts the limit by that many octaves). Compat::Pbrt
     /// always blends as pbrt.
     OctaveWeighting weighting = OctaveWeighting::Blend;
+    /// Time (Animation.h): octave i is offset by octaveTimeOffset(seed, i, time); 0 is still.
+    double time = 0.0;
 };
 
 /// Continuous octave count for a footprint of length footprintLength in noise space:
@@ -96,10 +99,16 @@ inline OctaveSchedule octaveSchedule(double n, const FractalParams& params)
 
 namespace detail {
 
-/// Octave i of a fractal: noise at lambda·p on the lattice of (seed, i).
+/// Octave i of a fractal: noise at lambda·(p + octaveTimeOffset(seed, i, time)) on the lattice
+/// of (seed, i); at time 0, lambda·p.
 template <typename Real>
-inline Real octaveNoise(const glm::dvec3& p, double lambda, uint32_t seed, int octave)
+inline Real octaveNoise(const glm::dvec3& p, double lambda, uint32_t seed, int octave,
+                        double time = 0.0)
 {
+    if (time != 0.0) {
+        return perlin<Real>(lambda * (p + octaveTimeOffset(seed, octave, time)),
+                            seedOffset(seed, octave));
+    }
     return perlin<Real>(lambda * p, seedOffset(seed, octave));
 }
 
@@ -113,7 +122,7 @@ Real fbmOctaves(const glm::dvec3& p, double n, const FractalParams& params)
     Real sum = 0;
     octaveSchedule(n, params).forEachFbmOctave([&](const Octave& o) {
         sum += Real(o.weight * o.blend) *
-               detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index);
+               detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index, params.time);
     });
     return sum;
 }
@@ -129,7 +138,8 @@ Real turbulenceOctaves(const glm::dvec3& p, double n, const FractalParams& param
     Real sum = 0;
     schedule.forEachTurbulenceTerm([&](const Octave& o, TurbulenceTerm term) {
         const auto absNoise = [&] {
-            return std::abs(detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index));
+            return std::abs(
+                detail::octaveNoise<Real>(p, o.frequency, params.seed, o.index, params.time));
         };
         switch (term) {
             case TurbulenceTerm::Abs: sum += Real(o.weight) * absNoise(); break;
