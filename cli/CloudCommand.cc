@@ -1,5 +1,6 @@
 // vdbnoise cloud: a cloud density volume (a built-in shape or the artist's own from a file,
-// billows, erosion), a still or one file per frame of an animation.
+// billows, erosion); vdbnoise cloudscape: many of them over an area. Each a still or one file per
+// frame of an animation.
 
 #include "Commands.h"
 #include "VolumeOptions.h"
@@ -16,14 +17,28 @@ namespace vdbnoise::cli {
 
 namespace {
 
+/// --frame, --frames and --fps.
+struct FrameOptions {
+    std::string frames;  // "A:B"
+    int frame = 0;
+    double fps = 24.0;
+    CLI::Option* frameOption = nullptr;
+    CLI::Option* framesOption = nullptr;
+};
+
 struct CloudOptions {
     VolumeSettings volume;
     CloudParams cloud;
     ReportOptions report;
     std::string shape = "cumulus";  // a built-in name or a file
-    std::string frames;             // "A:B"
-    int frame = 0;
-    double fps = 24.0;
+    FrameOptions frames;
+};
+
+struct CloudscapeOptions {
+    VolumeSettings volume;
+    CloudscapeParams cloudscape;
+    ReportOptions report;
+    FrameOptions frames;
 };
 
 /// A frame number from text: digits only (frames are >= 0).
@@ -80,9 +95,22 @@ void applyShape(CloudParams& cloud, const std::string& shape)
     cloud.shapeFile = shape;
 }
 
-void runCloud(CloudOptions& o, bool frameGiven, bool framesGiven)
+void addFrameOptions(CLI::App& cmd, FrameOptions& o)
 {
-    applyShape(o.cloud, o.shape);
+    o.frameOption =
+        cmd.add_option("--frame", o.frame, "write frame F of the animation (time F/fps)");
+    o.framesOption = cmd.add_option(
+        "--frames", o.frames,
+        "write frames A..B, one file each: the run of '#' in -o is the frame number");
+    cmd.add_option("--fps", o.fps, "frames per second of the animation")->capture_default_str();
+}
+
+/// Runs the scene once, or once per frame with its time (setTime) and output name.
+template <typename SetTime>
+void runFrames(const Scene& still, const ReportOptions& report, const FrameOptions& o,
+               SetTime&& setTime)
+{
+    const bool frameGiven = o.frameOption->count() > 0, framesGiven = o.framesOption->count() > 0;
     if (!(std::isfinite(o.fps) && o.fps > 0))
         throw UserError("--fps must be > 0, got " + std::to_string(o.fps));
     if (frameGiven && framesGiven) throw UserError("--frame and --frames exclude each other");
@@ -90,7 +118,7 @@ void runCloud(CloudOptions& o, bool frameGiven, bool framesGiven)
         throw UserError("--frame must be >= 0, got " + std::to_string(o.frame));
     int first = o.frame, last = o.frame;
     if (framesGiven) parseFrameRange(o.frames, first, last);
-    const std::string pattern = o.volume.output;
+    const std::string pattern = still.volume.output;
     if (last > first && pattern.find('#') == std::string::npos) {
         throw UserError(
             "several frames need '#' in the output name (e.g. -o cloud_####.vdb), got '" + pattern +
@@ -101,11 +129,10 @@ void runCloud(CloudOptions& o, bool frameGiven, bool framesGiven)
         throw UserError("'#' in the output name numbers frames: give --frame or --frames");
     }
     for (int f = first; f <= last; ++f) {
-        Scene scene{o.volume, o.cloud};
-        CloudParams& cloud = std::get<CloudParams>(scene.params);
-        if (animated) cloud.fractal.time = double(f) / o.fps;
+        Scene scene = still;
+        if (animated) setTime(scene, double(f) / o.fps);
         scene.volume.output = frameOutput(pattern, f);
-        runSceneFromCli(scene, o.report);
+        runSceneFromCli(scene, report);
     }
 }
 
@@ -122,13 +149,28 @@ void addCloudCommand(CLI::App& app)
                     ".vdb level set or fog volume (the cloud lies in its coordinates)")
         ->capture_default_str();
     addParamOptions(*cmd, o->cloud);
-    CLI::Option* frame =
-        cmd->add_option("--frame", o->frame, "write frame F of the animation (time F/fps)");
-    CLI::Option* frames = cmd->add_option(
-        "--frames", o->frames,
-        "write frames A..B, one file each: the run of '#' in -o is the frame number");
-    cmd->add_option("--fps", o->fps, "frames per second of the animation")->capture_default_str();
-    cmd->callback([o, frame, frames] { runCloud(*o, frame->count() > 0, frames->count() > 0); });
+    addFrameOptions(*cmd, o->frames);
+    cmd->callback([o] {
+        applyShape(o->cloud, o->shape);
+        runFrames(Scene{o->volume, o->cloud}, o->report, o->frames,
+                  [](Scene& s, double t) { std::get<CloudParams>(s.params).fractal.time = t; });
+    });
+}
+
+void addCloudscapeCommand(CLI::App& app)
+{
+    auto o = std::make_shared<CloudscapeOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "cloudscape", "write many cumulus over an area (.vdb), placed by a weather map");
+    o->volume.res = 512;  // voxels along the longest side: a 2 km area at 4 m
+    addVolumeOptions(*cmd, o->volume, o->report, "cloudscape.vdb");
+    addParamOptions(*cmd, o->cloudscape);
+    addFrameOptions(*cmd, o->frames);
+    cmd->callback([o] {
+        runFrames(Scene{o->volume, o->cloudscape}, o->report, o->frames, [](Scene& s, double t) {
+            std::get<CloudscapeParams>(s.params).cloud.fractal.time = t;
+        });
+    });
 }
 
 }  // namespace vdbnoise::cli

@@ -23,6 +23,9 @@ void addSampleCommand(CLI::App& app);
 /// Registers `vdbnoise cloud`.
 void addCloudCommand(CLI::App& app);
 
+/// Registers `vdbnoise cloudscape`.
+void addCloudscapeCommand(CLI::App& app);
+
 /// Registers `vdbnoise marble`.
 void addMarbleCommand(CLI::App& app);
 

@@ -56,6 +56,7 @@ int main(int argc, char** argv)
     app.set_version_flag("--version", std::string(VDBNOISE_VERSION_STRING));
     app.require_subcommand(1);
     vdbnoise::cli::addCloudCommand(app);
+    vdbnoise::cli::addCloudscapeCommand(app);
     vdbnoise::cli::addMarbleCommand(app);
     vdbnoise::cli::addFieldCommand(app);
     vdbnoise::cli::addRunCommand(app);

@@ -57,6 +57,7 @@ add_library(vdbnoise
   src/scene/LevelSetDistance.cc
   src/scene/SceneJson.cc
   src/scene/Cloud.cc
+  src/scene/Cloudscape.cc
   src/scene/RunScene.cc
 )
 add_library(vdbnoise::vdbnoise ALIAS vdbnoise)

@@ -29,7 +29,11 @@ set(cases
   "fbm|2|field --noise fbm --res 160"
   "fbm16|16|field --noise fbm --res 300"
   "worley|7|field --noise worley --res 140"
-  "marble|2|marble --res 150")
+  "marble|2|marble --res 150"
+  "scape1|1|cloudscape --res 192"
+  "scape2|2|cloudscape --res 256 --seed 3"
+  "scape7|7|cloudscape --res 256 --coverage 0.7"
+  "scape16|16|cloudscape --res 320 --extent 3000,1500,500")
 foreach(case ${cases})
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 name)

@@ -76,6 +76,10 @@ endif()
 vdbnoise_add_test(TestGradient SOURCES TestGradient.cc)
 vdbnoise_add_test(TestSampler SOURCES TestSampler.cc)
 vdbnoise_add_test(TestCloudNodes SOURCES TestCloudNodes.cc)
+# Cloudscapes (issue 15): writes coverage maps with libpng and OpenEXR.
+find_package(PNG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+vdbnoise_add_test(TestCloudscape SOURCES TestCloudscape.cc LIBS PNG::PNG OpenEXR::OpenEXR)
 find_package(nlohmann_json CONFIG REQUIRED)
 vdbnoise_add_test(TestScene SOURCES TestScene.cc LIBS nlohmann_json::nlohmann_json)
 # Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
@@ -156,14 +160,18 @@ endif()
 # core yet at its 6 m: an open point, so it is not claimed here.)
 if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
   add_test(NAME Blender.WriteDefaults
-           COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet -o '${blender_dir}/default_cloud.vdb' && '$<TARGET_FILE:vdbnoise_cli>' marble --quiet -o '${blender_dir}/default_marble.vdb'")
+           COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet -o '${blender_dir}/default_cloud.vdb' && '$<TARGET_FILE:vdbnoise_cli>' marble --quiet -o '${blender_dir}/default_marble.vdb' && '$<TARGET_FILE:vdbnoise_cli>' cloudscape --quiet -o '${blender_dir}/default_cloudscape.vdb'")
   set_tests_properties(Blender.WriteDefaults PROPERTIES FIXTURES_SETUP blender_defaults LABELS blender)
-  foreach(volume cloud)
+  # The default cloud and cloudscape, imported with Blender's defaults and lit by a sun: opaque
+  # cores, translucent edges (the cloudscape's clouds are a few pixels wide at 96, so 240).
+  set(render_res_cloud 96)
+  set(render_res_cloudscape 240)
+  foreach(volume cloud cloudscape)
     add_test(NAME Blender.Default.${volume}
              COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
                      -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
                      "${blender_dir}/default_${volume}.vdb" "${blender_dir}/default_${volume}.png"
-                     --res 96 --samples 8 --min-opaque 0.5 --max-opaque 0.985)
+                     --res ${render_res_${volume}} --samples 8 --min-opaque 0.5 --max-opaque 0.985)
     set_tests_properties(Blender.Default.${volume} PROPERTIES
       FIXTURES_REQUIRED blender_defaults LABELS blender TIMEOUT 600
       PASS_REGULAR_EXPRESSION "render_default: OK"

@@ -65,6 +65,7 @@ def frame(scene, obj, view):
                  "top": Vector((0.05, -0.1, 1.0))}[view].normalized()
     cam_data = bpy.data.cameras.new("camera")
     cam_data.lens = 50
+    cam_data.clip_end = extent * 4  # a cloudscape is kilometres across (the default is 100 m)
     cam = bpy.data.objects.new("camera", cam_data)
     cam.location = centre + direction * extent * 1.45
     cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()

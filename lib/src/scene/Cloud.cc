@@ -16,9 +16,6 @@
 
 namespace vdbnoise {
 
-namespace {
-
-/// The recipe's settings from the cloud parameters, without the shape.
 recipe::Cumulus cumulusOf(const CloudParams& p, double worldSize)
 {
     recipe::Cumulus c;
@@ -42,6 +39,8 @@ recipe::Cumulus cumulusOf(const CloudParams& p, double worldSize)
         c.noiseShift = p.wind * p.fractal.time / worldSize;
     return c;
 }
+
+namespace {
 
 /// Voxels of padding around a shape file's box beyond the displacements' reach.
 constexpr double kShapePadVoxels = 3.0;
@@ -157,12 +156,15 @@ double defaultWorldSize(VolumeKind kind)
         case VolumeKind::Cloud: return 30.0;
         case VolumeKind::Marble: return 6.0;
         case VolumeKind::Field: return 1.0;
+        case VolumeKind::Cloudscape: return CloudscapeParams{}.extent.x;
     }
     return 1.0;
 }
 
 double worldSize(const Scene& scene)
 {
+    if (const CloudscapeParams* c = std::get_if<CloudscapeParams>(&scene.params))
+        return std::max({c->extent.x, c->extent.y, c->extent.z});
     return scene.volume.size > 0 ? scene.volume.size : defaultWorldSize(scene.kind());
 }
 

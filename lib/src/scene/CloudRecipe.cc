@@ -89,6 +89,66 @@ ShapeDistance boxShape(double scale)
     return {boxDistanceField(c - h, c + h), 0.5 - h.z, 0.5 + h.z};
 }
 
+std::vector<Puff> randomCumulusPuffs(uint64_t seed)
+{
+    // splitmix64: a stream of well-mixed 64-bit values from the seed.
+    uint64_t state = seed;
+    const auto u = [&state] {
+        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return double((z ^ (z >> 31)) >> 11) * 0x1p-53;  // [0, 1)
+    };
+    std::vector<Puff> puffs;
+    const double cx = 0.47 + 0.06 * u(), cy = 0.47 + 0.06 * u();
+    puffs.push_back({glm::dvec3(cx, cy, 0.44 + 0.05 * u()), 0.21 + 0.05 * u()});
+    const int sides = 4 + int(4 * u());
+    const double phase = 2 * M_PI * u(), step = 2 * M_PI / sides;
+    for (int k = 0; k < sides; ++k) {
+        const double angle = phase + step * (k + 0.6 * (u() - 0.5));
+        const double reach = 0.17 + 0.07 * u();
+        puffs.push_back({glm::dvec3(cx + reach * std::cos(angle), cy + reach * std::sin(angle),
+                                    0.35 + 0.06 * u()),
+                         0.12 + 0.06 * u()});
+    }
+    if (u() < 0.6) {
+        puffs.push_back(
+            {glm::dvec3(cx + 0.1 * (u() - 0.5), cy + 0.1 * (u() - 0.5), 0.6 + 0.07 * u()),
+             0.11 + 0.05 * u()});
+    }
+    return puffs;
+}
+
+ShapeDistance puffShape(const std::vector<Puff>& puffs, const glm::dvec3& origin, double size)
+{
+    if (puffs.empty()) throw ValueError("cloud: a shape of no puffs");
+    FieldPtr d;
+    double top = 0;
+    for (const Puff& p : puffs) {
+        const FieldPtr s = sphereDistanceField(origin + size * p.centre, size * p.radius);
+        d = d ? minField(d, s) : s;
+        top = std::max(top, p.centre.z + p.radius);
+    }
+    return {d, origin.z + size * kPuffBase, origin.z + size * std::min(top, kPuffTop)};
+}
+
+Cumulus placeCumulus(const Cumulus& c, const glm::dvec3& origin, double size)
+{
+    Cumulus p = c;
+    p.warpFrequency = c.warpFrequency / size;
+    p.billowFrequency = c.billowFrequency / size;
+    p.detailFrequency = c.detailFrequency / size;
+    p.warp = c.warp * size;
+    p.billow = c.billow * size;
+    p.edge = c.edge * size;
+    p.zBase = origin.z + size * c.zBase;
+    p.zTop = origin.z + size * c.zTop;
+    // The noise at q in the cube is the noise at origin + size·q here: each noise's domain moves
+    // by the origin (and the wind's shift, in these units).
+    p.noiseShift = origin + size * c.noiseShift;
+    return p;
+}
+
 FieldPtr makeCumulusField(const Cumulus& c)
 {
     if (!c.shapeDistance) throw ValueError("cloud: missing shape");

@@ -8,6 +8,7 @@
 #include "vdbnoise/noise/Fractal.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace vdbnoise::recipe {
 
@@ -62,4 +63,37 @@ ShapeDistance cumulusShape(double scale);
 ShapeDistance sphereShape(double scale);
 ShapeDistance boxShape(double scale);
 
+/// One sphere of a cumulus shape: centre and radius in the cloud's unit cube.
+struct Puff {
+    glm::dvec3 centre;
+    double radius;
+};
+
+/// A cumulus of random puffs in the unit cube: a central tower, a ring of four to seven side
+/// puffs and sometimes a top, on the base at z = kPuffBase. Each seed builds another cloud.
+std::vector<Puff> randomCumulusPuffs(uint64_t seed);
+
+/// The base height of randomCumulusPuffs' shapes in their unit cube, and their highest top.
+inline constexpr double kPuffBase = 0.25, kPuffTop = 0.98;
+
+/// The signed distance of the union of puffs placed at origin + size·(unit cube), and its height
+/// range (the base cut at kPuffBase) in the same coordinates.
+ShapeDistance puffShape(const std::vector<Puff>& puffs, const glm::dvec3& origin, double size);
+
+/// The recipe c (in units of its own cube) placed at origin + size·(its unit cube): its
+/// frequencies divided and its lengths multiplied by size, its heights and noise domains moved to
+/// the placement, so makeCumulusField gives, at origin + size·q, the cloud c gives at q. The shape
+/// distance must already be placed (puffShape).
+Cumulus placeCumulus(const Cumulus& c, const glm::dvec3& origin, double size);
+
 }  // namespace vdbnoise::recipe
+
+namespace vdbnoise {
+
+struct CloudParams;
+
+/// The recipe's settings from a cloud's parameters (Scene.h), without the shape; worldSize (the
+/// size of the cloud's cube in metres) turns the wind into unit lengths.
+recipe::Cumulus cumulusOf(const CloudParams& p, double worldSize);
+
+}  // namespace vdbnoise

@@ -117,8 +117,10 @@ constexpr std::pair<CloudShape, const char*> kShapes[] = {{CloudShape::Sphere, "
 constexpr std::pair<UpAxis, const char*> kUpAxes[] = {{UpAxis::Z, "z"}, {UpAxis::Y, "y"}};
 constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"},
                                                        {Compat::Pbrt, "pbrt"}};
-constexpr std::pair<VolumeKind, const char*> kKinds[] = {
-    {VolumeKind::Cloud, "cloud"}, {VolumeKind::Marble, "marble"}, {VolumeKind::Field, "field"}};
+constexpr std::pair<VolumeKind, const char*> kKinds[] = {{VolumeKind::Cloud, "cloud"},
+                                                         {VolumeKind::Marble, "marble"},
+                                                         {VolumeKind::Field, "field"},
+                                                         {VolumeKind::Cloudscape, "cloudscape"}};
 // Default (not given) is float; its name is never parsed back to Default.
 constexpr std::pair<NanoEncoding, const char*> kNanoEncodings[] = {{NanoEncoding::Float, "float"},
                                                                    {NanoEncoding::Fp16, "fp16"},

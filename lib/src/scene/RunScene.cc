@@ -110,6 +110,8 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
         density = makeNoiseVolumeField(*field);
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
+    else if (const CloudscapeParams* c = std::get_if<CloudscapeParams>(&scene.params))
+        density = makeCloudscapeField(*c);
     else
         density = constantField(1.0);
     if (brick) {
@@ -166,7 +168,14 @@ void scaleToWorld(const openvdb::GridPtrVec& grids, const SamplerSettings& setti
 /// The seed recorded in a scene's metadata.
 uint32_t seedOf(const Scene& scene)
 {
-    return std::visit([](const auto& p) { return p.fractal.seed; }, scene.params);
+    return std::visit(
+        [](const auto& p) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(p)>, CloudscapeParams>)
+                return p.cloud.fractal.seed;
+            else
+                return p.fractal.seed;
+        },
+        scene.params);
 }
 
 /// The scene's grids at one voxel size, scaled to the world size, each stamped with the
@@ -236,19 +245,28 @@ SceneResult runSceneHere(const Scene& scene, openvdb::util::NullInterrupter* int
 
     SamplerSettings settings;
     settings.voxelSize = v.voxelSize > 0 ? v.voxelSize : 1.0 / v.res;
-    const double cells = std::ceil(1.0 / settings.voxelSize - 1e-9);
-    if (!(cells <= 65536)) throw ValueError("voxel size gives more than 65536 voxels per axis");
-    settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(int(cells) - 1));
+    // The domain [0, extent] in domain units: the unit cube, or a cloudscape's box.
+    const glm::dvec3 extent = domainExtent(scene);
+    openvdb::Coord last;
+    for (int a = 0; a < 3; ++a) {
+        const double cells = std::max(1.0, std::ceil(extent[a] / settings.voxelSize - 1e-9));
+        if (!(cells <= 65536)) throw ValueError("voxel size gives more than 65536 voxels per axis");
+        last[a] = int(cells) - 1;
+    }
+    settings.domain = openvdb::CoordBBox(openvdb::Coord(0), last);
     settings.interrupter = interrupter;
     settings.threaded = v.threads != 1;
     settings.maxMemoryBytes = uint64_t(v.maxMemoryGiB * double(1ull << 30));
 
     SceneResult result;
     // The metadata records the world size used, not 0 for "default"; a shape file places the
-    // cloud itself (its size stays 0, so `vdbnoise run` on the metadata places it again).
+    // cloud itself, and a cloudscape's extent gives its size (both stay 0, so `vdbnoise run` on
+    // the metadata places them again).
     Scene resolved = scene;
     const CloudParams* cloud = std::get_if<CloudParams>(&scene.params);
-    if (!cloud || cloud->shape != CloudShape::File) resolved.volume.size = worldSize(scene);
+    const bool placesItself = (cloud && cloud->shape == CloudShape::File) ||
+                              scene.kind() == VolumeKind::Cloudscape;  // its extent
+    if (!placesItself) resolved.volume.size = worldSize(scene);
     // The bricks of a volume record one scene: their output names differ, so none is recorded
     // (`vdbnoise run` of a brick's or merged file's parameters takes -o).
     if (!v.brick.empty()) resolved.volume.output.clear();

@@ -139,6 +139,32 @@ Interval naturalRange(NoiseType type)
     return {0.0, 1.0};
 }
 
+namespace {
+
+/// A cloudscape's extent holds its clouds: the size comes from the extent, the smallest cloud
+/// fits the area and above the base.
+void validateCloudscape(const CloudscapeParams& p, const VolumeSettings& v)
+{
+    if (v.size > 0) throw ValueError("a cloudscape's extent gives the world size");
+    if (p.cloud.shape != CloudShape::Cumulus || !p.cloud.shapeFile.empty())
+        throw ValueError("a cloudscape's clouds are cumulus (no shape keys)");
+    std::ostringstream m;
+    if (!(p.cloudSize <= std::min(p.extent.x, p.extent.y))) {
+        m << "cloud size " << p.cloudSize << " m is larger than the extent across (" << p.extent.x
+          << " x " << p.extent.y << " m)";
+        throw ParamError(ParamInfo{"cloud_size", {}, ""}, m.str());
+    }
+    // A cloud's base sits a quarter of its size above the bottom of its cube (CloudRecipe.h).
+    const double smallest = kCloudscapeMinSize * p.cloudSize;
+    if (!(p.base + 0.75 * smallest <= p.extent.z)) {
+        m << "base " << p.base << " m leaves no room for clouds of " << smallest
+          << " m below the top of the extent (" << p.extent.z << " m)";
+        throw ParamError(ParamInfo{"base", {}, ""}, m.str());
+    }
+}
+
+}  // namespace
+
 void applyFieldDefaults(FieldVolumeParams& p, bool biasGiven, bool omegaGiven)
 {
     if (!biasGiven) p.fractal.octaveBias = gridOctaveBias(noiseSpec(p).type);
@@ -162,6 +188,12 @@ void validate(const Scene& s)
             break;
         }
         case VolumeKind::Field: validateField(std::get<FieldVolumeParams>(s.params)); break;
+        case VolumeKind::Cloudscape: {
+            CloudscapeParams p = std::get<CloudscapeParams>(s.params);
+            visitParams(p, RangeCheck{});
+            validateCloudscape(p, s.volume);
+            break;
+        }
     }
 }
 

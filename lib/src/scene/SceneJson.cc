@@ -278,21 +278,27 @@ Scene parseScene(const std::string& text)
     std::string command = volumeKindName(s.kind());
     r.string("command", command);
     visitParams(s.volume, JsonRead{r});
-    if (command != "cloud" && command != "marble" && command != "field") {
-        r.fail("command", "must be \"cloud\", \"marble\" or \"field\", got \"" + command + "\"");
+    if (command != "cloud" && command != "marble" && command != "field" &&
+        command != "cloudscape") {
+        r.fail("command", "must be \"cloud\", \"marble\", \"field\" or \"cloudscape\", got \"" +
+                              command + "\"");
     }
     // Every section present is read and checked; the command's is the scene's.
     CloudParams cloud;
     MarbleVolumeParams marble;
     FieldVolumeParams field;
+    CloudscapeParams cloudscape;
     readSection(r, "cloud", cloud);
     readSection(r, "marble", marble);
     readFieldSection(r, field);
+    readSection(r, "cloudscape", cloudscape);
     r.finish();
     if (command == "cloud")
         s.params = cloud;
     else if (command == "marble")
         s.params = marble;
+    else if (command == "cloudscape")
+        s.params = cloudscape;
     else
         s.params = field;
     named(r, command.c_str(), [&] { validate(s); });
@@ -310,6 +316,8 @@ std::string sceneToJson(const Scene& scene)
         visitParams(*cloud, JsonWrite{section});
     if (MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&s.params))
         visitParams(*m, JsonWrite{section});
+    if (CloudscapeParams* c = std::get_if<CloudscapeParams>(&s.params))
+        visitParams(*c, JsonWrite{section});
     if (FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&s.params)) {
         // The mapping is written resolved: NaN (the natural range) as its values.
         if (!isCurl(field->noise)) {

@@ -54,7 +54,8 @@ bool isNvdbPath(const std::string& path);
 struct VolumeSettings {
     /// Output file (.vdb, or .nvdb for NanoVDB).
     std::string output;
-    /// Voxels per axis over the unit cube [0, 1]³ (voxel size 1/res unless voxelSize is set).
+    /// Voxels along the longest side of the domain: the unit cube [0, 1]³, or a cloudscape's extent
+    /// (voxel size 1/res unless voxelSize is set).
     int res = 128;
     /// Voxel size in domain units (0: 1/res). The domain stays the unit cube.
     double voxelSize = 0.0;
@@ -79,9 +80,8 @@ struct VolumeSettings {
     NanoEncoding nanoType = NanoEncoding::Default;
 };
 
-/// The kinds of volume a scene describes, in the order of Scene::params' alternatives (room for
-/// more, e.g. a cloudscape of many clouds).
-enum class VolumeKind { Cloud, Marble, Field };
+/// The kinds of volume a scene describes, in the order of Scene::params' alternatives.
+enum class VolumeKind { Cloud, Marble, Field, Cloudscape };
 
 /// The shape mask of a cloud: a built-in shape over the unit cube, or the artist's own from a
 /// file (CloudParams::shapeFile), in the file's own coordinates.
@@ -154,6 +154,36 @@ struct MarbleVolumeParams {
     double density = 1.0;
 };
 
+/// Many cumulus over a rectangular area, in the spirit of Horizon Zero Dawn's weather map. The
+/// area's ground plane is divided into cells about cloudSize wide; a cell holds a cloud with a
+/// probability from the coverage c: with a coverage map of value w there, min(1, 2cw) (at c = 0.5
+/// the map's value); without one, c + 2c(1 − c)(2w − 1) clamped to [0, 1], w a low-frequency
+/// weather noise of mean 0.5, so clouds gather in fields with clear sky between (c = 0: clear,
+/// c = 1: overcast).
+/// Each cloud is the cloud recipe (`cloud`'s parameters, in units of that cloud's size) with its
+/// own seed and its own random puffs, cloudSize·(0.6…1.4) across, its flat base at `base` metres.
+/// World coordinates: [0, X] × [0, Y] × [0, Z] metres, Z up; `res` counts voxels along the
+/// longest side of the extent.
+struct CloudscapeParams {
+    /// Size of the area in metres: X, Y across, Z up.
+    glm::dvec3 extent{2000.0, 2000.0, 400.0};
+    /// Typical size of one cloud (metres).
+    double cloudSize = 250.0;
+    /// How much of the sky holds clouds, in [0, 1] (0: none).
+    double coverage = 0.5;
+    /// A 2D map of where clouds are (.png or .exr, values 0..1, first channel; its width spans X
+    /// and its height Y, the top row at Y); empty: the weather noise.
+    std::string coverageMap;
+    /// Altitude of the clouds' flat bases (metres above the bottom of the extent).
+    double base = 80.0;
+    /// The recipe of every cloud (its shape and coverage keys are not used; the seed seeds the
+    /// whole cloudscape).
+    CloudParams cloud{};
+};
+
+/// A cloudscape's clouds are cloudSize times a factor between these (uniform per cloud).
+inline constexpr double kCloudscapeMinSize = 0.6, kCloudscapeMaxSize = 1.4;
+
 /// Curl noise (noise/Curl.h): a divergence-free velocity field, the curl of a vector potential
 /// of three FBm noises. It has three components, so it is a field noise but not a NoiseType.
 struct CurlNoise {
@@ -201,7 +231,8 @@ NoiseSpec noiseSpec(const FieldVolumeParams& params);
 Interval naturalRange(NoiseType type);
 
 /// The parameters of one volume, by kind.
-using VolumeParams = std::variant<CloudParams, MarbleVolumeParams, FieldVolumeParams>;
+using VolumeParams =
+    std::variant<CloudParams, MarbleVolumeParams, FieldVolumeParams, CloudscapeParams>;
 
 /// A complete, resolved description of one output file.
 struct Scene {
@@ -214,7 +245,7 @@ struct Scene {
 };
 
 /// The name of a volume kind in scene files ("command") and on the command line: "cloud",
-/// "marble", "field".
+/// "marble", "field", "cloudscape".
 const char* volumeKindName(VolumeKind kind);
 
 /// Names of the choices of named parameters, as scene files and the CLI write them.
@@ -279,15 +310,10 @@ void visitParams(VolumeSettings& s, V&& v)
       s.nanoType);
 }
 
+/// The cloud recipe's parameters (a cloud's, and every cloud's of a cloudscape).
 template <typename V>
-void visitParams(CloudParams& p, V&& v)
+void visitRecipeParams(CloudParams& p, V&& v)
 {
-    // The CLI's --shape takes a built-in name or a file (cli/CloudCommand.cc).
-    v(ParamInfo{"shape", {}, "sphere|box|cumulus|file", ""}, p.shape);
-    v(ParamInfo{"shape_file", {}, "shape file (shape 'file'): mesh or .vdb", ""}, p.shapeFile);
-    v(ParamInfo{"shape_grid", {}, ".vdb shape: the level set or fog grid (default: the first)"},
-      p.shapeGrid);
-    v(ParamInfo{"up", {}, "shape file's up axis: z|y (y: exported Y-up)"}, p.up);
     v(ParamInfo{"seed", {}, "seed of every noise in the cloud"}, p.fractal.seed);
     v(ParamInfo{"octaves", ParamRange::closed(0, kMaxOctaveLimit),
                 "most FBm octaves (the voxel size may allow fewer)"},
@@ -299,8 +325,6 @@ void visitParams(CloudParams& p, V&& v)
       p.fractal.octaveBias);
     v(ParamInfo{"warp", ParamRange::nonNegative(), "large-scale FBm displacement, domain units"},
       p.warp);
-    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the shape is filled, 0..1"},
-      p.coverage);
     v(ParamInfo{"billow", ParamRange::nonNegative(), "billow displacement, domain units"},
       p.billow);
     v(ParamInfo{"billow_frequency", ParamRange::positive(),
@@ -325,6 +349,20 @@ void visitParams(CloudParams& p, V&& v)
 }
 
 template <typename V>
+void visitParams(CloudParams& p, V&& v)
+{
+    // The CLI's --shape takes a built-in name or a file (cli/CloudCommand.cc).
+    v(ParamInfo{"shape", {}, "sphere|box|cumulus|file", ""}, p.shape);
+    v(ParamInfo{"shape_file", {}, "shape file (shape 'file'): mesh or .vdb", ""}, p.shapeFile);
+    v(ParamInfo{"shape_grid", {}, ".vdb shape: the level set or fog grid (default: the first)"},
+      p.shapeGrid);
+    v(ParamInfo{"up", {}, "shape file's up axis: z|y (y: exported Y-up)"}, p.up);
+    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the shape is filled, 0..1"},
+      p.coverage);
+    visitRecipeParams(p, v);
+}
+
+template <typename V>
 void visitParams(MarbleVolumeParams& p, V&& v)
 {
     v(ParamInfo{"scale", ParamRange::positive(), "marble scale"}, p.scale);
@@ -336,6 +374,21 @@ void visitParams(MarbleVolumeParams& p, V&& v)
     v(ParamInfo{"seed", {}, "seed"}, p.fractal.seed);
     v(ParamInfo{"density", ParamRange::positive(), "vein density: extinction per metre"},
       p.density);
+}
+
+template <typename V>
+void visitParams(CloudscapeParams& p, V&& v)
+{
+    v(ParamInfo{"extent", ParamRange::positive(), "size of the area X,Y,Z in metres (Z up)"},
+      p.extent);
+    v(ParamInfo{"cloud_size", ParamRange::positive(), "typical size of one cloud, metres"},
+      p.cloudSize);
+    v(ParamInfo{"coverage", ParamRange::closed(0, 1), "how much of the sky holds clouds, 0..1"},
+      p.coverage);
+    v(ParamInfo{"coverage_map", {}, "2D map of where clouds are: .png or .exr, values 0..1"},
+      p.coverageMap);
+    v(ParamInfo{"base", ParamRange::nonNegative(), "altitude of the cloud bases, metres"}, p.base);
+    visitRecipeParams(p.cloud, v);
 }
 
 /// The noise parameters `vdbnoise sample` and `vdbnoise field` share (after the noise itself).
@@ -430,9 +483,18 @@ CloudVolume makeCloudVolume(const CloudParams& params, int res, double worldSize
 /// The density field of a marble block, over the unit cube.
 FieldPtr makeMarbleDensityField(const MarbleVolumeParams& params);
 
+/// The density field of a cloudscape over [0, X/L] × [0, Y/L] × [0, Z/L], L the longest side of
+/// the extent (the world is L times that): every cloud's recipe placed in its cell, their union,
+/// with bounds that skip the empty sky. Throws ValueError for a coverage map it cannot read.
+FieldPtr makeCloudscapeField(const CloudscapeParams& params);
+
+/// The domain of a scene in domain units (world / worldSize): the unit cube, or a cloudscape's
+/// extent over its longest side.
+glm::dvec3 domainExtent(const Scene& scene);
+
 /// The world extent of a scene's domain in metres: volume.size, or the kind's default when 0
 /// (a cloud 30 m: optically thick like a real cumulus at density 1 per metre; a marble block
-/// 6 m; a field the unit cube, 1).
+/// 6 m; a field the unit cube, 1); a cloudscape's is the longest side of its extent.
 double defaultWorldSize(VolumeKind kind);
 double worldSize(const Scene& scene);
 
