@@ -76,7 +76,7 @@ struct Options {
     bool quick = false;
     std::string out = "bench/results";
     std::string cli;
-    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse", "cloud"};
+    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse", "cloud", "farm"};
 };
 
 /// VDB leaves covering [0, res)³ in index space, allocated and touched beforehand, for the
@@ -173,5 +173,8 @@ void runSparse(const Options& o);
 
 /// Section "cloud": the default cloud's density histogram, boundary width and cost per --res.
 void runCloud(const Options& o);
+
+/// Section "farm" (BenchFarm.cc).
+void runFarm(const Options& o);
 
 }  // namespace vdbnoise::bench

@@ -21,6 +21,8 @@
 //   sparse   what the default cloud saves by skipping: sampled as is, without the octave
 //            early-out (evaluateLeafAbove), and without interval bounds (every leaf evaluated),
 //            one thread, with the grids compared voxel for voxel              -> sparse.csv
+//   farm     `vdbnoise cloudscape --res 1024` in one process against 1, 2, 4, 8 bricks run two
+//            at a time and merged, and a model of the time on M machines      -> farm.csv
 //
 // The alias error: truth = the full-octave field (8 octaves, double kernel) sampled 4× finer per
 // axis over the grid plus a margin, windowed in the margin, low-passed to the grid's Nyquist by a
@@ -65,7 +67,7 @@ int main(int argc, char** argv)
         } else {
             std::fprintf(stderr,
                          "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections "
-                         "kernels,cli,pareto,bias,sparse,cloud]\n",
+                         "kernels,cli,pareto,bias,sparse,cloud,farm]\n",
                          argv[0]);
             return 2;
         }
@@ -91,6 +93,7 @@ int main(int argc, char** argv)
         }
         if (o.sections.count("sparse")) runSparse(o);
         if (o.sections.count("cloud")) runCloud(o);
+        if (o.sections.count("farm")) runFarm(o);
         std::printf("\nvdbnoise_bench: done in %.1f s; CSVs in %s\n", now() - t0, o.out.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vdbnoise_bench: error: %s\n", e.what());

@@ -11,7 +11,7 @@ target_link_libraries(vdbnoise_bench_worley PRIVATE vdbnoise::vdbnoise benchmark
 # directory:
 #   build/bench/vdbnoise_bench --out bench/results
 add_executable(vdbnoise_bench BenchMain.cc BenchUtil.cc BenchKernels.cc BenchCli.cc
-                              BenchPareto.cc AliasError.cc BenchSparse.cc BenchCloud.cc
+                              BenchPareto.cc AliasError.cc BenchSparse.cc BenchCloud.cc BenchFarm.cc
                               ${PROJECT_SOURCE_DIR}/cli/HeapTuning.cc)
 target_include_directories(vdbnoise_bench PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_link_libraries(vdbnoise_bench PRIVATE vdbnoise::vdbnoise vdbnoise_options)

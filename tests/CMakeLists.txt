@@ -235,13 +235,15 @@ if(TARGET vdbnoise_cli)
 endif()
 
 # A one-node Slurm cluster (issue 15): run_slurm_test.sh starts munged, slurmctld and slurmd as
-# root, runs an 8-task job array that samples the bricks of a test field, merges them and
-# compares with one process; skipped (exit 77) where Slurm cannot start. Labelled slurm.
-add_executable(slurm_brick_job slurm/slurm_brick_job.cc)
-target_link_libraries(slurm_brick_job PRIVATE vdbnoise::vdbnoise vdbnoise_options)
-target_include_directories(slurm_brick_job PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME Slurm.BrickArray
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_test.sh --tasks 8 --timeout 240
-                 "$<TARGET_FILE:slurm_brick_job> sample {dir}"
-                 "$<TARGET_FILE:slurm_brick_job> check {dir} {n}")
-set_tests_properties(Slurm.BrickArray PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
+# root, runs an 8-task job array of `vdbnoise cloudscape ... --brick auto`, merges the bricks and
+# compares them with one process (cloudscape_final.sh); skipped (exit 77) where Slurm cannot
+# start. Labelled slurm.
+if(TARGET vdbnoise_cli)
+  set(slurm_scape --res 320 --extent 3000,2000,400 --seed 5)
+  string(REPLACE ";" " " slurm_scape_args "${slurm_scape}")
+  add_test(NAME Slurm.BrickArray
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_test.sh --tasks 8 --timeout 240
+                   "$<TARGET_FILE:vdbnoise_cli> cloudscape ${slurm_scape_args} --quiet --brick auto -o {dir}/part_$SLURM_ARRAY_TASK_ID.vdb"
+                   "sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cloudscape_final.sh $<TARGET_FILE:vdbnoise_cli> $<TARGET_FILE:vdb_digest> {dir} {n} ${slurm_scape_args}")
+  set_tests_properties(Slurm.BrickArray PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

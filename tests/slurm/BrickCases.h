@@ -1,6 +1,6 @@
 #pragma once
 
-// Test fields for bricks and merge (TestBricks, the Slurm job slurm_brick_job), a brick writer
+// Test fields for bricks and merge (TestBricks), a brick writer
 // with the metadata mergeBricks expects, and a digest of a grid's topology and bits (the same
 // hash as tests/tools/vdb_digest).
 
