@@ -289,7 +289,7 @@ TEST(Cloudscape, BadValuesAreRefusedWithTheirName)
     };
     CloudscapeParams p = smallScape();
     p.cloudSize = 900;
-    EXPECT_NE(message(p).find("cloud size"), std::string::npos) << message(p);
+    EXPECT_NE(message(p).find("cloud size 900 m"), std::string::npos) << message(p);
     p = smallScape();
     p.base = 290;
     EXPECT_NE(message(p).find("base"), std::string::npos) << message(p);

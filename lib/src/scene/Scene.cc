@@ -150,14 +150,14 @@ void validateCloudscape(const CloudscapeParams& p, const VolumeSettings& v)
         throw ValueError("a cloudscape's clouds are cumulus (no shape keys)");
     std::ostringstream m;
     if (!(p.cloudSize <= std::min(p.extent.x, p.extent.y))) {
-        m << "cloud size " << p.cloudSize << " m is larger than the extent across (" << p.extent.x
-          << " x " << p.extent.y << " m)";
+        m << p.cloudSize << " m is larger than the extent across (" << p.extent.x << " x "
+          << p.extent.y << " m)";
         throw ParamError(ParamInfo{"cloud_size", {}, ""}, m.str());
     }
     // A cloud's base sits a quarter of its size above the bottom of its cube (CloudRecipe.h).
     const double smallest = kCloudscapeMinSize * p.cloudSize;
     if (!(p.base + 0.75 * smallest <= p.extent.z)) {
-        m << "base " << p.base << " m leaves no room for clouds of " << smallest
+        m << p.base << " m leaves no room for clouds of " << smallest
           << " m below the top of the extent (" << p.extent.z << " m)";
         throw ParamError(ParamInfo{"base", {}, ""}, m.str());
     }
