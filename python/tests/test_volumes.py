@@ -60,6 +60,15 @@ def test_cloud_shapes_and_detail(tmp_path):
     assert_same_grids(vdbnoise.cloud(**kwargs), cli_grids(tmp_path, "cloud", *options))
 
 
+def test_cloudscape_equals_cli_file(tmp_path):
+    kwargs = dict(res=96, extent=[1200, 900, 300], cloud_size=220, coverage=0.6, seed=4, base=50)
+    options = ["--res", 96, "--extent", "1200,900,300", "--cloud-size", 220, "--coverage", 0.6,
+               "--seed", 4, "--base", 50]
+    grids = vdbnoise.cloudscape(**kwargs)
+    assert grids["density"].activeVoxelCount() > 0
+    assert_same_grids(grids, cli_grids(tmp_path, "cloudscape", *options))
+
+
 @pytest.mark.parametrize("noise, kwargs, options", [
     ("fbm", {}, []),
     ("worley", {"feature": "F2-F1", "density": 4, "seed": 9},

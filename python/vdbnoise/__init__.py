@@ -31,7 +31,7 @@ Cancelled = _vdbnoise.Cancelled
 
 __all__ = [
     "perlin", "fbm", "turbulence", "worley", "marble", "sample", "curl", "gradient",
-    "cloud", "field", "run", "Cancelled",
+    "cloud", "cloudscape", "field", "run", "Cancelled",
 ]
 
 #: Scene keys that belong to the volume (grid and file settings), not to the command.
@@ -208,6 +208,19 @@ def cloud(**kwargs):
     output: writes it and returns the path; without: returns {"density": pyopenvdb.FloatGrid}.
     """
     return _volume("cloud", kwargs)
+
+
+def cloudscape(**kwargs):
+    """Many cumulus over an area, as ``vdbnoise cloudscape``.
+
+    Keywords: extent ([X, Y, Z] metres, Z up), cloud_size (metres), coverage (0..1), coverage_map
+    (a .png or .exr of where clouds are), base (altitude of the flat bases, metres), and the cloud
+    recipe's keywords of ``cloud`` (seed, billow, erosion, density, ...; no shape, coverage or
+    size: the extent gives the world size); the volume keys as for ``cloud``, with res (voxels
+    along the longest side) 512 by default, as on the command line.
+    """
+    kwargs.setdefault("res", 512)
+    return _volume("cloudscape", kwargs)
 
 
 def field(noise="fbm", **kwargs):
