@@ -19,6 +19,7 @@ struct MergeArgs {
     std::string output;
     std::string compression = "blosc";
     bool half = false;
+    std::string nanoType;  // .nvdb output only
 };
 
 }  // namespace
@@ -30,9 +31,12 @@ void addMergeCommand(CLI::App& app)
         "merge", "join the bricks of a volume (written with --brick K/N) into one .vdb file");
     cmd->add_option("parts", args->parts, "every brick file of the volume, in any order")
         ->required();
-    cmd->add_option("-o,--output", args->output, "the merged .vdb file")->required();
+    cmd->add_option("-o,--output", args->output, "the merged .vdb file (.nvdb: NanoVDB)")
+        ->required();
     cmd->add_option("--compression", args->compression, "none|blosc|zip")->capture_default_str();
     cmd->add_flag("--half", args->half, "store floats as 16-bit halves");
+    cmd->add_option("--nano-type", args->nanoType,
+                    ".nvdb output: float|fp16|fp8|fp4|fpn (default float)");
     cmd->callback([args] {
         WriteOptions options;
         try {
@@ -41,7 +45,19 @@ void addMergeCommand(CLI::App& app)
             throw UserError(std::string("--compression: ") + e.what());
         }
         options.halfFloat = args->half;
-        mergeBricks(args->parts, args->output, options);
+        const bool nvdb = isNvdbPath(args->output);
+        NanoOptions nano;
+        if (!args->nanoType.empty()) {
+            if (!nvdb) throw UserError("--nano-type applies to .nvdb outputs only");
+            try {
+                nano.type = parseNanoType(args->nanoType);
+            } catch (const ValueError& e) {
+                throw UserError(std::string("--nano-type: ") + e.what());
+            }
+        }
+        if (nvdb && (args->half || args->compression != "blosc"))
+            throw UserError("--half and --compression apply to .vdb outputs only");
+        mergeBricks(args->parts, args->output, options, nano);
     });
 }
 

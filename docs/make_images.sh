@@ -32,6 +32,12 @@ fi
 /usr/bin/python3 "$here/sky_panels.py" "$out/cloud.png" "${panels[@]}"
 /usr/bin/python3 "$here/sky_panels.py" "$out/marble.png" "$tmp/marble_default.png" \
   "marble, Blender's default material" "$tmp/marble_color.png" "marble, color attribute wired"
+# The default cloudscape, seen from low over the area, wide.
+"$vdbnoise" cloudscape -o "$tmp/cloudscape.vdb" --quiet
+render "$tmp/cloudscape.vdb" "$tmp/cloudscape.png" --bounces 2 --view low --distance 1.35 \
+  --res 320 --width 800 --samples 32
+/usr/bin/python3 "$here/sky_panels.py" "$out/cloudscape.png" "$tmp/cloudscape.png" \
+  "vdbnoise cloudscape: 2 km, Blender's defaults, a sun"
 "$vdbnoise" slice "$tmp/cloud.vdb" -o "$tmp/cloud_slice.exr" --axis y --png
 cp "$tmp/cloud_slice.png" "$out/cloud_slice.png"
 # Curl noise: a z slice of its normalised speed (the density grid), defaults at res 256.

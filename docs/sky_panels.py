@@ -16,10 +16,13 @@ SKY = "#6b8cc7"
 def main():
     out, rest = sys.argv[1], sys.argv[2:]
     pairs = list(zip(rest[0::2], rest[1::2]))
-    fig, axes = plt.subplots(1, len(pairs), figsize=(4 * len(pairs), 4.3), squeeze=False)
-    for ax, (path, caption) in zip(axes[0], pairs):
+    images = [mpimg.imread(path) for path, _ in pairs]
+    width = sum(4.0 * image.shape[1] / image.shape[0] for image in images)  # wide renders stay wide
+    fig, axes = plt.subplots(1, len(pairs), figsize=(width, 4.3), squeeze=False,
+                             gridspec_kw={"width_ratios": [i.shape[1] / i.shape[0] for i in images]})
+    for ax, image, (_, caption) in zip(axes[0], images, pairs):
         ax.set_facecolor(SKY)
-        ax.imshow(mpimg.imread(path))
+        ax.imshow(image)
         ax.set_title(caption, fontsize=11, color="white")
         ax.set_xticks([])
         ax.set_yticks([])

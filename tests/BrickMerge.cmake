@@ -30,6 +30,7 @@ set(cases
   "fbm16|16|field --noise fbm --res 300"
   "worley|7|field --noise worley --res 140"
   "marble|2|marble --res 150"
+  "cloudlod|3|cloud --res 96 --lod 0-2"
   "scape1|1|cloudscape --res 192"
   "scape2|2|cloudscape --res 256 --seed 3"
   "scape7|7|cloudscape --res 256 --coverage 0.7"
@@ -57,6 +58,20 @@ foreach(case ${cases})
   endif()
   message(STATUS "same: ${name}, ${n} bricks: ${full}")
 endforeach()
+
+# A NanoVDB output through merge: the same bytes as the single process's .nvdb.
+set(parts "")
+foreach(k RANGE 6)
+  list(APPEND parts "${WORK_DIR}/cloud7_${k}.vdb")
+endforeach()
+run("${CLI}" merge ${parts} -o "${WORK_DIR}/cloud7_merged.nvdb")
+run("${CLI}" cloud --res 160 --seed 4 --quiet -o "${WORK_DIR}/cloud7_full.nvdb")
+file(SHA256 "${WORK_DIR}/cloud7_merged.nvdb" merged_hash)
+file(SHA256 "${WORK_DIR}/cloud7_full.nvdb" full_hash)
+if(NOT merged_hash STREQUAL full_hash)
+  message(FATAL_ERROR "brick merge: the merged .nvdb differs from the single-process .nvdb")
+endif()
+message(STATUS "same: cloud7 merged to .nvdb, byte for byte")
 
 # Bad brick arguments: one line, exit 1, no output file.
 foreach(bad "4/4" "0/0" "-1/3" "a/b" "3")

@@ -4,7 +4,8 @@ own defaults (no material: Blender's default volume shader reads the `density` g
 and a sky, Cycles. Prints the alpha statistics of the silhouette and checks them.
 
 blender -b --factory-startup --python-exit-code 1 -P render_default.py -- IN.vdb OUT.png \
-    [--res 160] [--samples 16] [--bounces 0] [--color] [--view iso|side|top]
+    [--res 160] [--width W] [--samples 16] [--bounces 0] [--color] [--view iso|side|top|low]
+    [--distance 1.45]
     [--min-opaque F] [--max-opaque F] [--sequence N]
 
 --min-opaque F: fail unless at least F of the silhouette (alpha > 0.02) has alpha >= 0.9.
@@ -56,18 +57,19 @@ def wire_color(obj):
     obj.data.materials.append(mat)
 
 
-def frame(scene, obj, view):
+def frame(scene, obj, view, distance):
     corners = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
     lo = Vector([min(c[i] for c in corners) for i in range(3)])
     hi = Vector([max(c[i] for c in corners) for i in range(3)])
     centre, extent = (lo + hi) / 2, (hi - lo).length
     direction = {"iso": Vector((1.0, -1.4, 0.55)), "side": Vector((0.0, -1.0, 0.12)),
-                 "top": Vector((0.05, -0.1, 1.0))}[view].normalized()
+                 "top": Vector((0.05, -0.1, 1.0)),
+                 "low": Vector((0.35, -1.0, 0.3))}[view].normalized()
     cam_data = bpy.data.cameras.new("camera")
     cam_data.lens = 50
     cam_data.clip_end = extent * 4  # a cloudscape is kilometres across (the default is 100 m)
     cam = bpy.data.objects.new("camera", cam_data)
-    cam.location = centre + direction * extent * 1.45
+    cam.location = centre + direction * extent * distance
     cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
     scene.collection.objects.link(cam)
     scene.camera = cam
@@ -96,6 +98,8 @@ def main():
     p.add_argument("--bounces", type=int, default=0)
     p.add_argument("--color", action="store_true")
     p.add_argument("--view", default="iso")
+    p.add_argument("--distance", type=float, default=1.45)  # camera distance / bounding box size
+    p.add_argument("--width", type=int, default=0)  # image width (default: --res, square)
     p.add_argument("--min-opaque", type=float, default=None)
     p.add_argument("--max-opaque", type=float, default=None)
     p.add_argument("--sequence", type=int, default=0)
@@ -114,7 +118,7 @@ def main():
             fail("Blender sees %d frames, expected a sequence of %d" % (frames, a.sequence))
     if a.color:
         wire_color(obj)
-    frame(scene, obj, a.view)
+    frame(scene, obj, a.view, a.distance)
 
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
@@ -122,7 +126,8 @@ def main():
     scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
     scene.cycles.volume_bounces = a.bounces
     scene.render.film_transparent = True
-    scene.render.resolution_x = scene.render.resolution_y = a.res
+    scene.render.resolution_y = a.res
+    scene.render.resolution_x = a.width or a.res
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"
     scene.render.image_settings.color_mode = "RGBA"

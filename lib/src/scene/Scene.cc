@@ -104,13 +104,6 @@ LodLevels parseLodLevels(const std::string& text)
     return {true, range.first, range.last};
 }
 
-bool isNvdbPath(const std::string& path)
-{
-    const std::string ext = ".nvdb";
-    return path.size() >= ext.size() &&
-           path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
-}
-
 NoiseSpec noiseSpec(const FieldVolumeParams& p)
 {
     NoiseSpec spec;

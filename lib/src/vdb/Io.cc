@@ -324,4 +324,11 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
     }
 }
 
+bool isNvdbPath(const std::string& path)
+{
+    const std::string ext = ".nvdb";
+    return path.size() >= ext.size() &&
+           path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+}
+
 }  // namespace vdbnoise

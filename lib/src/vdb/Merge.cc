@@ -5,6 +5,8 @@
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/VdbFile.h"
 
+#include "vdbnoise/vdb/Nano.h"
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>
 
@@ -120,8 +122,10 @@ bool sameFile(const std::string& a, const std::string& b)
 
 }  // namespace
 
-void mergeBricks(const std::vector<std::string>& paths, const std::string& output,
-                 const WriteOptions& options)
+namespace {
+
+/// Merges the parts into grids ready to write to output (checked first: not a part, writable).
+openvdb::GridCPtrVec mergeParts(const std::vector<std::string>& paths, const std::string& output)
 {
     if (paths.empty()) throw ValueError("merge needs at least one part");
     for (const std::string& p : paths) {
@@ -180,7 +184,19 @@ void mergeBricks(const std::vector<std::string>& paths, const std::string& outpu
         grid->removeMeta(meta::kStats);
         out.push_back(grid);
     }
-    writeVdb(output, out, options);
+    return out;
+}
+
+}  // namespace
+
+void mergeBricks(const std::vector<std::string>& paths, const std::string& output,
+                 const WriteOptions& options, const NanoOptions& nano)
+{
+    const openvdb::GridCPtrVec grids = mergeParts(paths, output);
+    if (isNvdbPath(output))
+        writeNvdb(output, grids, nano);
+    else
+        writeVdb(output, grids, options);
 }
 
 }  // namespace vdbnoise

@@ -47,9 +47,6 @@ LodLevels parseLodLevels(const std::string& text);
 /// given, which is float; a type given for a .vdb output is an error.
 enum class NanoEncoding { Default, Float, Fp16, Fp8, Fp4, FpN };
 
-/// True when path names a NanoVDB output (it ends in ".nvdb").
-bool isNvdbPath(const std::string& path);
-
 /// Grid and file settings shared by every volume.
 struct VolumeSettings {
     /// Output file (.vdb, or .nvdb for NanoVDB).

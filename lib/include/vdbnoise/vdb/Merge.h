@@ -11,6 +11,7 @@
 /// vdbnoise::mergeBricks({"part0.vdb", "part1.vdb"}, "cloud.vdb");
 /// @endcode
 
+#include "vdbnoise/vdb/Nano.h"
 #include "vdbnoise/vdb/Settings.h"
 
 #include <string>
@@ -24,8 +25,10 @@ namespace vdbnoise {
 /// grids keep the parts' metadata but meta::kBrick and meta::kStats (per brick). Throws
 /// ValueError for parts that do not belong together (naming the files and what differs, or the
 /// missing bricks), openvdb::IoError for a file that cannot be read or an output that cannot be
-/// written; on any error no output file is left (nor a partial one).
+/// written; on any error no output file is left (nor a partial one). An output ending in ".nvdb"
+/// is written as NanoVDB (Nano.h, with `nano`; `options` then do not apply), like a .nvdb output
+/// of the single-process run.
 void mergeBricks(const std::vector<std::string>& paths, const std::string& output,
-                 const WriteOptions& options = {});
+                 const WriteOptions& options = {}, const NanoOptions& nano = {});
 
 }  // namespace vdbnoise

@@ -54,4 +54,7 @@ struct SamplerStats {
     std::string toJson() const;
 };
 
+/// True when path names a NanoVDB output (it ends in ".nvdb").
+bool isNvdbPath(const std::string& path);
+
 }  // namespace vdbnoise
