@@ -85,6 +85,24 @@ void runCloud(const Options& o)
         "(edge vox: voxels between 5%% and 95%% of the peak per face of the half-peak region: the\n"
         " boundary's thickness in voxels; histogram: a dense interior puts most voxels in the last "
         "tenth)\n");
+
+    // A frame of an animation (every fractal evolving, the wind moving the noise) against the
+    // still cloud, sampled alike in this process; the target is at most 1.3x.
+    const int res = o.quick ? 64 : 256;
+    SamplerSettings s;
+    s.voxelSize = 1.0 / res;
+    s.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
+    CloudParams still, frame;
+    frame.fractal.time = 17.0 / 24.0;  // frame 17 at 24 fps
+    frame.wind = glm::dvec3(2.0, 0.0, 0.0);
+    const FieldPtr stillField = makeCloudField(still), frameField = makeCloudField(frame);
+    const double a = bestTime([&] { sampleField(*stillField, s); }, o.quick ? 0 : 1.0);
+    const double b = bestTime([&] { sampleField(*frameField, s); }, o.quick ? 0 : 1.0);
+    std::printf("animation: frame 17 (wind 2,0,0 m/s) %.3f s, still %.3f s at %d^3: %.2fx the "
+                "still cloud (target <= 1.3x)\n",
+                b, a, res, b / a);
+    Csv frames(o.out + "/cloud_frame.csv", "res,still_seconds,frame_seconds,ratio");
+    frames.row(res, a, b, b / a);
 }
 
 }  // namespace vdbnoise::bench

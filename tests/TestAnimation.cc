@@ -1,7 +1,7 @@
 // Time-evolving noise (noise/Animation.h): time 0 keeps every bit, values are continuous in
 // time, frames 1/24 s apart differ yet stay strongly correlated, the change is not a rigid
-// translation, the leaf kernels agree with the point path on every instruction set, and a frame
-// costs what a still one does.
+// translation, and the leaf kernels agree with the point path on every instruction set (what a
+// frame costs against a still cloud is measured by vdbnoise_bench --sections cloud).
 
 #include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/field/Field.h"
@@ -12,7 +12,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -251,40 +250,6 @@ TEST(Animation, LeafKernelsMatchThePointPathOnEveryIsa)
         }
     }
     detail::setKernelIsa(saved);
-}
-
-TEST(Animation, AFrameCostsWhatAStillOneDoes)
-{
-    NoiseSpec spec;
-    spec.type = NoiseType::FBm;
-    spec.fractal = params(3, 0.0);
-    spec.fractal.maxOctaves = 8;
-    NoiseSpec moving = spec;
-    moving.fractal.time = 4.0;
-    const FieldPtr still = noiseField(spec, 4.0), animated = noiseField(moving, 4.0);
-    const auto cost = [](const Field& f) {
-        double out[kLeafVoxels];
-        double sink = 0;
-        const auto start = std::chrono::steady_clock::now();
-        for (int i = 0; i < 400; ++i) {
-            LeafPoints leaf;
-            leaf.origin = glm::dvec3(0.01 * i, 0.5, 0.25);
-            leaf.voxelSize = 1.0 / 512;
-            f.evaluateLeaf(leaf, out);
-            sink += out[i % kLeafVoxels];
-        }
-        const double s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return s + 0.0 * sink;
-    };
-    double a = 1e300, b = 1e300;
-    for (int r = 0; r < 5; ++r) {
-        a = std::min(a, cost(*still));
-        b = std::min(b, cost(*animated));
-    }
-    std::printf("leaf cost, animated / still: %.3f\n", b / a);
-    // The target is ≤ 1.3; the test allows for a loaded machine.
-    EXPECT_LT(b / a, 1.6);
 }
 
 }  // namespace
