@@ -32,6 +32,22 @@ fi
 /usr/bin/python3 "$here/sky_panels.py" "$out/cloud.png" "${panels[@]}"
 /usr/bin/python3 "$here/sky_panels.py" "$out/marble.png" "$tmp/marble_default.png" \
   "marble, Blender's default material" "$tmp/marble_color.png" "marble, color attribute wired"
+# A cloud from a mesh: a torus of 40 m (docs/torus_obj.py) with smaller billows, from the side
+# and from above; and an animation's contact sheet: frames 0, 24, 48, 72 of the default cloud at
+# 24 fps, no wind (the noise evolves).
+/usr/bin/python3 "$here/torus_obj.py" "$tmp/torus.obj"
+"$vdbnoise" cloud --shape "$tmp/torus.obj" --res 256 --billow 0.1 -o "$tmp/torus.vdb" --quiet
+render "$tmp/torus.vdb" "$tmp/torus.png" --res 300 --samples 24 --bounces 2
+render "$tmp/torus.vdb" "$tmp/torus_top.png" --res 300 --samples 24 --bounces 2 --view top
+/usr/bin/python3 "$here/sky_panels.py" "$out/mesh_cloud.png" "$tmp/torus.png" \
+  "a torus mesh (40 m): --shape torus.obj" "$tmp/torus_top.png" "the same cloud from above"
+sheet=()
+for f in 0 24 48 72; do
+  "$vdbnoise" cloud --res 160 --frame $f --quiet -o "$tmp/frame_$f.vdb"
+  render "$tmp/frame_$f.vdb" "$tmp/frame_$f.png" --res 220 --samples 24 --bounces 2
+  sheet+=("$tmp/frame_$f.png" "frame $f ($((f / 24)) s)")
+done
+/usr/bin/python3 "$here/sky_panels.py" "$out/frames.png" "${sheet[@]}"
 # The default cloudscape, seen from low over the area, wide.
 "$vdbnoise" cloudscape -o "$tmp/cloudscape.vdb" --quiet
 render "$tmp/cloudscape.vdb" "$tmp/cloudscape.png" --bounces 2 --view low --distance 1.35 \
