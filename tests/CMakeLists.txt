@@ -162,11 +162,13 @@ if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
   add_test(NAME Blender.WriteDefaults
            COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet -o '${blender_dir}/default_cloud.vdb' && '$<TARGET_FILE:vdbnoise_cli>' marble --quiet -o '${blender_dir}/default_marble.vdb' && '$<TARGET_FILE:vdbnoise_cli>' cloudscape --quiet -o '${blender_dir}/default_cloudscape.vdb'")
   set_tests_properties(Blender.WriteDefaults PROPERTIES FIXTURES_SETUP blender_defaults LABELS blender)
-  # The default cloud and cloudscape, imported with Blender's defaults and lit by a sun: opaque
-  # cores, translucent edges (the cloudscape's clouds are a few pixels wide at 96, so 240).
+  # The default cloud, marble block and cloudscape, imported with Blender's defaults and lit by a
+  # sun: opaque cores, translucent edges (the cloudscape's clouds are a few pixels wide at 96, so
+  # 240).
   set(render_res_cloud 96)
+  set(render_res_marble 96)
   set(render_res_cloudscape 240)
-  foreach(volume cloud cloudscape)
+  foreach(volume cloud marble cloudscape)
     add_test(NAME Blender.Default.${volume}
              COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
                      -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --

@@ -134,6 +134,9 @@ CloudVolume makeCloudVolume(const CloudParams& p, int res, double worldSize)
     return v;
 }
 
+/// The density between the veins, as a fraction of the veins' (MarbleVolumeParams::density).
+constexpr double kMarbleRockDensity = 0.03;
+
 FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
 {
     // pbrt's marble colour is darkest (its (0.2, 0.2, 0.33) control point) where the spline
@@ -147,7 +150,7 @@ FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
     const FieldPtr t = noiseField(spec, m.frequency);
     const FieldPtr distance = maxField(affineField(t, 1.0, -0.79), affineField(t, -1.0, 0.79));
     const FieldPtr vein = clampField(affineField(distance, -8.0, 1.0), 0.0, 1.0);
-    return affineField(vein, 0.5 * m.density, 0.5 * m.density);
+    return affineField(vein, (1.0 - kMarbleRockDensity) * m.density, kMarbleRockDensity * m.density);
 }
 
 double defaultWorldSize(VolumeKind kind)

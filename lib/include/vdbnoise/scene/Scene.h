@@ -135,8 +135,9 @@ struct CloudParams {
     double density = 1.0;
 };
 
-/// pbrt's marble over a solid block: `color` from the marble spline, and a density that is denser
-/// in the dark veins (density·(0.5 + 0.5·vein)), so the veins show even without a colour.
+/// pbrt's marble over a solid block: `color` from the marble spline, and a density that is dense
+/// in the dark veins and thin between them (density·(0.03 + 0.97·vein)), so the veins show even
+/// without a colour and the block's core is opaque.
 struct MarbleVolumeParams {
     /// Marble's scale.
     double scale = 1.0;
@@ -147,8 +148,9 @@ struct MarbleVolumeParams {
     FractalParams fractal{};
     /// Noise cells per domain unit.
     double frequency = 10.0;
-    /// Density of the veins (the extinction per metre at renderer density 1).
-    double density = 1.0;
+    /// Density of the veins (the extinction per metre at renderer density 1); the rock between
+    /// them has 3% of it.
+    double density = 8.0;
 };
 
 /// Many cumulus over a rectangular area, in the spirit of Horizon Zero Dawn's weather map. The
