@@ -179,6 +179,20 @@ if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
       PASS_REGULAR_EXPRESSION "render_default: OK"
       FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
   endforeach()
+  # A cloud from a torus mesh the test writes (docs/torus_obj.py, 40 m across at (0, 0, 10)),
+  # imported with Blender's defaults and seen from above: the ring is opaque, its hole clear.
+  add_test(NAME Blender.WriteTorus
+           COMMAND sh -c "mkdir -p '${blender_dir}' && /usr/bin/python3 '${PROJECT_SOURCE_DIR}/docs/torus_obj.py' '${blender_dir}/torus.obj' && '$<TARGET_FILE:vdbnoise_cli>' cloud --shape '${blender_dir}/torus.obj' --res 96 --billow 0.1 --quiet -o '${blender_dir}/torus_cloud.vdb'")
+  set_tests_properties(Blender.WriteTorus PROPERTIES FIXTURES_SETUP blender_torus LABELS blender)
+  add_test(NAME Blender.Shape.torus
+           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
+                   "${blender_dir}/torus_cloud.vdb" "${blender_dir}/torus_cloud.png"
+                   --res 96 --samples 8 --view top --min-opaque 0.5 --clear-centre)
+  set_tests_properties(Blender.Shape.torus PROPERTIES
+    FIXTURES_REQUIRED blender_torus LABELS blender TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "render_default: OK"
+    FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
   # A 4-frame animation (`--frames 1:4 -o cloud_####.vdb`) loads in Blender as one sequence.
   add_test(NAME Blender.WriteSequence
            COMMAND sh -c "mkdir -p '${blender_dir}/sequence' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet --res 48 --frames 1:4 -o '${blender_dir}/sequence/cloud_####.vdb'")

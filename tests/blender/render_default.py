@@ -11,6 +11,7 @@ blender -b --factory-startup --python-exit-code 1 -P render_default.py -- IN.vdb
 --min-opaque F: fail unless at least F of the silhouette (alpha > 0.02) has alpha >= 0.9.
 --max-opaque F: fail if more than F of it does (the edges must stay translucent).
 --sequence N: import IN.vdb as an image sequence and check that Blender sees N frames.
+--clear-centre: fail unless the middle of the image is clear (a ring's hole, seen from above).
 """
 import argparse
 import math
@@ -103,6 +104,7 @@ def main():
     p.add_argument("--min-opaque", type=float, default=None)
     p.add_argument("--max-opaque", type=float, default=None)
     p.add_argument("--sequence", type=int, default=0)
+    p.add_argument("--clear-centre", action="store_true")  # a ring seen from above: a clear hole
     a = p.parse_args(argv)
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -149,6 +151,16 @@ def main():
     if a.max_opaque is not None and opaque > a.max_opaque:
         fail("alpha >= 0.9 over %.3f of the silhouette, above %.3f: no translucent edge"
              % (opaque, a.max_opaque))
+    if a.clear_centre:
+        # The pixels within 5% of the image's width of its centre (the hole of a ring seen from
+        # --view top) must be clear, while the silhouette around them is not.
+        w, h = scene.render.resolution_x, scene.render.resolution_y
+        r = max(1, int(0.05 * w))
+        centre = [alpha[y * w + x] for y in range(h // 2 - r, h // 2 + r + 1)
+                  for x in range(w // 2 - r, w // 2 + r + 1)]
+        print("render_default: centre max alpha %.3f" % max(centre), flush=True)
+        if max(centre) > 0.05:
+            fail("the centre is not clear (max alpha %.3f)" % max(centre))
     print("render_default: OK", flush=True)
 
 
