@@ -107,8 +107,8 @@ Scene cliScene(int res, const std::string& output)
 double naiveFieldSeconds(int res)
 {
     const Scene scene = cliScene(res, "unused.vdb");
-    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
     const double h = 1.0 / res;
+    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params), h);
     const double n = field->octavesUsed(h);
     const FractalParams fp = std::get<FieldVolumeParams>(scene.params).fractal;
     const double naiveStart = now();
@@ -229,7 +229,8 @@ int cliChild(int res, const std::string& dir)
     vdbnoise::cli::tuneHeapForVolumes();  // as cli/main.cc does (VDBNOISE_HEAP_TUNING=0: off)
     openvdb::initialize();
     const Scene scene = cliScene(res, dir + "/child.vdb");
-    const FieldPtr field = makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params));
+    const FieldPtr field =
+        makeNoiseVolumeField(std::get<FieldVolumeParams>(scene.params), 1.0 / res);
     SamplerSettings settings;
     settings.voxelSize = 1.0 / res;
     settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));

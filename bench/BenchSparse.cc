@@ -99,7 +99,7 @@ void runSparse(const Options& o)
             settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
             settings.threaded = false;
             const FieldPtr cloud =
-                isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded);
+                isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded, settings.voxelSize);
             const char* scene = isCloud ? "cloud" : "fbm>.25";
             const FieldPtr variants[] = {
                 cloud, std::make_shared<NoEarlyOut>(cloud), std::make_shared<NoBounds>(cloud),

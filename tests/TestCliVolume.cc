@@ -65,8 +65,9 @@ openvdb::GridBase::Ptr findGrid(const openvdb::GridPtrVecPtr& grids, const std::
     return nullptr;
 }
 
-/// Checks what every density grid we write must be.
-void expectFogDensity(const openvdb::GridBase::Ptr& base)
+/// Checks what every density grid we write must be: values in [0, highest] (the volume's density
+/// parameter: 1 for clouds and fields, the veins' 8 for marble).
+void expectFogDensity(const openvdb::GridBase::Ptr& base, float highest = 1.0f)
 {
     ASSERT_TRUE(base);
     EXPECT_EQ(base->getName(), "density");
@@ -78,7 +79,7 @@ void expectFogDensity(const openvdb::GridBase::Ptr& base)
     size_t bad = 0;
     for (auto it = grid->cbeginValueAll(); it; ++it) {
         const float v = *it;
-        bad += !(v >= 0.0f && v <= 1.0f);         // also false for NaN
+        bad += !(v >= 0.0f && v <= highest);      // also false for NaN
         if (it.isValueOn()) bad += !(v > 1e-4f);  // pruned: tiny values are inactive
     }
     EXPECT_EQ(bad, 0u);
@@ -133,7 +134,7 @@ TEST_F(CliVolume, MarbleWritesDensityAndColor)
     ASSERT_EQ(r.exitCode, 0) << r.err;
     auto grids = readAll(out);
     ASSERT_EQ(grids->size(), 2u);
-    expectFogDensity(findGrid(grids, "density"));
+    expectFogDensity(findGrid(grids, "density"), 8.0f);  // marble --density, default 8
     auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(findGrid(grids, "density"));
     ASSERT_TRUE(density);
     EXPECT_EQ(density->activeVoxelCount(), 48ull * 48 * 48);  // a solid block

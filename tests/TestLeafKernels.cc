@@ -344,7 +344,7 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
         p.low = type == NoiseType::FBm ? 0.25 : 0.55;
         p.high = p.low + 0.4;
         p.frequency = 3.0;
-        fields.push_back(makeNoiseVolumeField(p));
+        fields.push_back(makeNoiseVolumeField(p, 1.0 / 64));  // low and high given
     }
     // Monotone nodes with constant operands carry the threshold down too.
     NoiseSpec fbm;

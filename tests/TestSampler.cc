@@ -74,8 +74,8 @@ TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
     params.fractal.maxOctaves = 6;
     params.fractal.octaveBias = kGridOctaveBias;
     params.frequency = 3.0;
-    const FieldPtr field = makeNoiseVolumeField(params);
     const SamplerSettings s = unitCube(48);
+    const FieldPtr field = makeNoiseVolumeField(params, s.voxelSize);
     SamplerStats stats;
     const auto grid = sampleField(*field, s, &stats);
     ASSERT_GT(grid->activeVoxelCount(), 1000u);
@@ -83,17 +83,21 @@ TEST_F(SamplerTest, GridEqualsThePointApiAtEveryActiveVoxel)
     EXPECT_DOUBLE_EQ(stats.octaves, n);
     double maxErr = 0;
     size_t checked = 0;
+    const Interval range = defaultFieldRange(params, s.voxelSize);
+    EXPECT_GT(range.hi, 0.9) << "FBm-6 spans about +-1.1 at 3.5 standard deviations";
+    EXPECT_EQ(range.lo, -range.hi);
     for (auto it = grid->cbeginValueOn(); it; ++it) {
         ASSERT_TRUE(it.isVoxelValue());
         const glm::dvec3 p = voxelCentre(s, it.getCoord());
         // Exactly the field's own point evaluation...
         ASSERT_EQ(*it, float(field->evaluate(p, s.voxelSize)));
-        // ...which is the `sample` point API (float kernel) mapped from [-0.6, 0.6] to [0, 1].
+        // ...which is the `sample` point API (float kernel) mapped from the field's default range
+        // (the natural range at this voxel size) to [0, 1].
         double v;
         evaluate(noiseSpec(params), p * params.frequency,
                  glm::dvec3(s.voxelSize * params.frequency, 0, 0), glm::dvec3(0.0),
                  Precision::Float, &v);
-        const double expected = std::clamp((v + 0.6) / 1.2, 0.0, 1.0);
+        const double expected = std::clamp((v - range.lo) / (range.hi - range.lo), 0.0, 1.0);
         maxErr = std::max(maxErr, std::fabs(double(*it) - expected));
         // And the grid's own transform puts the voxel where we think.
         const openvdb::Vec3d w = grid->indexToWorld(it.getCoord());
@@ -143,7 +147,7 @@ TEST_F(SamplerTest, HalvingTheVoxelSizeAddsOneOctave)
     params.frequency = 4.0;
     for (double bias : {0.0, kGridOctaveBias}) {
         params.fractal.octaveBias = bias;
-        const FieldPtr field = makeNoiseVolumeField(params);
+        const FieldPtr field = makeNoiseVolumeField(params, 1.0 / 128);  // octaves: any mapping
         double previous = -1;
         std::printf("bias %.1f:", bias);
         for (int res : {16, 32, 64, 128, 256, 512, 1024, 4096}) {
@@ -165,7 +169,7 @@ TEST_F(SamplerTest, HalvingTheVoxelSizeAddsOneOctave)
     params.fractal.octaveBias = 0;
     SamplerSettings coarse = unitCube(8);  // voxel 1/8 → footprint 0.5 at frequency 4
     SamplerStats stats;
-    const auto grid = sampleField(*makeNoiseVolumeField(params), coarse, &stats);
+    const auto grid = sampleField(*makeNoiseVolumeField(params, coarse.voxelSize), coarse, &stats);
     EXPECT_EQ(stats.octaves, 0.0);
     const auto range = openvdb::tools::minMax(grid->tree());
     EXPECT_EQ(range.min(), 0.5f);

@@ -171,10 +171,10 @@ double worldSize(const Scene& scene)
     return scene.volume.size > 0 ? scene.volume.size : defaultWorldSize(scene.kind());
 }
 
-FieldPtr makeNoiseVolumeField(const FieldVolumeParams& p)
+FieldPtr makeNoiseVolumeField(const FieldVolumeParams& p, double voxelSize)
 {
     const NoiseSpec spec = noiseSpec(p);
-    const Interval natural = naturalRange(spec.type);
+    const Interval natural = defaultFieldRange(p, voxelSize);
     const double lo = std::isnan(p.low) ? natural.lo : p.low;
     const double hi = std::isnan(p.high) ? natural.hi : p.high;
     const FieldPtr noise = spec.type == NoiseType::Worley ? worleyField(spec.worley, p.frequency)

@@ -107,7 +107,7 @@ openvdb::GridPtrVec sampleGrids(const Scene& scene, SamplerSettings settings, Sa
         density = v.density;
         placement = {v.size, v.origin};
     } else if (field && !curl)
-        density = makeNoiseVolumeField(*field);
+        density = makeNoiseVolumeField(*field, sceneVoxelSize(scene.volume));
     else if (const MarbleVolumeParams* m = std::get_if<MarbleVolumeParams>(&scene.params))
         density = makeMarbleDensityField(*m);
     else if (const CloudscapeParams* c = std::get_if<CloudscapeParams>(&scene.params))

@@ -65,7 +65,7 @@ void validateOutputFormat(const VolumeSettings& v)
     }
 }
 
-void validateField(FieldVolumeParams p)
+void validateField(FieldVolumeParams p, double voxelSize)
 {
     // The noise library's own checks first (its messages: "octaves must be >= 0, got -1").
     validate(noiseSpec(p));
@@ -76,7 +76,7 @@ void validateField(FieldVolumeParams p)
         }
         checkRange(kCurlAmplitudeParam, curl->amplitude);
     } else {
-        const Interval natural = naturalRange(std::get<NoiseType>(p.noise));
+        const Interval natural = defaultFieldRange(p, voxelSize);
         const double lo = std::isnan(p.low) ? natural.lo : p.low;
         const double hi = std::isnan(p.high) ? natural.hi : p.high;
         if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
@@ -116,20 +116,17 @@ NoiseSpec noiseSpec(const FieldVolumeParams& p)
     return spec;
 }
 
-Interval naturalRange(NoiseType type)
+Interval defaultFieldRange(const FieldVolumeParams& p, double voxelSize)
 {
-    switch (type) {
-        case NoiseType::Perlin:
-        case NoiseType::FBm: return {-0.6, 0.6};
-        case NoiseType::Windy: return {-0.15, 0.15};
-        case NoiseType::Turbulence:
-        case NoiseType::Wrinkled: return {0.0, 1.0};
-        case NoiseType::Worley: return {0.0, 1.0};
-        case NoiseType::Dots:
-        case NoiseType::Dots3D:
-        case NoiseType::Marble: return {0.0, 1.0};
-    }
-    return {0.0, 1.0};
+    const NoiseSpec spec = noiseSpec(p);
+    const double n = noiseField(spec, p.frequency)->octavesUsed(voxelSize);
+    const ValueRange r = naturalRange(spec, n);
+    return {r.low, r.high};
+}
+
+double sceneVoxelSize(const VolumeSettings& v)
+{
+    return v.voxelSize > 0 ? v.voxelSize : 1.0 / v.res;
 }
 
 namespace {
@@ -180,7 +177,9 @@ void validate(const Scene& s)
             visitParams(p, RangeCheck{});
             break;
         }
-        case VolumeKind::Field: validateField(std::get<FieldVolumeParams>(s.params)); break;
+        case VolumeKind::Field:
+            validateField(std::get<FieldVolumeParams>(s.params), sceneVoxelSize(s.volume));
+            break;
         case VolumeKind::Cloudscape: {
             CloudscapeParams p = std::get<CloudscapeParams>(s.params);
             visitParams(p, RangeCheck{});

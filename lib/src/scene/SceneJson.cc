@@ -321,7 +321,7 @@ std::string sceneToJson(const Scene& scene)
     if (FieldVolumeParams* field = std::get_if<FieldVolumeParams>(&s.params)) {
         // The mapping is written resolved: NaN (the natural range) as its values.
         if (!isCurl(field->noise)) {
-            const Interval natural = naturalRange(std::get<NoiseType>(field->noise));
+            const Interval natural = defaultFieldRange(*field, sceneVoxelSize(s.volume));
             if (std::isnan(field->low)) field->low = natural.lo;
             if (std::isnan(field->high)) field->high = natural.hi;
         }

@@ -226,8 +226,15 @@ struct FieldVolumeParams {
 /// The scalar noise of a field (curl: its potential, FBm) with the field's parameters.
 NoiseSpec noiseSpec(const FieldVolumeParams& params);
 
-/// The natural range of a noise, mapped to density [0, 1] when a field gives no low or high.
-Interval naturalRange(NoiseType type);
+/// The noise values a field maps to density 0 and 1 when it gives no low or high: the noise's
+/// natural range at the octave count a grid of voxelSize uses (naturalRange in noise/Noise.h:
+/// ±3.5 standard deviations for Perlin and FBm, the mean ± 4 for turbulence and wrinkled, so at
+/// most 1 voxel in 1000 is clamped; windy ±0.15; the others [0, 1]).
+Interval defaultFieldRange(const FieldVolumeParams& params, double voxelSize);
+
+/// The voxel size of a scene's grid in domain units (of level 0 with a LOD pyramid):
+/// volume.voxelSize, or 1/res.
+double sceneVoxelSize(const VolumeSettings& volume);
 
 /// The parameters of one volume, by kind.
 using VolumeParams =
@@ -497,8 +504,9 @@ glm::dvec3 domainExtent(const Scene& scene);
 double defaultWorldSize(VolumeKind kind);
 double worldSize(const Scene& scene);
 
-/// The density field of a noise volume, mapped to [0, 1].
-FieldPtr makeNoiseVolumeField(const FieldVolumeParams& params);
+/// The density field of a noise volume, mapped to [0, 1] (defaultFieldRange at voxelSize where the
+/// field gives no low or high).
+FieldPtr makeNoiseVolumeField(const FieldVolumeParams& params, double voxelSize);
 
 /// What a run produced.
 struct SceneResult {
