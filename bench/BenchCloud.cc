@@ -10,7 +10,13 @@
 
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace vdbnoise::bench {
 
@@ -44,6 +50,52 @@ CloudLook measureLook(const openvdb::FloatGrid& grid, double peak)
     }
     look.boundaryWidth = faces ? double(transition) / double(faces) : 0.0;
     return look;
+}
+
+}  // namespace
+
+namespace {
+
+/// A number after `label` in text (0 when absent).
+double statValue(const std::string& text, const std::string& label)
+{
+    const size_t at = text.find(label);
+    return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + label.size());
+}
+
+/// How the default cloud's cost grows with --res, through the real binary (2 threads): wall
+/// time, sampling time, active voxels and peak resident memory from `--stats`.
+void runCloudGrowth(const Options& o)
+{
+    if (o.cli.empty()) return;
+    std::printf("\ncloud growth: `vdbnoise cloud --res R --stats`, 2 threads, whole process\n");
+    std::printf("%6s %10s %10s %14s %14s %12s %10s\n", "res", "wall s", "sample s", "active",
+                "domain", "ns/active", "peak MiB");
+    Csv csv(o.out + "/cloud_growth.csv",
+            "res,wall_seconds,sampling_seconds,active_voxels,domain_voxels,ns_per_active,"
+            "peak_mib");
+    const std::string out = o.out + "/growth-tmp.vdb";
+    for (int res : o.quick ? std::vector<int>{32, 64} : std::vector<int>{128, 256, 512, 1024}) {
+        const std::string command = o.cli + " cloud --threads 2 --quiet --stats --res " +
+                                    std::to_string(res) + " -o '" + out + "'";
+        const auto start = std::chrono::steady_clock::now();
+        FILE* pipe = popen(command.c_str(), "r");
+        if (!pipe) throw std::runtime_error("cannot run " + command);
+        std::string text;
+        char buffer[512];
+        while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
+        if (pclose(pipe) != 0) throw std::runtime_error("failed: " + command);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double active = statValue(text, "voxels active"),
+                     domain = statValue(text, "voxels in domain"),
+                     sampling = statValue(text, "sampling seconds"),
+                     peak = statValue(text, "peak memory");
+        std::printf("%6d %10.3f %10.3f %14.0f %14.0f %12.1f %10.1f\n", res, wall, sampling, active,
+                    domain, 1e9 * wall / std::max(active, 1.0), peak);
+        csv.row(res, wall, sampling, active, domain, 1e9 * wall / std::max(active, 1.0), peak);
+    }
+    std::remove(out.c_str());
 }
 
 }  // namespace
@@ -103,6 +155,7 @@ void runCloud(const Options& o)
                 b, a, res, b / a);
     Csv frames(o.out + "/cloud_frame.csv", "res,still_seconds,frame_seconds,ratio");
     frames.row(res, a, b, b / a);
+    runCloudGrowth(o);
 }
 
 }  // namespace vdbnoise::bench

@@ -89,3 +89,44 @@ TEST(CloudNodes, ErodeRemovesThinDensityAndKeepsTheSaturatedInterior)
     expectLeafEqualsPoints(*eroded, LeafPoints{glm::dvec3(0.45), 1.0 / 128});
     expectBoundsConservative(*eroded, 2);
 }
+
+TEST(CloudNodes, WorleyFbmBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
+{
+    // The Lipschitz bound of the billows (inverted Worley F1 FBm): every metric, still and
+    // animated, boxes from a fraction of a voxel to a few cells, sampled 9³ each.
+    for (WorleyMetric metric :
+         {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
+        for (double time : {0.0, 2.5}) {
+            WorleyParams w;
+            w.metric = metric;
+            w.seed = 3;
+            FractalParams fractal{0.65, 5, kGridOctaveBias, 3, Compat::Default};
+            fractal.time = time;
+            const FieldPtr f = worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3));
+            std::mt19937 rng(7);
+            std::uniform_real_distribution<double> u(-0.5, 1.5), width(0.0005, 0.05);
+            double widths = 0;
+            for (int trial = 0; trial < 300; ++trial) {
+                Box box;
+                for (int a = 0; a < 3; ++a) {
+                    box.min[a] = u(rng);
+                    box.max[a] = box.min[a] + width(rng);
+                }
+                const double h = trial % 2 ? 1.0 / 256 : 1.0 / 64;
+                const Interval b = f->bound(box, h);
+                widths += b.hi - b.lo;
+                for (int i = 0; i <= 8; ++i)
+                    for (int j = 0; j <= 8; ++j)
+                        for (int k = 0; k <= 8; ++k) {
+                            const glm::dvec3 p =
+                                box.min + (box.max - box.min) * glm::dvec3(i, j, k) / 8.0;
+                            const double v = f->evaluate(p, h);
+                            ASSERT_GE(v, b.lo) << "metric " << int(metric) << " trial " << trial;
+                            ASSERT_LE(v, b.hi) << "metric " << int(metric) << " trial " << trial;
+                        }
+            }
+            std::printf("metric %d, time %.1f: mean bound width %.3f over boxes up to 0.05\n",
+                        int(metric), time, widths / 300);
+            EXPECT_LT(widths / 300, 0.75) << "the bound should be tighter than [0, 1]";
+        }
+}

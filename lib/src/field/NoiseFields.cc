@@ -9,6 +9,8 @@
 
 #include "field/FieldMath.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -288,7 +290,28 @@ public:
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
-    Interval bound(const Box&, double) const override { return {0.0, 1.0}; }
+    Interval bound(const Box& box, double voxelSize) const override
+    {
+        // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
+        // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
+        // the value stays within L·r of its value at the centre, r the half diagonal and L the
+        // octaves' weights times their frequencies. Only worth a centre evaluation when L·r < 1.
+        const double n = octaves(voxelSize);
+        const double metric = mParams.metric == WorleyMetric::Manhattan ? std::sqrt(3.0) : 1.0;
+        double slope = 0, total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            slope += o.weight * o.blend * o.frequency;
+            total += o.weight;
+        });
+        if (!(total > 0)) return {mMean, mMean};
+        const glm::dvec3 half = 0.5 * (box.max - box.min);
+        const double reach = metric * mFrequency * slope / total * glm::length(half);
+        if (!(reach < 1.0)) return {0.0, 1.0};
+        const double v = evaluateAt((0.5 * (box.min + box.max)) * mFrequency + mOffset, n);
+        const double margin = reach + 1e-9;  // and the rounding of the sums
+        return {std::max(0.0, v - margin), std::min(1.0, v + margin)};
+    }
 
     double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
 
