@@ -154,58 +154,48 @@ if(TARGET vdbnoise_cli)
   endif()
 endif()
 
-# As an artist first sees them: the default cloud and marble, imported with Blender's defaults (no
-# material, density 1) and lit by a sun, render an opaque core (alpha >= 0.9 over at least half
-# of the silhouette) with translucent edges. (The default marble block does not reach an opaque
-# core yet at its 6 m: an open point, so it is not claimed here.)
+# As an artist first sees them (tests/blender/render_default.py): a file imported with Blender's
+# defaults (no material, density 1), lit by a sun and rendered by Cycles, its alpha checked.
+# blender_default_render(NAME FIXTURE IN.vdb OUT.png ARGS...) adds the test Blender.NAME.
+function(blender_default_render name fixture input output)
+  add_test(NAME Blender.${name}
+           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
+                   "${input}" "${output}" ${ARGN})
+  set_tests_properties(Blender.${name} PROPERTIES
+    FIXTURES_REQUIRED ${fixture} LABELS blender TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "render_default: OK"
+    FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
+endfunction()
 if(TARGET vdbnoise_cli AND BLENDER_EXECUTABLE)
   add_test(NAME Blender.WriteDefaults
            COMMAND sh -c "mkdir -p '${blender_dir}' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet -o '${blender_dir}/default_cloud.vdb' && '$<TARGET_FILE:vdbnoise_cli>' marble --quiet -o '${blender_dir}/default_marble.vdb' && '$<TARGET_FILE:vdbnoise_cli>' cloudscape --quiet -o '${blender_dir}/default_cloudscape.vdb'")
   set_tests_properties(Blender.WriteDefaults PROPERTIES FIXTURES_SETUP blender_defaults LABELS blender)
-  # The default cloud, marble block and cloudscape, imported with Blender's defaults and lit by a
-  # sun: opaque cores, translucent edges (the cloudscape's clouds are a few pixels wide at 96, so
-  # 240).
+  # The default cloud, marble block and cloudscape: an opaque core (alpha >= 0.9 over at least
+  # half of the silhouette) with translucent edges (the cloudscape's clouds are a few pixels wide
+  # at 96, so 240).
   set(render_res_cloud 96)
   set(render_res_marble 96)
   set(render_res_cloudscape 240)
   foreach(volume cloud marble cloudscape)
-    add_test(NAME Blender.Default.${volume}
-             COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
-                     -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
-                     "${blender_dir}/default_${volume}.vdb" "${blender_dir}/default_${volume}.png"
-                     --res ${render_res_${volume}} --samples 8 --min-opaque 0.5 --max-opaque 0.985)
-    set_tests_properties(Blender.Default.${volume} PROPERTIES
-      FIXTURES_REQUIRED blender_defaults LABELS blender TIMEOUT 600
-      PASS_REGULAR_EXPRESSION "render_default: OK"
-      FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
+    blender_default_render(Default.${volume} blender_defaults
+                           "${blender_dir}/default_${volume}.vdb" "${blender_dir}/default_${volume}.png"
+                           --res ${render_res_${volume}} --samples 8 --min-opaque 0.5 --max-opaque 0.985)
   endforeach()
   # A cloud from a torus mesh the test writes (docs/torus_obj.py, 40 m across at (0, 0, 10)),
-  # imported with Blender's defaults and seen from above: the ring is opaque, its hole clear.
+  # seen from above: the ring is opaque, its hole clear.
   add_test(NAME Blender.WriteTorus
            COMMAND sh -c "mkdir -p '${blender_dir}' && /usr/bin/python3 '${PROJECT_SOURCE_DIR}/docs/torus_obj.py' '${blender_dir}/torus.obj' && '$<TARGET_FILE:vdbnoise_cli>' cloud --shape '${blender_dir}/torus.obj' --res 96 --billow 0.1 --quiet -o '${blender_dir}/torus_cloud.vdb'")
   set_tests_properties(Blender.WriteTorus PROPERTIES FIXTURES_SETUP blender_torus LABELS blender)
-  add_test(NAME Blender.Shape.torus
-           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
-                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
-                   "${blender_dir}/torus_cloud.vdb" "${blender_dir}/torus_cloud.png"
-                   --res 96 --samples 8 --view top --min-opaque 0.5 --clear-centre)
-  set_tests_properties(Blender.Shape.torus PROPERTIES
-    FIXTURES_REQUIRED blender_torus LABELS blender TIMEOUT 600
-    PASS_REGULAR_EXPRESSION "render_default: OK"
-    FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
+  blender_default_render(Shape.torus blender_torus "${blender_dir}/torus_cloud.vdb"
+                         "${blender_dir}/torus_cloud.png"
+                         --res 96 --samples 8 --view top --min-opaque 0.5 --clear-centre)
   # A 4-frame animation (`--frames 1:4 -o cloud_####.vdb`) loads in Blender as one sequence.
   add_test(NAME Blender.WriteSequence
            COMMAND sh -c "mkdir -p '${blender_dir}/sequence' && '$<TARGET_FILE:vdbnoise_cli>' cloud --quiet --res 48 --frames 1:4 -o '${blender_dir}/sequence/cloud_####.vdb'")
   set_tests_properties(Blender.WriteSequence PROPERTIES FIXTURES_SETUP blender_sequence LABELS blender)
-  add_test(NAME Blender.Sequence.cloud
-           COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
-                   -P "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_default.py" --
-                   "${blender_dir}/sequence/cloud_0001.vdb" "${blender_dir}/sequence.png"
-                   --res 48 --samples 4 --sequence 4)
-  set_tests_properties(Blender.Sequence.cloud PROPERTIES
-    FIXTURES_REQUIRED blender_sequence LABELS blender TIMEOUT 600
-    PASS_REGULAR_EXPRESSION "render_default: OK"
-    FAIL_REGULAR_EXPRESSION "render_default: FAIL;Traceback")
+  blender_default_render(Sequence.cloud blender_sequence "${blender_dir}/sequence/cloud_0001.vdb"
+                         "${blender_dir}/sequence.png" --res 48 --samples 4 --sequence 4)
 endif()
 
 # Curl noise through the sampler and `field --noise curl` (issue 5).
