@@ -1,7 +1,8 @@
 #pragma once
 
 // Tables of enum values and their names, and the lookups both ways (noise types in Noise.cc,
-// Worley features and metrics in Worley.cc). Private to lib/src.
+// Worley features and metrics in Worley.cc, compressions in Io.cc, NanoVDB types in Nano.cc, the
+// scene's named parameters in Params.cc). Private to lib/src.
 
 #include "vdbnoise/Errors.h"
 

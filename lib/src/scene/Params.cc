@@ -2,6 +2,8 @@
 
 #include "vdbnoise/scene/Scene.h"
 
+#include "noise/NameTable.h"
+
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -87,61 +89,48 @@ void checkRange(const ParamInfo& info, long long v)
 
 namespace {
 
+using detail::NamedValue;
+using detail::nameOf;
+
+/// Parses name from table into value (exact case); throws ValueError listing the names.
 template <typename E, size_t N>
-void parseNamed(const std::string& name, E& value, const std::pair<E, const char*> (&table)[N],
+void parseNamed(const std::string& name, E& value, const NamedValue<E> (&table)[N],
                 const char* what)
 {
-    std::string valid;
-    for (const auto& [v, n] : table) {
-        if (name == n) {
-            value = v;
-            return;
-        }
-        valid += (valid.empty() ? "" : ", ") + std::string(n);
-    }
-    throw ValueError("unknown " + std::string(what) + " '" + name + "' (valid: " + valid + ")");
+    value = detail::valueNamed(table, name, what, /*ignoreCase=*/false);
 }
 
-template <typename E, size_t N>
-const char* nameIn(E value, const std::pair<E, const char*> (&table)[N])
-{
-    for (const auto& [v, n] : table)
-        if (v == value) return n;
-    return "unknown";
-}
-
-constexpr std::pair<CloudShape, const char*> kShapes[] = {{CloudShape::Sphere, "sphere"},
-                                                          {CloudShape::Box, "box"},
-                                                          {CloudShape::Cumulus, "cumulus"},
-                                                          {CloudShape::File, "file"}};
-constexpr std::pair<UpAxis, const char*> kUpAxes[] = {{UpAxis::Z, "z"}, {UpAxis::Y, "y"}};
-constexpr std::pair<Compat, const char*> kCompats[] = {{Compat::Default, "default"},
-                                                       {Compat::Pbrt, "pbrt"}};
-constexpr std::pair<VolumeKind, const char*> kKinds[] = {{VolumeKind::Cloud, "cloud"},
-                                                         {VolumeKind::Marble, "marble"},
-                                                         {VolumeKind::Field, "field"},
-                                                         {VolumeKind::Cloudscape, "cloudscape"}};
+constexpr NamedValue<CloudShape> kShapes[] = {{CloudShape::Sphere, "sphere"},
+                                              {CloudShape::Box, "box"},
+                                              {CloudShape::Cumulus, "cumulus"},
+                                              {CloudShape::File, "file"}};
+constexpr NamedValue<UpAxis> kUpAxes[] = {{UpAxis::Z, "z"}, {UpAxis::Y, "y"}};
+constexpr NamedValue<Compat> kCompats[] = {{Compat::Default, "default"}, {Compat::Pbrt, "pbrt"}};
+constexpr NamedValue<VolumeKind> kKinds[] = {{VolumeKind::Cloud, "cloud"},
+                                             {VolumeKind::Marble, "marble"},
+                                             {VolumeKind::Field, "field"},
+                                             {VolumeKind::Cloudscape, "cloudscape"}};
 // Default (not given) is float; its name is never parsed back to Default.
-constexpr std::pair<NanoEncoding, const char*> kNanoEncodings[] = {{NanoEncoding::Float, "float"},
-                                                                   {NanoEncoding::Fp16, "fp16"},
-                                                                   {NanoEncoding::Fp8, "fp8"},
-                                                                   {NanoEncoding::Fp4, "fp4"},
-                                                                   {NanoEncoding::FpN, "fpn"}};
+constexpr NamedValue<NanoEncoding> kNanoEncodings[] = {{NanoEncoding::Float, "float"},
+                                                       {NanoEncoding::Fp16, "fp16"},
+                                                       {NanoEncoding::Fp8, "fp8"},
+                                                       {NanoEncoding::Fp4, "fp4"},
+                                                       {NanoEncoding::FpN, "fpn"}};
 
 }  // namespace
 
 const char* volumeKindName(VolumeKind kind)
 {
-    return nameIn(kind, kKinds);
+    return nameOf(kKinds, kind);
 }
 
 const char* paramName(CloudShape shape)
 {
-    return nameIn(shape, kShapes);
+    return nameOf(kShapes, shape);
 }
 const char* paramName(UpAxis up)
 {
-    return nameIn(up, kUpAxes);
+    return nameOf(kUpAxes, up);
 }
 const char* paramName(Compression compression)
 {
@@ -149,7 +138,7 @@ const char* paramName(Compression compression)
 }
 const char* paramName(Compat compat)
 {
-    return nameIn(compat, kCompats);
+    return nameOf(kCompats, compat);
 }
 const char* paramName(NoiseType type)
 {
@@ -165,7 +154,7 @@ const char* paramName(WorleyMetric metric)
 }
 const char* paramName(NanoEncoding encoding)
 {
-    return encoding == NanoEncoding::Default ? "float" : nameIn(encoding, kNanoEncodings);
+    return encoding == NanoEncoding::Default ? "float" : nameOf(kNanoEncodings, encoding);
 }
 const char* paramName(const FieldNoise& noise)
 {

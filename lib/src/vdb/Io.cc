@@ -5,6 +5,7 @@
 #include "vdbnoise/detail/Hash.h"
 #include "vdbnoise/version.h"
 
+#include "noise/NameTable.h"
 #include "vdb/TempFile.h"
 
 #include <openvdb/io/Archive.h>
@@ -239,22 +240,19 @@ void finishFile(const std::string& tmp, const std::string& path)
 
 }  // namespace
 
+namespace {
+constexpr detail::NamedValue<Compression> kCompressions[] = {
+    {Compression::None, "none"}, {Compression::Blosc, "blosc"}, {Compression::Zip, "zip"}};
+}  // namespace
+
 Compression parseCompression(const std::string& name)
 {
-    if (name == "none") return Compression::None;
-    if (name == "blosc") return Compression::Blosc;
-    if (name == "zip") return Compression::Zip;
-    throw ValueError("unknown compression '" + name + "' (valid: none, blosc, zip)");
+    return detail::valueNamed(kCompressions, name, "compression", /*ignoreCase=*/false);
 }
 
 const char* compressionName(Compression compression)
 {
-    switch (compression) {
-        case Compression::None: return "none";
-        case Compression::Blosc: return "blosc";
-        case Compression::Zip: return "zip";
-    }
-    return "none";
+    return detail::nameOf(kCompressions, compression);
 }
 
 void checkWritable(const std::string& path)

@@ -7,6 +7,7 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Io.h"
 
+#include "noise/NameTable.h"
 #include "vdb/TempFile.h"
 
 #define NANOVDB_USE_TBB
@@ -428,26 +429,22 @@ std::string className(nanovdb::GridClass c)
 
 }  // namespace
 
+namespace {
+constexpr detail::NamedValue<NanoType> kNanoTypes[] = {{NanoType::Float, "float"},
+                                                       {NanoType::Fp16, "fp16"},
+                                                       {NanoType::Fp8, "fp8"},
+                                                       {NanoType::Fp4, "fp4"},
+                                                       {NanoType::FpN, "fpn"}};
+}  // namespace
+
 NanoType parseNanoType(const std::string& name)
 {
-    if (name == "float") return NanoType::Float;
-    if (name == "fp16") return NanoType::Fp16;
-    if (name == "fp8") return NanoType::Fp8;
-    if (name == "fp4") return NanoType::Fp4;
-    if (name == "fpn") return NanoType::FpN;
-    throw ValueError("unknown NanoVDB type '" + name + "' (valid: float, fp16, fp8, fp4, fpn)");
+    return detail::valueNamed(kNanoTypes, name, "NanoVDB type", /*ignoreCase=*/false);
 }
 
 const char* nanoTypeName(NanoType type)
 {
-    switch (type) {
-        case NanoType::Float: return "float";
-        case NanoType::Fp16: return "fp16";
-        case NanoType::Fp8: return "fp8";
-        case NanoType::Fp4: return "fp4";
-        case NanoType::FpN: return "fpn";
-    }
-    return "float";
+    return detail::nameOf(kNanoTypes, type);
 }
 
 void writeNvdb(const std::string& path, const openvdb::GridCPtrVec& grids,
