@@ -150,9 +150,10 @@ void runCloud(const Options& o)
     const FieldPtr stillField = makeCloudField(still), frameField = makeCloudField(frame);
     const double a = bestTime([&] { sampleField(*stillField, s); }, o.quick ? 0 : 1.0);
     const double b = bestTime([&] { sampleField(*frameField, s); }, o.quick ? 0 : 1.0);
-    std::printf("animation: frame 17 (wind 2,0,0 m/s) %.3f s, still %.3f s at %d^3: %.2fx the "
-                "still cloud (target <= 1.3x)\n",
-                b, a, res, b / a);
+    std::printf(
+        "animation: frame 17 (wind 2,0,0 m/s) %.3f s, still %.3f s at %d^3: %.2fx the "
+        "still cloud (target <= 1.3x)\n",
+        b, a, res, b / a);
     Csv frames(o.out + "/cloud_frame.csv", "res,still_seconds,frame_seconds,ratio");
     frames.row(res, a, b, b / a);
     runCloudGrowth(o);

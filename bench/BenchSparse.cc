@@ -98,8 +98,8 @@ void runSparse(const Options& o)
             settings.voxelSize = 1.0 / res;
             settings.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
             settings.threaded = false;
-            const FieldPtr cloud =
-                isCloud ? makeCloudField(CloudParams{}) : makeNoiseVolumeField(thresholded, settings.voxelSize);
+            const FieldPtr cloud = isCloud ? makeCloudField(CloudParams{})
+                                           : makeNoiseVolumeField(thresholded, settings.voxelSize);
             const char* scene = isCloud ? "cloud" : "fbm>.25";
             const FieldPtr variants[] = {
                 cloud, std::make_shared<NoEarlyOut>(cloud), std::make_shared<NoBounds>(cloud),

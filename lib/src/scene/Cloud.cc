@@ -150,7 +150,8 @@ FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
     const FieldPtr t = noiseField(spec, m.frequency);
     const FieldPtr distance = maxField(affineField(t, 1.0, -0.79), affineField(t, -1.0, 0.79));
     const FieldPtr vein = clampField(affineField(distance, -8.0, 1.0), 0.0, 1.0);
-    return affineField(vein, (1.0 - kMarbleRockDensity) * m.density, kMarbleRockDensity * m.density);
+    return affineField(vein, (1.0 - kMarbleRockDensity) * m.density,
+                       kMarbleRockDensity * m.density);
 }
 
 double defaultWorldSize(VolumeKind kind)
