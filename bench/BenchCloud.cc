@@ -5,7 +5,10 @@
 
 #include "Bench.h"
 
+#include "scene/CloudRecipe.h"  // the recipe's stages (lib/src, private)
+
 #include "vdbnoise/scene/Scene.h"
+#include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/openvdb.h>
@@ -61,6 +64,75 @@ double statValue(const std::string& text, const std::string& label)
 {
     const size_t at = text.find(label);
     return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + label.size());
+}
+
+/// The default cloud's cost stage by stage, one thread: the sampler's whole run against each of
+/// the recipe's noises and its shape evaluated alone on the leaves the grid keeps, and writing.
+void runCloudProfile(const Options& o)
+{
+    const int res = o.quick ? 64 : 256;
+    SamplerSettings s;
+    s.voxelSize = 1.0 / res;
+    s.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(res - 1));
+    s.threaded = false;
+    const CloudParams params;
+    const FieldPtr cloud = makeCloudField(params);
+    SamplerStats stats;
+    openvdb::FloatGrid::Ptr grid;
+    const double sampler =
+        bestCpuTime([&] { grid = sampleField(*cloud, s, &stats); }, o.quick ? 0 : 1.0);
+    std::vector<glm::dvec3> origins;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord c = leaf->origin();  // its first voxel's centre, as the sampler has it
+        origins.push_back((glm::dvec3(c.x(), c.y(), c.z()) + 0.5) * s.voxelSize);
+    }
+    const double voxels = double(origins.size()) * kLeafVoxels;
+    // The stages as the recipe builds them (CloudRecipe.cc, default parameters, seed 0).
+    WorleyParams worley;
+    const FractalParams billowFractal{params.billowOmega, params.billowOctaves, kGridOctaveBias, 0,
+                                      Compat::Default};
+    const FractalParams detailFractal{0.5, 3, kGridOctaveBias, 7, Compat::Default};
+    NoiseSpec warp;
+    warp.type = NoiseType::FBm;
+    warp.fractal = params.fractal;
+    struct Stage {
+        const char* name;
+        FieldPtr field;
+    };
+    const Stage stages[] = {
+        {"shape distance (8 spheres)", recipe::cumulusShape(0.6 + 0.5 * params.coverage).distance},
+        {"billows: Worley F1 FBm",
+         worleyFbmField(worley, billowFractal, params.billowFrequency, glm::dvec3(17.3))},
+        {"warp: Perlin FBm", noiseField(warp, params.frequency)},
+        {"erosion detail: Worley F1 FBm",
+         worleyFbmField(worley, detailFractal, params.detailFrequency, glm::dvec3(-41.7))},
+        {"the whole recipe (evaluateLeafAbove)", cloud}};
+    std::printf(
+        "\ncloud profile at %d^3, one thread: the sampler evaluated %llu leaves (%llu kept), "
+        "%.3f s in all\n",
+        res, (unsigned long long)stats.leavesEvaluated, (unsigned long long)origins.size(),
+        sampler);
+    Csv csv(o.out + "/cloud_profile.csv", "stage,seconds,ns_per_voxel_of_kept_leaves");
+    double values[kLeafVoxels];
+    for (const Stage& stage : stages) {
+        const double t = bestCpuTime(
+            [&] {
+                for (const glm::dvec3& origin : origins)
+                    stage.field->evaluateLeafAbove(LeafPoints{origin, s.voxelSize},
+                                                   double(s.cutoff), values);
+            },
+            o.quick ? 0 : 0.5);
+        std::printf("  %-38s %8.3f s %8.1f ns/voxel\n", stage.name, t, 1e9 * t / voxels);
+        csv.row(stage.name, t, 1e9 * t / voxels);
+    }
+    const std::string out = o.out + "/profile-tmp.vdb";
+    const double write = bestTime([&] { writeVdb(out, {grid}, WriteOptions{}); }, 0.0);
+    std::remove(out.c_str());
+    std::printf("  %-38s %8.3f s\n", "writing the .vdb (blosc)", write);
+    csv.row("write", write, 1e9 * write / voxels);
+    std::printf(
+        "  (the rest of the sampler's time: the leaves it evaluated and dropped, bounds, "
+        "tree building)\n");
 }
 
 /// How the default cloud's cost grows with --res, through the real binary (2 threads): wall
@@ -156,6 +228,7 @@ void runCloud(const Options& o)
         b, a, res, b / a);
     Csv frames(o.out + "/cloud_frame.csv", "res,still_seconds,frame_seconds,ratio");
     frames.row(res, a, b, b / a);
+    runCloudProfile(o);
     runCloudGrowth(o);
 }
 

@@ -13,7 +13,8 @@ target_link_libraries(vdbnoise_bench_worley PRIVATE vdbnoise::vdbnoise benchmark
 add_executable(vdbnoise_bench BenchMain.cc BenchUtil.cc BenchKernels.cc BenchCli.cc
                               BenchPareto.cc AliasError.cc BenchSparse.cc BenchCloud.cc BenchFarm.cc
                               ${PROJECT_SOURCE_DIR}/cli/HeapTuning.cc)
-target_include_directories(vdbnoise_bench PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_include_directories(vdbnoise_bench PRIVATE ${PROJECT_SOURCE_DIR}/cli
+                                                  ${PROJECT_SOURCE_DIR}/lib/src)
 target_link_libraries(vdbnoise_bench PRIVATE vdbnoise::vdbnoise vdbnoise_options)
 if(TARGET vdbnoise_cli)
   target_compile_definitions(vdbnoise_bench PRIVATE VDBNOISE_CLI="$<TARGET_FILE:vdbnoise_cli>")
