@@ -130,3 +130,24 @@ TEST(CloudNodes, WorleyFbmBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
             EXPECT_LT(widths / 300, 0.75) << "the bound should be tighter than [0, 1]";
         }
 }
+
+TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)
+{
+    // A union of eight spheres cut flat by a plane (min and max nodes whose operands' bounds
+    // separate on most leaves): every leaf equals the point evaluation bit for bit, wherever it
+    // lies against the spheres, the plane and their boundaries.
+    FieldPtr u;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> c(0.25, 0.75), r(0.08, 0.2);
+    for (int i = 0; i < 8; ++i) {
+        const FieldPtr s = sphereDistanceField(glm::dvec3(c(rng), c(rng), c(rng)), r(rng));
+        u = u ? minField(u, s) : s;
+    }
+    const FieldPtr cut = maxField(u, affineField(coordinateField(2), -1.0, 0.4));
+    std::uniform_real_distribution<double> o(-0.1, 1.0);
+    for (int i = 0; i < 300; ++i) {
+        const LeafPoints leaf{glm::dvec3(o(rng), o(rng), o(rng)), i % 2 ? 1.0 / 64 : 1.0 / 512};
+        expectLeafEqualsPoints(*u, leaf);
+        expectLeafEqualsPoints(*cut, leaf);
+    }
+}

@@ -86,6 +86,19 @@ public:
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        // min and max of operands whose bounds over the leaf do not overlap are the one operand
+        // (strictly below or above the other at every voxel, so std::min and std::max pick it at
+        // each point too): the other is not evaluated (a union of spheres evaluates the nearest).
+        if (mOp == Op::Min || mOp == Op::Max) {
+            const Box box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize};
+            const Interval a = mA->bound(box, leaf.voxelSize), b = mB->bound(box, leaf.voxelSize);
+            const bool aBelow = a.hi < b.lo, bBelow = b.hi < a.lo;
+            if (aBelow || bBelow) {
+                const bool useA = mOp == Op::Min ? aBelow : bBelow;
+                (useA ? mA : mB)->evaluateLeaf(leaf, out);
+                return;
+            }
+        }
         double b[kLeafVoxels];
         mA->evaluateLeaf(leaf, out);
         mB->evaluateLeaf(leaf, b);
