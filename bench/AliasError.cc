@@ -2,6 +2,7 @@
 // voxel and their low-pass to the grid's Nyquist by a 3-D FFT.
 
 #include "AliasError.h"
+#include "Spectral.h"
 
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
@@ -14,78 +15,6 @@
 #include <complex>
 
 namespace vdbnoise::bench {
-
-namespace {
-
-/// FFT (iterative radix-2, in place) for the band-limited truth.
-class Fft {
-public:
-    explicit Fft(int n) : mN(n), mRev(size_t(n)), mTw(size_t(n / 2))
-    {
-        int bits = 0;
-        while ((1 << bits) < n) ++bits;
-        for (int i = 0; i < n; ++i) {
-            int r = 0;
-            for (int b = 0; b < bits; ++b) r |= ((i >> b) & 1) << (bits - 1 - b);
-            mRev[size_t(i)] = r;
-        }
-        for (int i = 0; i < n / 2; ++i) mTw[size_t(i)] = std::polar(1.0, -2.0 * M_PI * i / n);
-    }
-
-    void operator()(std::complex<double>* a, bool inverse) const
-    {
-        for (int i = 0; i < mN; ++i)
-            if (i < mRev[size_t(i)]) std::swap(a[i], a[mRev[size_t(i)]]);
-        for (int len = 2; len <= mN; len <<= 1) {
-            const int step = mN / len;
-            for (int i = 0; i < mN; i += len) {
-                for (int j = 0; j < len / 2; ++j) {
-                    std::complex<double> w = mTw[size_t(j * step)];
-                    if (inverse) w = std::conj(w);
-                    const std::complex<double> u = a[i + j], v = a[i + j + len / 2] * w;
-                    a[i + j] = u + v;
-                    a[i + j + len / 2] = u - v;
-                }
-            }
-        }
-        if (inverse)
-            for (int i = 0; i < mN; ++i) a[i] /= double(mN);
-    }
-
-private:
-    int mN;
-    std::vector<int> mRev;
-    std::vector<std::complex<double>> mTw;
-};
-
-/// 3-D FFT of an n³ array (x slowest, z fastest), lines threaded.
-void fft3(std::vector<std::complex<double>>& data, int n, bool inverse)
-{
-    const Fft fft(n);
-    const size_t N = size_t(n);
-    for (int axis = 0; axis < 3; ++axis) {
-        const size_t stride = axis == 0 ? N * N : axis == 1 ? N : 1;
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, N * N, 64), [&](const auto& r) {
-            std::vector<std::complex<double>> line(N);
-            for (size_t l = r.begin(); l != r.end(); ++l) {
-                // The line's other two indices.
-                const size_t a = l / N, b = l % N;
-                size_t base;
-                if (axis == 0)
-                    base = a * N + b;
-                else if (axis == 1)
-                    base = a * N * N + b;
-                else
-                    base = (a * N + b) * N;
-                for (size_t i = 0; i < N; ++i) line[i] = data[base + i * stride];
-                fft(line.data(), inverse);
-                for (size_t i = 0; i < N; ++i) data[base + i * stride] = line[i];
-            }
-        });
-    }
-}
-
-}  // namespace
 
 FieldPtr fullField(const Scenario& s)
 {
@@ -100,36 +29,13 @@ FieldPtr fullField(const Scenario& s)
     return noiseField(spec, 1.0);
 }
 
-/// The full-octave field at the fine samples of the error grid (with its margin), as complex
-/// values for the FFT.
-std::vector<std::complex<double>> sampleFine(const Scenario& s, const ErrorGrid& g)
-{
-    const size_t N = size_t(g.n());
-    const double d = s.footprint / g.fine;  // fine spacing
-    const glm::dvec3 start = g.x0 - double(g.M) * s.footprint;
-    std::vector<std::complex<double>> data(N * N * N);
-    const FieldPtr field = fullField(s);
-    const size_t L = N / 8;  // fine leaves per axis
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, L * L * L, 4), [&](const auto& r) {
-        double values[kLeafVoxels];
-        for (size_t l = r.begin(); l != r.end(); ++l) {
-            const size_t a = 8 * (l / (L * L)), b = 8 * ((l / L) % L), c = 8 * (l % L);
-            field->evaluateLeaf(
-                LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
-            for (int v = 0; v < kLeafVoxels; ++v) {
-                data[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c +
-                     size_t(v & 7)] = values[v];
-            }
-        }
-    });
-    return data;
-}
-
 Truth makeTruth(const Scenario& s, const ErrorGrid& g)
 {
     const int n = g.n();
     const size_t N = size_t(n);
-    std::vector<std::complex<double>> data = sampleFine(s, g);
+    const double d = s.footprint / g.fine;  // fine spacing
+    std::vector<std::complex<double>> data =
+        spectral::sampleCube(*fullField(s), g.x0 - double(g.M) * s.footprint, d, n);
     Truth t;
     const size_t G = size_t(g.G);
     t.box.resize(G * G * G);
@@ -156,33 +62,10 @@ Truth makeTruth(const Scenario& s, const ErrorGrid& g)
             }
     // Window the margin (mean removed, raised cosine over its outer half) so the periodic FFT
     // sees no jump at the box edge, then zero every wavenumber above the grid's Nyquist.
-    double mean = 0;
-    for (const auto& v : data) mean += v.real();
-    mean /= double(data.size());
-    std::vector<double> win(N);
-    const double taper = 0.5 * g.M * g.fine;
-    for (size_t i = 0; i < N; ++i) {
-        const double e = std::min(double(i), double(N - 1 - i));
-        win[i] = e >= taper ? 1.0 : 0.5 - 0.5 * std::cos(M_PI * e / taper);
-    }
-    for (size_t i = 0; i < N; ++i)
-        for (size_t j = 0; j < N; ++j)
-            for (size_t k = 0; k < N; ++k) {
-                auto& v = data[(i * N + j) * N + k];
-                v = (v.real() - mean) * win[i] * win[j] * win[k];
-            }
-    fft3(data, n, false);
-    const int nyquist = n / (2 * g.fine);  // the grid's Nyquist in fine wavenumber units
-    const auto wave = [&](size_t i) { return int(i) <= n / 2 ? int(i) : int(i) - n; };
-    for (size_t i = 0; i < N; ++i)
-        for (size_t j = 0; j < N; ++j)
-            for (size_t k = 0; k < N; ++k) {
-                if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist ||
-                    std::abs(wave(k)) > nyquist) {
-                    data[(i * N + j) * N + k] = 0.0;
-                }
-            }
-    fft3(data, n, true);
+    const double mean = spectral::windowMargin(data, n, 0.5 * g.M * g.fine);
+    spectral::fft3(data, n, false);
+    spectral::zeroAbove(data, n, n / (2 * g.fine));  // the grid's Nyquist in fine units
+    spectral::fft3(data, n, true);
     double ss = 0;
     for (size_t a = 0; a < G; ++a)
         for (size_t b = 0; b < G; ++b)

@@ -49,6 +49,7 @@ cmake_language(DEFER CALL vdbnoise_write_test_targets)
 vdbnoise_add_test(TestPerlin SOURCES TestPerlin.cc)
 vdbnoise_add_test(TestFractal SOURCES TestFractal.cc)
 vdbnoise_add_test(TestOctaveWeighting SOURCES TestOctaveWeighting.cc)
+target_include_directories(TestOctaveWeighting PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # Spectral.h
 vdbnoise_add_test(TestTextures SOURCES TestTextures.cc)
 # One translation unit per public header, each including only that header.
 file(GLOB_RECURSE VDBNOISE_PUBLIC_HEADERS RELATIVE "${PROJECT_SOURCE_DIR}/lib/include"
@@ -88,6 +89,8 @@ vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
 vdbnoise_add_test(TestNano SOURCES TestNano.cc LABELS nanovdb)
 # LOD pyramids; runs OpenVDB's vdb_lod (libopenvdb-tools) for the accuracy comparison.
 vdbnoise_add_test(TestLod SOURCES TestLod.cc LABELS lod)
+# The band-limited truth of the alias error: bench/Spectral.h, as the bench measures it.
+target_include_directories(TestLod PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 # Shapes from mesh and .vdb files, and the time-evolving noise (issue 12).
 vdbnoise_add_test(TestShape SOURCES TestShape.cc)

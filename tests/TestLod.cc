@@ -3,6 +3,7 @@
 // ideally band-limited to the level's Nyquist (docs/NOISE.md, Alias error), ours vs vdb_lod's
 // level made from our level 0.
 
+#include "Spectral.h"
 #include "TestUtil.h"
 
 #include "vdbnoise/Errors.h"
@@ -177,68 +178,7 @@ TEST(LodLevels, DenseLevelsCostAtMostOnePointTwoTimesLevelA)
 }
 
 // ------------------------------------------------------------------------------------------------
-// Accuracy against the band-limited truth (the FFT of bench/BenchPareto.cc)
-
-class Fft {
-public:
-    explicit Fft(int n) : mN(n), mRev(size_t(n)), mTw(size_t(n / 2))
-    {
-        int bits = 0;
-        while ((1 << bits) < n) ++bits;
-        for (int i = 0; i < n; ++i) {
-            int r = 0;
-            for (int b = 0; b < bits; ++b) r |= ((i >> b) & 1) << (bits - 1 - b);
-            mRev[size_t(i)] = r;
-        }
-        for (int i = 0; i < n / 2; ++i) mTw[size_t(i)] = std::polar(1.0, -2.0 * M_PI * i / n);
-    }
-
-    void operator()(std::complex<double>* a, bool inverse) const
-    {
-        for (int i = 0; i < mN; ++i)
-            if (i < mRev[size_t(i)]) std::swap(a[i], a[mRev[size_t(i)]]);
-        for (int len = 2; len <= mN; len <<= 1) {
-            const int step = mN / len;
-            for (int i = 0; i < mN; i += len) {
-                for (int j = 0; j < len / 2; ++j) {
-                    std::complex<double> w = mTw[size_t(j * step)];
-                    if (inverse) w = std::conj(w);
-                    const std::complex<double> u = a[i + j], v = a[i + j + len / 2] * w;
-                    a[i + j] = u + v;
-                    a[i + j + len / 2] = u - v;
-                }
-            }
-        }
-        if (inverse)
-            for (int i = 0; i < mN; ++i) a[i] /= double(mN);
-    }
-
-private:
-    int mN;
-    std::vector<int> mRev;
-    std::vector<std::complex<double>> mTw;
-};
-
-void fft3(std::vector<std::complex<double>>& data, int n, bool inverse)
-{
-    const Fft fft(n);
-    const size_t N = size_t(n);
-    for (int axis = 0; axis < 3; ++axis) {
-        const size_t stride = axis == 0 ? N * N : axis == 1 ? N : 1;
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, N * N, 64), [&](const auto& r) {
-            std::vector<std::complex<double>> line(N);
-            for (size_t l = r.begin(); l != r.end(); ++l) {
-                const size_t a = l / N, b = l % N;
-                const size_t base = axis == 0   ? a * N + b
-                                    : axis == 1 ? a * N * N + b
-                                                : (a * N + b) * N;
-                for (size_t i = 0; i < N; ++i) line[i] = data[base + i * stride];
-                fft(line.data(), inverse);
-                for (size_t i = 0; i < N; ++i) data[base + i * stride] = line[i];
-            }
-        });
-    }
-}
+// Accuracy against the band-limited truth (bench/Spectral.h, as the bench measures it)
 
 /// The truth on a 64³ level 0 (voxel h = 1/64, origin 0): the full-octave field at 4× finer
 /// samples, fine sample f at level-0 centre coordinate f/4 (so every level's voxel centres are
@@ -251,55 +191,18 @@ struct Truth {
     Truth()
     {
         const FieldPtr full = noiseField(fbmSpec(1000.0), kFrequency);
-        const size_t N = kN, L = N / 8;
         const double h = 1.0 / kRes, d = h / kFine;
-        const glm::dvec3 start(0.5 * h);
-        spectrum.resize(N * N * N);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, L * L * L, 4), [&](const auto& r) {
-            double values[kLeafVoxels];
-            for (size_t l = r.begin(); l != r.end(); ++l) {
-                const size_t a = 8 * (l / (L * L)), b = 8 * ((l / L) % L), c = 8 * (l % L);
-                full->evaluateLeaf(
-                    LeafPoints{start + d * glm::dvec3(double(a), double(b), double(c)), d}, values);
-                for (int v = 0; v < kLeafVoxels; ++v) {
-                    spectrum[((a + size_t(v >> 6)) * N + b + size_t((v >> 3) & 7)) * N + c +
-                             size_t(v & 7)] = values[v];
-                }
-            }
-        });
-        for (const auto& v : spectrum) mean += v.real();
-        mean /= double(spectrum.size());
-        std::vector<double> win(N);
-        const double taper = 8.0 * kFine;
-        for (size_t i = 0; i < N; ++i) {
-            const double e = std::min(double(i), double(N - 1 - i));
-            win[i] = e >= taper ? 1.0 : 0.5 - 0.5 * std::cos(M_PI * e / taper);
-        }
-        for (size_t i = 0; i < N; ++i)
-            for (size_t j = 0; j < N; ++j)
-                for (size_t k = 0; k < N; ++k) {
-                    auto& v = spectrum[(i * N + j) * N + k];
-                    v = (v.real() - mean) * win[i] * win[j] * win[k];
-                }
-        fft3(spectrum, kN, false);
+        spectrum = spectral::sampleCube(*full, glm::dvec3(0.5 * h), d, kN);
+        mean = spectral::windowMargin(spectrum, kN, 8.0 * kFine);
+        spectral::fft3(spectrum, kN, false);
     }
 
     /// The truth low-passed to level K's Nyquist, at fine resolution.
     std::vector<std::complex<double>> lowpass(int level) const
     {
         std::vector<std::complex<double>> data = spectrum;
-        const size_t N = kN;
-        const int nyquist = kN / (2 * kFine << level);
-        const auto wave = [&](size_t i) { return int(i) <= kN / 2 ? int(i) : int(i) - kN; };
-        for (size_t i = 0; i < N; ++i)
-            for (size_t j = 0; j < N; ++j)
-                for (size_t k = 0; k < N; ++k) {
-                    if (std::abs(wave(i)) > nyquist || std::abs(wave(j)) > nyquist ||
-                        std::abs(wave(k)) > nyquist) {
-                        data[(i * N + j) * N + k] = 0.0;
-                    }
-                }
-        fft3(data, kN, true);
+        spectral::zeroAbove(data, kN, kN / (2 * kFine << level));
+        spectral::fft3(data, kN, true);
         return data;
     }
 };

@@ -3,6 +3,8 @@
 // the tabulated spectrum against a fresh FFT of Perlin samples, the schedule's special cases and
 // bit-identity of the leaf kernels across instruction sets.
 
+#include "Spectral.h"
+
 #include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/noise/Noise.h"
@@ -32,28 +34,6 @@ double clampedFraction(const Field& field, double h, ValueRange range, int point
         outside += v < range.low || v > range.high ? 1 : 0;
     }
     return double(outside) / double(points);
-}
-
-void fft(std::vector<std::complex<double>>& a)
-{
-    const size_t n = a.size();
-    for (size_t i = 1, j = 0; i < n; ++i) {
-        size_t bit = n >> 1;
-        for (; j & bit; bit >>= 1) j ^= bit;
-        j ^= bit;
-        if (i < j) std::swap(a[i], a[j]);
-    }
-    for (size_t len = 2; len <= n; len <<= 1) {
-        const std::complex<double> w = std::polar(1.0, -2 * M_PI / double(len));
-        for (size_t i = 0; i < n; i += len) {
-            std::complex<double> x(1.0);
-            for (size_t j = 0; j < len / 2; ++j, x *= w) {
-                const std::complex<double> p = a[i + j], q = a[i + j + len / 2] * x;
-                a[i + j] = p + q;
-                a[i + j + len / 2] = p - q;
-            }
-        }
-    }
 }
 
 }  // namespace
@@ -105,7 +85,7 @@ TEST(NyquistWeighting, TableMatchesAnFftOfPerlin)
     for (int m : {4, 6, 8, 10, 12, 16, 24}) cutoffs.push_back((m + 0.5) / (n * d));
     std::vector<double> inside(cutoffs.size(), 0.0);
     double total = 0;
-    std::vector<std::complex<double>> data(size_t(n) * n * n), line(n);
+    std::vector<std::complex<double>> data(size_t(n) * n * n);
     std::vector<double> win(n);
     for (int i = 0; i < n; ++i) win[size_t(i)] = 0.5 - 0.5 * std::cos(2 * M_PI * (i + 0.5) / n);
     for (int box = 0; box < 2; ++box) {
@@ -115,19 +95,7 @@ TEST(NyquistWeighting, TableMatchesAnFftOfPerlin)
                 for (int c = 0; c < n; ++c)
                     data[(size_t(a) * n + b) * n + c] =
                         perlin<double>(o + d * glm::dvec3(a, b, c)) * win[a] * win[b] * win[c];
-        for (int axis = 0; axis < 3; ++axis)
-            for (int u = 0; u < n; ++u)
-                for (int v = 0; v < n; ++v) {
-                    const auto at = [&](int t) -> std::complex<double>& {
-                        const size_t i = axis == 0   ? (size_t(t) * n + u) * n + v
-                                         : axis == 1 ? (size_t(u) * n + t) * n + v
-                                                     : (size_t(u) * n + v) * n + t;
-                        return data[i];
-                    };
-                    for (int t = 0; t < n; ++t) line[size_t(t)] = at(t);
-                    fft(line);
-                    for (int t = 0; t < n; ++t) at(t) = line[size_t(t)];
-                }
+        spectral::fft3(data, n, false);
         const auto wave = [&](int i) { return std::abs(i <= n / 2 ? i : i - n) / (n * d); };
         for (int a = 0; a < n; ++a)
             for (int b = 0; b < n; ++b)
