@@ -55,6 +55,25 @@ std::string makeTemporaryBeside(const std::string& path)
     return tmpl;
 }
 
+void writeAtomically(const std::string& path,
+                     const std::function<void(const std::string& tmp)>& write)
+{
+    const std::string tmp = makeTemporaryBeside(path);
+    try {
+        write(tmp);
+        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+            OPENVDB_THROW(openvdb::IoError,
+                          "cannot rename into '" << path << "': " << std::strerror(errno));
+        }
+    } catch (const openvdb::Exception&) {
+        std::remove(tmp.c_str());
+        throw;
+    } catch (const std::exception& e) {
+        std::remove(tmp.c_str());
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << e.what());
+    }
+}
+
 }  // namespace detail
 
 namespace {
@@ -304,22 +323,11 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
         metadata.insertMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT, openvdb::BoolMetadata(true));
         written.push_back(grid->copyGridReplacingMetadata(metadata));
     }
-    const std::string tmp = makeTemporaryBeside(path);
-    try {
+    detail::writeAtomically(path, [&](const std::string& tmp) {
         writeArchive(tmp, path, written, codec, fileMetadata);
         // A deterministic UUID, and the data on disk before the rename makes the file visible.
         finishFile(tmp, path);
-        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-            OPENVDB_THROW(openvdb::IoError,
-                          "cannot rename into '" << path << "': " << std::strerror(errno));
-        }
-    } catch (const openvdb::Exception&) {
-        std::remove(tmp.c_str());
-        throw;
-    } catch (const std::exception& e) {
-        std::remove(tmp.c_str());
-        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << e.what());
-    }
+    });
 }
 
 bool isNvdbPath(const std::string& path)

@@ -461,20 +461,8 @@ void writeNvdb(const std::string& path, const openvdb::GridCPtrVec& grids,
         if (!grid) throw ValueError("a null grid cannot be written to '" + path + "'");
         handles.push_back(toNano(*grid, options));
     }
-    const std::string tmp = detail::makeTemporaryBeside(path);
-    try {
-        writeHandles(tmp, path, handles);
-        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-            OPENVDB_THROW(openvdb::IoError,
-                          "cannot rename into '" << path << "': " << std::strerror(errno));
-        }
-    } catch (const openvdb::Exception&) {
-        std::remove(tmp.c_str());
-        throw;
-    } catch (const std::exception& e) {
-        std::remove(tmp.c_str());
-        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << e.what());
-    }
+    detail::writeAtomically(path,
+                            [&](const std::string& tmp) { writeHandles(tmp, path, handles); });
 }
 
 bool isNvdbFile(const std::string& path)
