@@ -8,8 +8,13 @@ import argparse
 import math
 import sys
 
+import os
+
 import bpy
 from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_render import render_alpha  # noqa: E402
 
 
 def fail(message):
@@ -90,21 +95,7 @@ def main():
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.4, 0.5, 0.7, 1.0)
     scene.world = world
 
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = a.samples
-    scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
-    scene.render.film_transparent = True
-    scene.render.resolution_x = scene.render.resolution_y = a.res
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = "PNG"
-    scene.render.image_settings.color_mode = "RGBA"
-    scene.render.filepath = a.output
-    bpy.ops.render.render(write_still=True)
-
-    img = bpy.data.images.load(a.output)
-    px = list(img.pixels)
-    alpha = px[3::4]
+    alpha = render_alpha(scene, a.output, a.res, a.res, a.samples)
     coverage = sum(1 for v in alpha if v > 0.05) / max(len(alpha), 1)
     print("render_check: %s rendered %dx%d, alpha coverage %.3f" % (a.input, a.res, a.res, coverage), flush=True)
     if coverage < a.min_coverage:

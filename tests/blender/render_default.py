@@ -17,8 +17,13 @@ import argparse
 import math
 import sys
 
+import os
+
 import bpy
 from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_render import render_alpha  # noqa: E402
 
 
 def fail(message):
@@ -122,23 +127,7 @@ def main():
         wire_color(obj)
     frame(scene, obj, a.view, a.distance)
 
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = a.samples
-    scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
-    scene.cycles.volume_bounces = a.bounces
-    scene.render.film_transparent = True
-    scene.render.resolution_y = a.res
-    scene.render.resolution_x = a.width or a.res
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = "PNG"
-    scene.render.image_settings.color_mode = "RGBA"
-    scene.render.filepath = a.output
-    bpy.ops.render.render(write_still=True)
-
-    img = bpy.data.images.load(a.output)
-    px = list(img.pixels)
-    alpha = px[3::4]
+    alpha = render_alpha(scene, a.output, a.width or a.res, a.res, a.samples, a.bounces)
     silhouette = [v for v in alpha if v > 0.02]
     if not silhouette:
         fail("the volume is invisible")
