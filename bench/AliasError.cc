@@ -16,13 +16,18 @@
 
 namespace vdbnoise::bench {
 
+NoiseType scenarioNoise(const Scenario& s)
+{
+    return s.mode == "perlin" ? NoiseType::Perlin
+           : s.mode == "fbm"  ? NoiseType::FBm
+                              : NoiseType::Turbulence;
+}
+
 FieldPtr fullField(const Scenario& s)
 {
     if (s.mode == "worley_f1") return worleyField(WorleyParams{}, 1.0);
     NoiseSpec spec;
-    spec.type = s.mode == "perlin" ? NoiseType::Perlin
-                : s.mode == "fbm"  ? NoiseType::FBm
-                                   : NoiseType::Turbulence;
+    spec.type = scenarioNoise(s);
     spec.fractal.omega = s.omega;
     spec.fractal.maxOctaves = s.maxOctaves;
     spec.fractal.octaveBias = 1000.0;

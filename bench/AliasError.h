@@ -38,6 +38,9 @@ struct Truth {
     double rms = 0;
 };
 
+/// The noise of a scenario's mode other than worley_f1 (Perlin, FBm or turbulence).
+NoiseType scenarioNoise(const Scenario& s);
+
 /// The full-octave field of a scenario (every octave up to maxOctaves, whatever the footprint),
 /// on the float grid kernel (within 2.5e-6 of the double kernel, far below any alias error).
 FieldPtr fullField(const Scenario& s);

@@ -57,9 +57,7 @@ FieldPtr configField(const Scenario& s, const Config& c)
         return p;
     }
     NoiseSpec spec;
-    spec.type = s.mode == "perlin" ? NoiseType::Perlin
-                : s.mode == "fbm"  ? NoiseType::FBm
-                                   : NoiseType::Turbulence;
+    spec.type = scenarioNoise(s);
     spec.fractal.omega = s.omega;
     spec.fractal.maxOctaves = c.octaves;
     spec.fractal.octaveBias = c.clampOff ? 1000.0 : c.bias;
