@@ -35,6 +35,12 @@ struct BrickRun {
     double merge = 0;    ///< vdbnoise merge
 };
 
+/// A path quoted for the shell.
+std::string quoted(const std::string& path)
+{
+    return "'" + path + "'";
+}
+
 /// Runs bricks 0..n-1 of `args` in `slots` concurrent processes, then merges them.
 BrickRun runBricks(const std::string& cli, const std::string& args, const std::string& dir, int n,
                    int slots)
@@ -51,8 +57,8 @@ BrickRun runBricks(const std::string& cli, const std::string& args, const std::s
                 try {
                     seconds[size_t(k)] =
                         timedCommand(cli + " " + args + " --threads 1 --quiet --brick " +
-                                     std::to_string(k) + "/" + std::to_string(n) + " -o " + dir +
-                                     "/part_" + std::to_string(k) + ".vdb");
+                                     std::to_string(k) + "/" + std::to_string(n) + " -o " +
+                                     quoted(dir + "/part_" + std::to_string(k) + ".vdb"));
                 } catch (const std::exception&) {
                     failed = true;
                 }
@@ -63,8 +69,8 @@ BrickRun runBricks(const std::string& cli, const std::string& args, const std::s
     r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (double s : seconds) r.slowest = std::max(r.slowest, s), r.sum += s;
     std::string parts;
-    for (int k = 0; k < n; ++k) parts += " " + dir + "/part_" + std::to_string(k) + ".vdb";
-    r.merge = timedCommand(cli + " merge" + parts + " -o " + dir + "/merged.vdb");
+    for (int k = 0; k < n; ++k) parts += " " + quoted(dir + "/part_" + std::to_string(k) + ".vdb");
+    r.merge = timedCommand(cli + " merge" + parts + " -o " + quoted(dir + "/merged.vdb"));
     return r;
 }
 
@@ -89,7 +95,7 @@ void runFarm(const Options& o)
         double best = 1e300;
         for (int i = 0; i < (o.quick ? 1 : 2); ++i)
             best = std::min(best, timedCommand(o.cli + " " + args + " --threads 2 --quiet -o " +
-                                               dir + "/single.vdb"));
+                                               quoted(dir + "/single.vdb")));
         return best;
     }();
     Csv csv(o.out + "/farm.csv",
