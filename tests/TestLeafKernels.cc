@@ -196,7 +196,7 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
         for (WorleyMetric metric :
              {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev}) {
             const WorleyPointProcess process(density, uint32_t(density * 10));
-            for (double cubesPerVoxel : {0.01, 0.1, 0.4, 0.7}) {
+            for (double cubesPerVoxel : {0.01, 0.1, 0.4, 0.7, 1.0, 1.6, 2.5}) {
                 const int k = 1 + int(compared / 7) % 4;
                 const double h = 0.05;
                 const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 100.0 - 50.0;
@@ -204,7 +204,8 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
                 std::vector<WorleyResult> expected(kVoxels);
                 for (int v = 0; v < kVoxels; ++v)
                     expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
-                fallbacks += cubesPerVoxel > 0.5;
+                fallbacks +=
+                    cubesPerVoxel > 2.0;  // wider than kMaxSpan cubes: the per-voxel search
                 for (KernelIsa isa : supportedIsas()) {
                     detail::setKernelIsa(isa);
                     std::vector<double> dist(size_t(k) * kVoxels);

@@ -49,8 +49,10 @@ namespace {
 
 /// This instruction set's kernels.
 extern const LeafKernelTable kTable;
-const LeafKernelTable kTable = {octaveLeaf, combineValues, finishSum,   maxValue,    worleyKeys,
-                                sqrtArray,  remapConstant, remapArrays, clampValues, packLeaf};
+const LeafKernelTable kTable = {octaveLeaf, combineValues,    finishSum,     maxValue,
+                                worleyKeys, worleyCubeHashes, worleyOffsets, worleyTables,
+                                sqrtArray,  remapConstant,    remapArrays,   clampValues,
+                                packLeaf};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

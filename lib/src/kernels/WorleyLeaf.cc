@@ -35,23 +35,15 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Leaves spanning more cubes than this per axis (voxels more than ~half a cube apart) take the
-/// per-voxel search: the box of candidate cubes would grow as the cube of the span.
-constexpr int64_t kMaxSpan = 4;
+/// Leaves spanning more cubes than this per axis (voxels more than ~1.6 cubes apart) take the
+/// per-voxel search: the box of candidate cubes grows as the cube of the span. Measured at
+/// density 1 (F1, one thread), the leaf search costs 57 ns per voxel at 0.7 cubes per voxel and
+/// 126 at 1.0 against the per-voxel search's 360, and both meet near 2 cubes per voxel; the
+/// coarse levels of a LOD pyramid and the finest octaves of Worley FBm live there.
+constexpr int64_t kMaxSpan = 12;
 
 /// Shells beyond the first before the few voxels still pending go to the per-voxel search.
 constexpr int kMaxShells = 4;
-
-/// Per-axis component of a key: the square (Euclidean) or the absolute value.
-template <WorleyMetric M>
-inline double axisKey(double v)
-{
-    if constexpr (M == WorleyMetric::Euclidean) {
-        return v * v;
-    } else {
-        return std::fabs(v);
-    }
-}
 
 /// The least |displacement| on one axis of any point in a cube at offset d (as searchNearest).
 inline double axisGap(int64_t d, double f)
@@ -120,6 +112,23 @@ struct CountTable {
         while (n < size && !(u < cdf[size_t(n)])) ++n;
         return n;
     }
+
+    /// count(u[c]) for n uniforms. The table ascends strictly, so the first n with u < cdf[n] is
+    /// the number of entries not above u: counted without branches over the first eight (where
+    /// nearly every count ends at the densities of clouds), walked beyond.
+    void counts(const double* u, int n, int32_t* out) const
+    {
+        constexpr int kHead = 8;
+        double head[kHead];
+        const int size = int(cdf.size());
+        for (int j = 0; j < kHead; ++j) head[j] = j < size ? cdf[size_t(j)] : kInf;
+        for (int c = 0; c < n; ++c) {
+            int k = 0;
+            for (int j = 0; j < kHead; ++j) k += !(u[c] < head[j]);
+            if (k == kHead) k = count(u[c]);
+            out[c] = k;
+        }
+    }
 };
 
 const CountTable& countTable(double density)
@@ -127,32 +136,6 @@ const CountTable& countTable(double density)
     thread_local CountTable table;
     if (table.density != density) table.build(density);
     return table;
-}
-
-/// Appends the feature points of the cubes (cx, cy, cz0..cz1) given hxy, the hash of (cx, cy):
-/// WorleyPointProcess::forEachOffsetOfHash for each cube, written out so the generators of a
-/// column run side by side. SplitMix64 from state h returns mix64(h + j·φ) as its j-th output
-/// (j = 0, 1, ...): the count from output 0, point i from outputs 3i + 1 .. 3i + 3.
-inline void gatherColumn(const CountTable& table, uint64_t hxy, int64_t cx, int64_t cy, int64_t cz0,
-                         int64_t cz1, std::vector<GatheredPoint>& out)
-{
-    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
-    constexpr int kMaxColumn = 2 * 4 + 2 * 8 + 1;
-    uint64_t hash[kMaxColumn];
-    int count[kMaxColumn];
-    const int cubes = int(cz1 - cz0 + 1);
-    for (int z = 0; z < cubes; ++z) hash[z] = worleyHashStep(hxy, cz0 + z);
-    for (int z = 0; z < cubes; ++z) count[z] = table.count(uniform53(mix64(hash[z])));
-    for (int z = 0; z < cubes; ++z) {
-        uint64_t state = hash[z] + kGolden;
-        for (int i = 0; i < count[z]; ++i) {
-            const double x = uniform53(mix64(state));
-            const double y = uniform53(mix64(state + kGolden));
-            const double w = uniform53(mix64(state + 2 * kGolden));
-            state += 3 * kGolden;
-            out.push_back(GatheredPoint{{cx, cy, cz0 + z}, {x, y, w}});
-        }
-    }
 }
 
 /// Appends the feature points of cube c (hashes built axis by axis, as the search does).
@@ -176,48 +159,108 @@ inline void insertKey(double* best, int stride, int k, double key)
 }
 
 struct Scratch {
-    std::vector<GatheredPoint> points, shell;
-    int ring0 = 0;             // points in the leaf's own cubes (the first of points)
+    std::vector<GatheredPoint> shell;
+    // The core box's points, per axis: cube coordinate relative to the box and offset.
+    std::vector<int32_t> cube[3];
+    std::vector<double> offset[3];
+    int count = 0;  // points in the core box
+    int ring0 = 0;  // points in the leaf's own cubes (the first of them)
+    std::vector<uint64_t> cubeKey, cubeHash, states;
+    std::vector<int32_t> cubeAt;  // per core cube: its coordinates relative to the box, 3 each
+    std::vector<double> cubeU;
+    std::vector<int32_t> cubeCount;
     std::vector<double> keys;  // x, y, z tables, 8 per point each
     std::vector<int> pending;
     std::vector<std::pair<int, WorleyResult>> resolved;  // voxels the per-voxel search found
 };
 
-Scratch& scratch()
+/// The calling thread's scratch. Not inlined: a caller that saw the thread-local object itself
+/// would look its address up (__tls_get_addr, in a shared library) at every use.
+[[gnu::noinline]] Scratch& scratch()
 {
     thread_local Scratch s;
     return s;
 }
 
 /// Gathers the core box B_1: the leaf's own cubes first (sc.ring0 points, the nearest, tested
-/// against every voxel), then the ring around them.
+/// against every voxel), then the ring around them. WorleyPointProcess::forEachOffsetOfHash for
+/// every cube, in three passes the instruction-set kernels run side by side: the cube hashes and
+/// count uniforms, the counts (the Poisson table), the points' offsets. SplitMix64 from state h
+/// returns mix64(h + j·φ) as its j-th output (j = 0, 1, ...): the count from output 0, point i
+/// from outputs 3i + 1 .. 3i + 3.
 void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 {
     constexpr int m = 1;
+    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
     const uint64_t seedKey = process.seedKey();
-    sc.points.clear();
-    const CountTable& table = countTable(process.density());
+    int64_t box = 1;
+    for (int a = 0; a < 3; ++a) box *= s.hi[a] - s.lo[a] + 1 + 2 * m;
+    sc.cubeKey.resize(size_t(box));
+    sc.cubeAt.resize(size_t(3 * box));
+    uint64_t* key = sc.cubeKey.data();
+    int32_t* at = sc.cubeAt.data();
+    int cubes = 0, ring0Cubes = 0;
+    const auto column = [&](uint64_t hxy, int32_t ux, int32_t uy, int64_t cz0, int64_t cz1) {
+        for (int64_t cz = cz0; cz <= cz1; ++cz, ++cubes) {
+            key[cubes] = hxy ^ uint64_t(cz);
+            at[3 * cubes] = ux;
+            at[3 * cubes + 1] = uy;
+            at[3 * cubes + 2] = int32_t(cz - (s.lo[2] - m));
+        }
+    };
     for (int ring = 0; ring < 2; ++ring) {
         for (int64_t cx = s.lo[0] - m; cx <= s.hi[0] + m; ++cx) {
             const bool xIn = cx >= s.lo[0] && cx <= s.hi[0];
             if (ring == 0 && !xIn) continue;
             const uint64_t hx = worleyHashStep(seedKey, cx);
+            const int32_t ux = int32_t(cx - (s.lo[0] - m));
             for (int64_t cy = s.lo[1] - m; cy <= s.hi[1] + m; ++cy) {
                 const bool yIn = cy >= s.lo[1] && cy <= s.hi[1];
                 if (ring == 0 && !yIn) continue;
                 const uint64_t hxy = worleyHashStep(hx, cy);
+                const int32_t uy = int32_t(cy - (s.lo[1] - m));
                 if (ring == 0) {
-                    gatherColumn(table, hxy, cx, cy, s.lo[2], s.hi[2], sc.points);
+                    column(hxy, ux, uy, s.lo[2], s.hi[2]);
                 } else if (xIn && yIn) {
-                    gatherColumn(table, hxy, cx, cy, s.lo[2] - m, s.lo[2] - m, sc.points);
-                    gatherColumn(table, hxy, cx, cy, s.hi[2] + m, s.hi[2] + m, sc.points);
+                    column(hxy, ux, uy, s.lo[2] - m, s.lo[2] - m);
+                    column(hxy, ux, uy, s.hi[2] + m, s.hi[2] + m);
                 } else {
-                    gatherColumn(table, hxy, cx, cy, s.lo[2] - m, s.hi[2] + m, sc.points);
+                    column(hxy, ux, uy, s.lo[2] - m, s.hi[2] + m);
                 }
             }
         }
-        if (ring == 0) sc.ring0 = int(sc.points.size());
+        if (ring == 0) ring0Cubes = cubes;
     }
+    sc.cubeHash.resize(size_t(cubes));
+    sc.cubeU.resize(size_t(cubes));
+    sc.cubeCount.resize(size_t(cubes));
+    const LeafKernelTable& kernels = leafKernels();
+    kernels.worleyCubeHashes(key, cubes, sc.cubeHash.data(), sc.cubeU.data());
+    const CountTable& table = countTable(process.density());
+    table.counts(sc.cubeU.data(), cubes, sc.cubeCount.data());
+
+    int points = 0;
+    for (int c = 0; c < cubes; ++c) {
+        if (c == ring0Cubes) sc.ring0 = points;
+        points += sc.cubeCount[size_t(c)];
+    }
+    sc.count = points;
+    sc.states.resize(size_t(points));
+    for (int a = 0; a < 3; ++a) {
+        sc.cube[a].resize(size_t(points));
+        sc.offset[a].resize(size_t(points));
+    }
+    int32_t* cube[3] = {sc.cube[0].data(), sc.cube[1].data(), sc.cube[2].data()};
+    uint64_t* states = sc.states.data();
+    for (int c = 0, p = 0; c < cubes; ++c) {
+        uint64_t state = sc.cubeHash[size_t(c)] + kGolden;
+        for (int i = 0; i < sc.cubeCount[size_t(c)]; ++i, ++p, state += 3 * kGolden) {
+            states[p] = state;
+            for (int a = 0; a < 3; ++a) cube[a][p] = at[3 * c + a];
+        }
+    }
+    kernels.worleyOffsets(states, points, sc.offset[0].data(), sc.offset[1].data(),
+                          sc.offset[2].data());
 }
 
 /// Tests every voxel against the gathered core points: best = the k smallest keys per voxel.
@@ -225,7 +268,7 @@ template <WorleyMetric M>
 void testCore(const Split& s, int k, Scratch& sc, double* best)
 {
     constexpr int m = 1;
-    const int count = int(sc.points.size());
+    const int count = sc.count;
     const int stride = (count + 7) & ~7;
 
     // Per-axis key tables, exactly the search's rounding: fl(fl(double(C − c) − f) + o), with
@@ -239,17 +282,16 @@ void testCore(const Split& s, int k, Scratch& sc, double* best)
     double* xt = sc.keys.data();
     double* yt = xt + size_t(stride) * 8;
     double* zt = yt + size_t(stride) * 8;
-    for (int p = 0; p < count; ++p) {
-        const GatheredPoint& g = sc.points[size_t(p)];
-        const double* bx = base[0][g.cube[0] - (s.lo[0] - m)];
-        const double* by = base[1][g.cube[1] - (s.lo[1] - m)];
-        const double* bz = base[2][g.cube[2] - (s.lo[2] - m)];
-        for (int t = 0; t < kLeafDim; ++t) {
-            xt[size_t(stride) * t + p] = axisKey<M>(bx[t] + g.offset[0]);
-            yt[size_t(stride) * t + p] = axisKey<M>(by[t] + g.offset[1]);
-            zt[8 * p + t] = axisKey<M>(bz[t] + g.offset[2]);
-        }
+    WorleyTableInput in;
+    for (int a = 0; a < 3; ++a) {
+        in.base[a] = &base[a][0][0];
+        in.cube[a] = sc.cube[a].data();
+        in.offset[a] = sc.offset[a].data();
     }
+    in.count = count;
+    in.stride = stride;
+    in.square = M == WorleyMetric::Euclidean;
+    leafKernels().worleyTables(in, xt, yt, zt);
     for (int t = 0; t < kLeafDim; ++t)
         for (int p = count; p < stride; ++p)
             xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;

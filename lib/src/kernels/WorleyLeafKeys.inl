@@ -43,6 +43,17 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
             for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512 + row);
             // The nearest points against every voxel of the row...
             int p = 0;
+            if constexpr (K == 1) {
+                // F1 is the least key of the multiset: two chains of minima, joined, are the same
+                // value with half the latency.
+                D8 c[1] = {b[0]};
+                for (; p + 1 < pts.first; p += 2) {
+                    insertPoint<K, Chebyshev>(b, combine(Chebyshev, xi[p], yj[p]), pts.z + 8 * p);
+                    insertPoint<K, Chebyshev>(c, combine(Chebyshev, xi[p + 1], yj[p + 1]),
+                                              pts.z + 8 * (p + 1));
+                }
+                b[0] = min8(b[0], c[0]);
+            }
             for (; p < pts.first; ++p) {
                 insertPoint<K, Chebyshev>(b, combine(Chebyshev, xi[p], yj[p]), pts.z + 8 * p);
             }
@@ -57,8 +68,16 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
                     const D8 xy = combine8<Chebyshev>(load8(xi + p), load8(yj + p));
                     n = compress8(below8(xy, bound), p, xy, idx, xyList, n);
                 }
-                for (int s = 0; s < n; ++s)
-                    insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
+                int s = 0;
+                if constexpr (K == 1) {
+                    D8 c[1] = {b[0]};
+                    for (; s + 1 < n; s += 2) {
+                        insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
+                        insertPoint<K, Chebyshev>(c, xyList[s + 1], pts.z + 8 * idx[s + 1]);
+                    }
+                    b[0] = min8(b[0], c[0]);
+                }
+                for (; s < n; ++s) insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
             }
             for (int m = 0; m < K; ++m) store8(best + m * 512 + row, b[m]);
         }
@@ -82,6 +101,89 @@ void worleyKeys(const WorleyLeafPoints& pts, int k, bool chebyshev, double* best
         worleyKeysMetric<true>(pts, k, best);
     } else {
         worleyKeysMetric<false>(pts, k, best);
+    }
+}
+
+/// SplitMix64's finaliser, detail::mix64 (Hash.h) restated here so that no inline function with
+/// external linkage is compiled with this file's instruction set. Integer arithmetic: the same
+/// bits on every path.
+inline uint64_t splitMix(uint64_t z)
+{
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+/// detail::uniform53: the top 53 bits times 2⁻⁵³ (exact).
+inline double unit53(uint64_t r)
+{
+    return double(int64_t(r >> 11)) * 0x1.0p-53;
+}
+
+void worleyCubeHashes(const uint64_t* __restrict key, int n, uint64_t* __restrict hash,
+                      double* __restrict u)
+{
+    for (int c = 0; c < n; ++c) {
+        const uint64_t h = splitMix(key[c]);
+        hash[c] = h;
+        u[c] = unit53(splitMix(h));
+    }
+}
+
+void worleyOffsets(const uint64_t* __restrict state, int n, double* __restrict x,
+                   double* __restrict y, double* __restrict z)
+{
+    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
+    for (int i = 0; i < n; ++i) {
+        x[i] = unit53(splitMix(state[i]));
+        y[i] = unit53(splitMix(state[i] + kGolden));
+        z[i] = unit53(splitMix(state[i] + 2 * kGolden));
+    }
+}
+
+template <bool Square>
+inline double axisKeyOf(double v)
+{
+    if constexpr (Square) {
+        return v * v;
+    } else {
+        return __builtin_fabs(v);
+    }
+}
+
+template <bool Square>
+void worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __restrict y,
+                    double* __restrict z)
+{
+    const std::size_t stride = std::size_t(in.stride);
+    for (int t = 0; t < 8; ++t) {
+        const double* __restrict bx = in.base[0] + t;
+        const double* __restrict by = in.base[1] + t;
+        const int32_t* __restrict cx = in.cube[0];
+        const int32_t* __restrict cy = in.cube[1];
+        const double* __restrict ox = in.offset[0];
+        const double* __restrict oy = in.offset[1];
+        double* __restrict xt = x + stride * std::size_t(t);
+        double* __restrict yt = y + stride * std::size_t(t);
+        for (int p = 0; p < in.count; ++p) {
+            xt[p] = axisKeyOf<Square>(bx[8 * cx[p]] + ox[p]);
+            yt[p] = axisKeyOf<Square>(by[8 * cy[p]] + oy[p]);
+        }
+    }
+    for (int p = 0; p < in.count; ++p) {
+        const double* __restrict bz = in.base[2] + 8 * in.cube[2][p];
+        const double oz = in.offset[2][p];
+        for (int t = 0; t < 8; ++t) z[8 * p + t] = axisKeyOf<Square>(bz[t] + oz);
+    }
+}
+
+void worleyTables(const WorleyTableInput& in, double* x, double* y, double* z)
+{
+    if (in.square) {
+        worleyTablesOf<true>(in, x, y, z);
+    } else {
+        worleyTablesOf<false>(in, x, y, z);
     }
 }
 

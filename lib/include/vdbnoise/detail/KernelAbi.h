@@ -85,6 +85,19 @@ struct WorleyLeafPoints {
     int first;   ///< points tested against every voxel before pruning starts
 };
 
+/// The per-axis inputs of WorleyLeafPoints' tables: for point p and axis a, the table entry of
+/// voxel t is the metric form of base[a][8·cube[a][p] + t] + offset[a][p], where base[a][8u + t]
+/// = fl(double(C_u − c_t) − f_t) is the displacement from voxel t to the low face of the u-th cube
+/// coordinate of the gathered box, exactly as the point search rounds it.
+struct WorleyTableInput {
+    const double* base[3];
+    const int32_t* cube[3];
+    const double* offset[3];
+    int count;    ///< points
+    int stride;   ///< row length of the x and y tables (padding is written by the caller)
+    bool square;  ///< Euclidean: the square; otherwise the absolute value
+};
+
 /// Function table of one instruction set.
 struct LeafKernelTable {
     /// One term of a fractal plan over a leaf whose voxels have noise-space coordinates (qx[i],
@@ -101,6 +114,15 @@ struct LeafKernelTable {
     /// Updates the k smallest keys best[m·512 + n] (ascending in m) with the keys of points;
     /// chebyshev combines components by max, otherwise by +.
     void (*worleyKeys)(const WorleyLeafPoints& points, int k, bool chebyshev, double* best);
+    /// Cube hashes of a gathered box: hash[c] = mix64(key[c]) (key: the column's hash xor the z
+    /// index, i.e. worleyHashStep) and u[c] = uniform53(mix64(hash[c])), the uniform that draws
+    /// the cube's point count.
+    void (*worleyCubeHashes)(const uint64_t* key, int n, uint64_t* hash, double* u);
+    /// Feature-point offsets from SplitMix64 states: x[i], y[i], z[i] = uniform53(mix64(state[i]
+    /// + j·φ)) for j = 0, 1, 2 (the point's three outputs of the cube's generator).
+    void (*worleyOffsets)(const uint64_t* state, int n, double* x, double* y, double* z);
+    /// The x, y and z tables of WorleyLeafPoints (x[stride·t + p], y[stride·t + p], z[8p + t]).
+    void (*worleyTables)(const WorleyTableInput& in, double* x, double* y, double* z);
     /// out[i] = √in[i] for n values (IEEE, correctly rounded).
     void (*sqrtArray)(const double* in, int n, double* out);
     /// v[n] = remap(v[n], a, b, c, d) for 512 values, as RemapField (a range of 0 gives c).
