@@ -76,7 +76,8 @@ struct Options {
     bool quick = false;
     std::string out = "bench/results";
     std::string cli;
-    std::set<std::string> sections{"kernels", "cli", "pareto", "bias", "sparse", "cloud", "farm"};
+    std::set<std::string> sections{"kernels", "cli",   "pareto", "bias",
+                                   "sparse",  "cloud", "farm",   "lod"};
 };
 
 /// VDB leaves covering [0, res)³ in index space, allocated and touched beforehand, for the
@@ -176,5 +177,8 @@ void runCloud(const Options& o);
 
 /// Section "farm" (BenchFarm.cc).
 void runFarm(const Options& o);
+
+/// Section "lod" (BenchLod.cc): the levels' cost against level 0 and their accuracy.
+void runLod(const Options& o);
 
 }  // namespace vdbnoise::bench

@@ -23,6 +23,9 @@
 //            one thread, with the grids compared voxel for voxel              -> sparse.csv
 //   farm     `vdbnoise cloudscape --res 1024` in one process against 1, 2, 4, 8 bricks run two
 //            at a time and merged, and a model of the time on M machines      -> farm.csv
+//   lod      LOD levels 0-4 each sampled alone against level 0 (default cloud, dense FBm; target
+//            1.2x), and each level's alias error against vdb_lod's     -> lod_cost.csv,
+//                                                                          lod_accuracy.csv
 //
 // The alias error: truth = the full-octave field (8 octaves, double kernel) sampled 4× finer per
 // axis over the grid plus a margin, windowed in the margin, low-passed to the grid's Nyquist by a
@@ -31,7 +34,8 @@
 // every ratio compares runs of this one process. --quick runs tiny sizes (the ctest smoke test).
 //
 // Files: Bench.h (shared helpers), BenchKernels.cc, BenchCli.cc, BenchPareto.cc with
-// AliasError.cc (pareto and bias), BenchSparse.cc; this file parses the command line.
+// AliasError.cc (pareto and bias), BenchSparse.cc, BenchCloud.cc, BenchFarm.cc, BenchLod.cc; this
+// file parses the command line.
 
 #include "Bench.h"
 
@@ -67,7 +71,7 @@ int main(int argc, char** argv)
         } else {
             std::fprintf(stderr,
                          "usage: %s [--quick] [--out DIR] [--cli PATH] [--sections "
-                         "kernels,cli,pareto,bias,sparse,cloud,farm]\n",
+                         "kernels,cli,pareto,bias,sparse,cloud,farm,lod]\n",
                          argv[0]);
             return 2;
         }
@@ -94,6 +98,7 @@ int main(int argc, char** argv)
         if (o.sections.count("sparse")) runSparse(o);
         if (o.sections.count("cloud")) runCloud(o);
         if (o.sections.count("farm")) runFarm(o);
+        if (o.sections.count("lod")) runLod(o);
         std::printf("\nvdbnoise_bench: done in %.1f s; CSVs in %s\n", now() - t0, o.out.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vdbnoise_bench: error: %s\n", e.what());

@@ -12,6 +12,7 @@ target_link_libraries(vdbnoise_bench_worley PRIVATE vdbnoise::vdbnoise benchmark
 #   build/bench/vdbnoise_bench --out bench/results
 add_executable(vdbnoise_bench BenchMain.cc BenchUtil.cc BenchKernels.cc BenchCli.cc
                               BenchPareto.cc AliasError.cc BenchSparse.cc BenchCloud.cc BenchFarm.cc
+                              BenchLod.cc
                               ${PROJECT_SOURCE_DIR}/cli/HeapTuning.cc)
 target_include_directories(vdbnoise_bench PRIVATE ${PROJECT_SOURCE_DIR}/cli
                                                   ${PROJECT_SOURCE_DIR}/lib/src)

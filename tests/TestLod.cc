@@ -3,7 +3,7 @@
 // ideally band-limited to the level's Nyquist (docs/NOISE.md, Alias error), ours vs vdb_lod's
 // level made from our level 0.
 
-#include "Spectral.h"
+#include "LodTruth.h"
 #include "TestUtil.h"
 
 #include "vdbnoise/Errors.h"
@@ -36,17 +36,8 @@ SamplerSettings cube(int res)
     return s;
 }
 
-NoiseSpec fbmSpec(double bias)
-{
-    NoiseSpec spec;
-    spec.type = NoiseType::FBm;
-    spec.fractal.omega = 0.5;
-    spec.fractal.maxOctaves = 8;
-    spec.fractal.octaveBias = bias;
-    return spec;
-}
-
-constexpr double kFrequency = 4.0;
+using spectral::kLodFrequency;
+using spectral::lodFbmSpec;
 
 TEST(LodRange, ParsesAndRejectsBadRangesNamingThem)
 {
@@ -79,7 +70,7 @@ TEST(LodRange, ParsesAndRejectsBadRangesNamingThem)
 
 TEST(LodLevels, NamesVoxelSizesOctavesMetadataAndCoverage)
 {
-    const FieldPtr field = noiseField(fbmSpec(kGridOctaveBias), kFrequency);
+    const FieldPtr field = noiseField(lodFbmSpec(kGridOctaveBias), kLodFrequency);
     SamplerSettings s = cube(64);
     s.origin = glm::dvec3(0.25, -0.5, 1.0);
     const auto levels = sampleLod(*field, s, {0, 3}, "density");
@@ -120,7 +111,7 @@ TEST(LodLevels, SparseFieldsStaySparseAndLevelsCostAtMostOnePointTwoTimesLevelA)
 {
     const FieldPtr field =
         mulField(sphereField(glm::dvec3(0.5), 0.2, 0.05),
-                 affineField(noiseField(fbmSpec(kGridOctaveBias), kFrequency), 0.5, 0.6));
+                 affineField(noiseField(lodFbmSpec(kGridOctaveBias), kLodFrequency), 0.5, 0.6));
     const SamplerSettings s = cube(128);
     const auto t0 = std::chrono::steady_clock::now();
     const auto levels = sampleLod(*field, s, {0, 4});
@@ -165,7 +156,7 @@ TEST(LodLevels, SparseFieldsStaySparseAndLevelsCostAtMostOnePointTwoTimesLevelA)
 
 TEST(LodLevels, DenseLevelsCostAtMostOnePointTwoTimesLevelA)
 {
-    const FieldPtr field = noiseField(fbmSpec(kGridOctaveBias), kFrequency);
+    const FieldPtr field = noiseField(lodFbmSpec(kGridOctaveBias), kLodFrequency);
     SamplerSettings s = cube(256);
     s.cutoff = -1e30f;
     // Each level holds 1/8 of the voxels of the one before, plus its boundary leaves.
@@ -180,62 +171,14 @@ TEST(LodLevels, DenseLevelsCostAtMostOnePointTwoTimesLevelA)
 // ------------------------------------------------------------------------------------------------
 // Accuracy against the band-limited truth (bench/Spectral.h, as the bench measures it)
 
-/// The truth on a 64³ level 0 (voxel h = 1/64, origin 0): the full-octave field at 4× finer
-/// samples, fine sample f at level-0 centre coordinate f/4 (so every level's voxel centres are
-/// samples), mean removed and windowed over the outer 8 level-0 voxels, spectrum kept.
-struct Truth {
-    static constexpr int kRes = 64, kFine = 4, kN = kRes * kFine;
-    std::vector<std::complex<double>> spectrum;
-    double mean = 0;
-
-    Truth()
-    {
-        const FieldPtr full = noiseField(fbmSpec(1000.0), kFrequency);
-        const double h = 1.0 / kRes, d = h / kFine;
-        spectrum = spectral::sampleCube(*full, glm::dvec3(0.5 * h), d, kN);
-        mean = spectral::windowMargin(spectrum, kN, 8.0 * kFine);
-        spectral::fft3(spectrum, kN, false);
-    }
-
-    /// The truth low-passed to level K's Nyquist, at fine resolution.
-    std::vector<std::complex<double>> lowpass(int level) const
-    {
-        std::vector<std::complex<double>> data = spectrum;
-        spectral::zeroAbove(data, kN, kN / (2 * kFine << level));
-        spectral::fft3(data, kN, true);
-        return data;
-    }
-};
-
-/// RMS(grid − truth) / RMS(truth) over level K's voxels centred in the middle half of the box
-/// (level-0 centre coordinates 16…47), away from the border.
-double aliasError(const openvdb::FloatGrid& grid, int level,
-                  const std::vector<std::complex<double>>& truth, double mean)
-{
-    const size_t N = Truth::kN;
-    const int lo = 16 >> level, hi = 47 >> level;
-    auto acc = grid.getConstAccessor();
-    double se = 0, st = 0;
-    for (int i = lo; i <= hi; ++i)
-        for (int j = lo; j <= hi; ++j)
-            for (int k = lo; k <= hi; ++k) {
-                // Coarse voxel i is centred on level-0 voxel 2^K·i, fine sample 4·2^K·i.
-                const size_t fi = size_t(Truth::kFine * (i << level)),
-                             fj = size_t(Truth::kFine * (j << level)),
-                             fk = size_t(Truth::kFine * (k << level));
-                const double t = truth[(fi * N + fj) * N + fk].real() + mean;
-                const double g = acc.getValue(openvdb::Coord(i, j, k));
-                se += (g - t) * (g - t);
-                st += t * t;
-            }
-    return std::sqrt(se / st);
-}
+using spectral::lodAliasError;
+using spectral::LodTruth;
 
 TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
 {
     openvdb::initialize();
-    const FieldPtr field = noiseField(fbmSpec(kGridOctaveBias), kFrequency);
-    SamplerSettings s = cube(Truth::kRes);
+    const FieldPtr field = noiseField(lodFbmSpec(kGridOctaveBias), kLodFrequency);
+    SamplerSettings s = cube(LodTruth::kRes);
     s.cutoff = -1e30f;  // dense: every voxel active, as the truth
     const auto t0 = std::chrono::steady_clock::now();
     const auto ours = sampleLod(*field, s, {0, 2});
@@ -259,7 +202,7 @@ TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
     test::runShell("rm -rf '" + dir + "'");
     ASSERT_EQ(theirs->size(), 3u);
 
-    const Truth truth;
+    const LodTruth truth;
     double errOurs[3], errTheirs[3];
     for (int k = 0; k <= 2; ++k) {
         openvdb::FloatGrid::Ptr them;
@@ -275,8 +218,8 @@ TEST(LodAccuracy, DirectLevelsAgainstVdbLodAndTheBandLimitedTruth)
                 << "level " << k << " voxel " << c;
         }
         const auto lp = truth.lowpass(k);
-        errOurs[k] = aliasError(*ours[size_t(k)].grid, k, lp, truth.mean);
-        errTheirs[k] = aliasError(*them, k, lp, truth.mean);
+        errOurs[k] = lodAliasError(*ours[size_t(k)].grid, k, lp, truth.mean);
+        errTheirs[k] = lodAliasError(*them, k, lp, truth.mean);
     }
     std::printf(
         "\nalias error per level (64^3 FBm, omega 0.5, footprint 1/16 at level 0; RMS vs the\n"
