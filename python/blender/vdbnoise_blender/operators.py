@@ -198,9 +198,10 @@ class OBJECT_OT_vdbnoise_cloud_add(VolumeOperator, bpy.types.Operator):
         ("box", "Box", "the unit cube")])
     coverage: FloatProperty(name="Coverage", description="Filled fraction of the shape",
                             default=0.8, min=0.0, max=1.0)
+    # The recipe's defaults (vdbnoise cloud --help): the README's renders use them.
     erosion: FloatProperty(name="Erosion", description="Worley erosion of the edges, below 1",
-                           default=0.45, min=0.0, max=1.0)
-    frequency: FloatProperty(name="Frequency", description="Noise cells per unit", default=4.0,
+                           default=0.15, min=0.0, max=1.0)
+    frequency: FloatProperty(name="Frequency", description="Noise cells per unit", default=3.0,
                              min=0.001)
     octaves: IntProperty(name="Octaves", description="Most FBm octaves", default=8, min=0,
                          max=64)
@@ -312,7 +313,7 @@ class OBJECT_OT_vdbnoise_mesh_cloud_add(VolumeOperator, bpy.types.Operator):
     coverage: FloatProperty(name="Coverage", description="Filled fraction of the shape",
                             default=0.8, min=0.0, max=1.0)
     erosion: FloatProperty(name="Erosion", description="Worley erosion of the edges, below 1",
-                           default=0.45, min=0.0, max=1.0)
+                           default=0.15, min=0.0, max=1.0)
     frequency: FloatProperty(name="Frequency", description="Noise cells per metre",
                              default=4.0, min=0.001)
 
