@@ -4,14 +4,17 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Gradient.h"
 #include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/noise/Worley.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <typeinfo>
 
 using namespace vdbnoise;
@@ -153,4 +156,81 @@ TEST(NoiseField, ExplicitOctaveBiasIsKept)
     spec.fractal.octaveBias = std::numeric_limits<double>::infinity();
     EXPECT_THROW(validate(spec), ValueError);
     EXPECT_THROW(noiseField(spec, 4.0), ValueError);
+}
+
+TEST(NoiseField, SlopeBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
+{
+    // The Lipschitz bound of Perlin, FBm and turbulence over a box (kPerlinAxisSlope): every
+    // value sampled 9³ in the box and at random points lies in it, still and animated, from a
+    // fraction of a voxel to a few cells; small boxes get a bound well inside the range.
+    int tightCases = 0;
+    for (NoiseType type : {NoiseType::Perlin, NoiseType::FBm, NoiseType::Turbulence})
+        for (double time : {0.0, 2.5})
+            for (double frequency : {3.0, 40.0}) {
+                NoiseSpec spec;
+                spec.type = type;
+                spec.fractal.omega = type == NoiseType::FBm ? 0.7 : 0.5;
+                spec.fractal.time = time;
+                spec.fractal.seed = 5;
+                const FieldPtr f = noiseField(spec, frequency, glm::dvec3(0.37, -2.1, 8.9));
+                std::mt19937 rng(11);
+                std::uniform_real_distribution<double> u(-2.0, 3.0), unit(0.0, 1.0);
+                double relative = 0;
+                int boxes = 0;
+                for (int trial = 0; trial < 200; ++trial) {
+                    // Widths from 1/10 000 to 1/4 of a unit, log-uniform.
+                    const double width = 0.25 * std::pow(2500.0, -unit(rng));
+                    Box box;
+                    for (int a = 0; a < 3; ++a) {
+                        box.min[a] = u(rng);
+                        box.max[a] = box.min[a] + width * (0.5 + unit(rng));
+                    }
+                    const double h = trial % 2 ? 1.0 / 512 : 1.0 / 64;
+                    const Interval b = f->bound(box, h);
+                    const Interval all = f->bound(Box{glm::dvec3(-1e6), glm::dvec3(1e6)}, h);
+                    const auto check = [&](const glm::dvec3& p) {
+                        const double v = f->evaluate(p, h);
+                        ASSERT_GE(v, b.lo) << int(type) << " trial " << trial;
+                        ASSERT_LE(v, b.hi) << int(type) << " trial " << trial;
+                    };
+                    for (int i = 0; i <= 8; ++i)
+                        for (int j = 0; j <= 8; ++j)
+                            for (int k = 0; k <= 8; ++k)
+                                check(box.min + (box.max - box.min) * glm::dvec3(i, j, k) / 8.0);
+                    for (int r = 0; r < 100; ++r)
+                        check(box.min +
+                              (box.max - box.min) * glm::dvec3(unit(rng), unit(rng), unit(rng)));
+                    // Tightness where the box is small against the finest octave: the
+                    // coarse grid's few octaves, a hundredth of a cell.
+                    if (h == 1.0 / 64 && width * frequency < 0.01 && all.hi - all.lo > 1e-3) {
+                        relative += (b.hi - b.lo) / (all.hi - all.lo);
+                        ++boxes;
+                    }
+                }
+                if (boxes == 0) continue;  // no octaves at this footprint: (nearly) a constant
+                ++tightCases;
+                std::printf(
+                    "type %d, time %.1f, frequency %g: boxes under 1/100 cell (h 1/64) "
+                    "get %.3f of the range\n",
+                    int(type), time, frequency, relative / boxes);
+                EXPECT_LT(relative / boxes, 0.5) << "type " << int(type);
+            }
+    EXPECT_EQ(tightCases, 8);  // all but FBm and turbulence at frequency 40, constants there
+}
+
+TEST(NoiseField, PerlinSlopeStaysBelowTheProvenAxisBound)
+{
+    // kPerlinAxisSlope against the analytic gradient at 10⁶ points: the proof's constant holds,
+    // and it is within a factor 2.5 of the steepest slope found (so a looser constant would show).
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 256.0);
+    double steepest = 0;
+    for (int i = 0; i < 1000000; ++i) {
+        const auto vg = perlinWithGradient<double>(glm::dvec3(u(rng), u(rng), u(rng)));
+        for (int a = 0; a < 3; ++a) steepest = std::max(steepest, std::fabs(vg.gradient[a]));
+    }
+    std::printf("steepest |dN/dx_a| over 10^6 points: %.4f (proven bound %.3f)\n", steepest,
+                kPerlinAxisSlope);
+    EXPECT_LE(steepest, kPerlinAxisSlope);
+    EXPECT_GT(steepest, kPerlinAxisSlope / 2.5);
 }

@@ -227,11 +227,11 @@ TEST_F(SamplerTest, DefaultCloudEvaluatesFarLessThanItsBoundingBox)
     EXPECT_LE(range.max(), 1.0f);
     if (!(ratio < 0.35)) {
         // Known failing check, reported rather than loosened: the cumulus recipe displaces the
-        // shape's distance by billows and a warp FBm. The billows' bound is Lipschitz (tight on
-        // small boxes: at 512³ 27% of the domain is evaluated), but at 128³ a leaf spans several
-        // of their finest cells, and the warp FBm's bound is box-independent, so the boxes within
-        // their reach around the shape are still evaluated. A proven Perlin gradient bound for
-        // the warp is the open fix.
+        // shape's distance by billows and a warp FBm. Both bounds are Lipschitz (the warp's with
+        // the proven kPerlinAxisSlope), tight on small boxes: at 1024³ 281 493 leaves are
+        // evaluated instead of 468 958. But at 128³ a leaf spans several of the billows' finest
+        // cells and most of the warp's octaves move by their whole range over it, so the boxes
+        // within their reach around the shape are still evaluated.
         GTEST_SKIP() << "known failing: the default cloud evaluates " << 100 * ratio
                      << "% of its domain (limit 35%)";
     }

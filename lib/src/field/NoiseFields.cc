@@ -99,7 +99,24 @@ public:
         detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out, threshold);
     }
 
-    Interval bound(const Box&, double voxelSize) const override
+    Interval bound(const Box& box, double voxelSize) const override
+    {
+        const Interval range = rangeBound(voxelSize);
+        return usesGridKernel() ? slopeBound(box, voxelSize, range) : range;
+    }
+
+    double octavesUsed(double voxelSize) const override
+    {
+        if (mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
+            mSpec.type == NoiseType::Dots3D) {
+            return 1.0;
+        }
+        return octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+    }
+
+private:
+    /// The noise's range, whatever the box.
+    Interval rangeBound(double voxelSize) const
     {
         const FractalParams& f = mSpec.fractal;
         const double n = octaveCount(footprint(voxelSize), glm::dvec3(0.0), f);
@@ -127,16 +144,32 @@ public:
         return unbounded();
     }
 
-    double octavesUsed(double voxelSize) const override
+    /// Over a small box the grid kernel's sum stays near its value at the centre: term i's noise
+    /// N(λ_i·(q + shift_i)), q = p·frequency + offset, moves by at most kPerlinAxisSlope·λ_i·‖Δq‖₁
+    /// and by at most its range 2·kPerlinBound (|N| too), so the sum moves by at most reach =
+    /// Σ |w_i|·(t_i)·min(2·kPerlinBound, kPerlinAxisSlope·λ_i·‖Δq‖₁); the constants do not move.
+    /// Both values are the float kernel's, each within 1e-5·|w_i| per term (the stress tests)
+    /// and the float sum's rounding of the exact sum: the margin covers that. Worth a centre
+    /// evaluation only when the reach is well inside the range (the coarse octaves of a leaf).
+    Interval slopeBound(const Box& box, double voxelSize, const Interval& range) const
     {
-        if (mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
-            mSpec.type == NoiseType::Dots3D) {
-            return 1.0;
+        const detail::FractalPlan& p = plan(voxelSize);
+        const glm::dvec3 half = 0.5 * (box.max - box.min) * mFrequency;
+        const double l1 = half.x + half.y + half.z;
+        if (!std::isfinite(l1)) return range;
+        double reach = 0;
+        for (int i = 0; i < p.termCount; ++i) {
+            const detail::OctaveTerm& t = p.terms[i];
+            double w = t.op == detail::OctaveOp::Store ? 1.0 : std::fabs(double(t.weight));
+            if (t.op == detail::OctaveOp::AddLerpAbs) w *= std::fabs(double(t.t));
+            reach += w * std::min(2 * kPerlinBound, kPerlinAxisSlope * t.lambda * l1);
         }
-        return octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+        if (!(reach < 0.5 * (range.hi - range.lo))) return range;
+        const double v = evaluate(0.5 * (box.min + box.max), voxelSize);
+        const double margin = reach + 1e-4 * (p.amplitude + 1.0);
+        return {std::max(range.lo, v - margin), std::min(range.hi, v + margin)};
     }
 
-private:
     glm::dvec3 footprint(double voxelSize) const
     {
         return glm::dvec3(voxelSize * mFrequency, 0.0, 0.0);
