@@ -534,3 +534,83 @@ TEST(LeafKernels, FewVoxelsPerCellLeavesEqualPointBitForBitOnEveryPath)
     }
     std::printf("%zu voxels: leaf == point, bit for bit\n", compared);
 }
+
+TEST(LeafKernels, SumsAndReversedMapsCarryTheThresholdAndKeepEveryActiveVoxel)
+{
+    // A threshold on a decreasing map of a sum (a cloud's inside from its displaced distance)
+    // becomes one below which the sum is kept; the sum evaluates its cheaper operand and the
+    // dearer one only where the first leaves it a chance. The grid is the exact one, voxel for
+    // voxel, and every leaf keeps the exact bits of every value past the threshold.
+    openvdb::initialize();
+    SamplerSettings s;
+    s.voxelSize = 1.0 / 96;
+    s.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(95));
+    NoiseSpec fbm;
+    fbm.type = NoiseType::FBm;
+    WorleyParams worley;
+    const FractalParams billows{0.65, 4, kGridOctaveBias, 0, Compat::Default};
+    const FieldPtr distance =
+        addField(addField(sphereDistanceField(glm::dvec3(0.5), 0.3),
+                          affineField(worleyFbmField(worley, billows, 4.0), -0.1, 0.03)),
+                 affineField(noiseField(fbm, 3.0), 0.03, 0.0));
+    CloudParams animated;
+    animated.fractal.time = 0.7;
+    animated.wind = glm::dvec3(1.0, 0.0, 0.5);
+    const std::vector<FieldPtr> fields = {
+        clampField(affineField(distance, -1.0 / 0.01, 0.0), 0.0, 1.0),
+        affineField(maxField(distance, affineField(coordinateField(2), -1.0, 0.3)), -2.0, 0.1),
+        makeCloudField(CloudParams{}), makeCloudField(animated)};
+    for (size_t f = 0; f < fields.size(); ++f) {
+        const FieldPtr& field = fields[f];
+        const auto fast = sampleField(*field, s);
+        const auto exact = sampleField(ExactOnly(field), s);
+        ASSERT_TRUE(fast->tree().hasSameTopology(exact->tree())) << f;
+        size_t differ = 0;
+        for (auto it = exact->cbeginValueOn(); it; ++it)
+            differ += fast->tree().getValue(it.getCoord()) != *it;
+        EXPECT_EQ(differ, 0u) << f;
+        EXPECT_GT(exact->activeVoxelCount(), 1000u) << f;
+        // (The clamps map every value past the threshold to the same bound, so the values alone
+        // do not show the work spared; the distance below does.)
+        std::mt19937 rng{unsigned(f)};
+        std::uniform_real_distribution<double> u(0.05, 0.85);
+        for (int l = 0; l < 300; ++l) {
+            const LeafPoints leaf{glm::dvec3(u(rng), u(rng), u(rng)), s.voxelSize};
+            double a[kVoxels], b[kVoxels];
+            field->evaluateLeaf(leaf, a);
+            field->evaluateLeafAbove(leaf, double(s.cutoff), b);
+            for (int v = 0; v < kVoxels; ++v) {
+                if (a[v] > double(s.cutoff)) {
+                    ASSERT_TRUE(sameBits(a[v], b[v])) << f << " leaf " << l << " voxel " << v;
+                } else {
+                    ASSERT_FALSE(b[v] > double(s.cutoff)) << f << " leaf " << l << " voxel " << v;
+                }
+            }
+        }
+        std::printf("field %zu: %llu active voxels, the same grid\n", f,
+                    (unsigned long long)exact->activeVoxelCount());
+    }
+    // evaluateLeafBelow of the distance itself, at thresholds across its range: the values below
+    // are exact, the others not below.
+    for (double t : {-0.2, -0.05, 0.0, 0.05, 0.2}) {
+        int spared = 0;
+        for (int l = 0; l < 200; ++l) {
+            const LeafPoints leaf{glm::dvec3(l % 7, (l / 7) % 7, l / 49) * 0.11 + 0.1, 1.0 / 128};
+            double a[kVoxels], b[kVoxels];
+            distance->evaluateLeaf(leaf, a);
+            distance->evaluateLeafBelow(leaf, t, b);
+            bool same = true;
+            for (int v = 0; v < kVoxels; ++v) {
+                if (a[v] < t) {
+                    ASSERT_TRUE(sameBits(a[v], b[v])) << t << " leaf " << l << " voxel " << v;
+                } else {
+                    ASSERT_FALSE(b[v] < t) << t << " leaf " << l << " voxel " << v;
+                }
+                same = same && sameBits(a[v], b[v]);
+            }
+            spared += !same;
+        }
+        std::printf("below %.2f: %d of 200 leaves spared the billows\n", t, spared);
+        EXPECT_GT(spared, 0) << t;
+    }
+}

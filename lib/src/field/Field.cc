@@ -30,6 +30,7 @@ public:
         std::fill(out, out + kLeafVoxels, mValue);
     }
     Interval bound(const Box&, double) const override { return {mValue, mValue}; }
+    double cost() const override { return 0.0; }
 
     double value() const { return mValue; }
 
@@ -90,7 +91,7 @@ public:
         // (strictly below or above the other at every voxel, so std::min and std::max pick it at
         // each point too): the other is not evaluated (a union of spheres evaluates the nearest).
         if (mOp == Op::Min || mOp == Op::Max) {
-            const Box box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize};
+            const Box box = leafBox(leaf);
             const Interval a = mA->bound(box, leaf.voxelSize), b = mB->bound(box, leaf.voxelSize);
             const bool aBelow = a.hi < b.lo, bBelow = b.hi < a.lo;
             if (aBelow || bBelow) {
@@ -116,7 +117,11 @@ public:
                               (mOp == Op::Add || mOp == Op::Min || mOp == Op::Max ||
                                (mOp == Op::Mul && c > 0) || (mOp == Op::Sub && constB));
         if (!monotone) {
-            evaluateLeaf(leaf, out);
+            if (mOp == Op::Add && !constA && !constB) {
+                sumBeyond(leaf, threshold, /*above=*/true, out);
+            } else {
+                evaluateLeaf(leaf, out);
+            }
             return;
         }
         const auto y = [&](double v) { return constB ? apply(v, c) : apply(c, v); };
@@ -142,6 +147,25 @@ public:
         for (int i = 0; i < kLeafVoxels; ++i) out[i] = y(out[i]);
     }
 
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        switch (mOp) {
+            case Op::Add: sumBeyond(leaf, threshold, /*above=*/false, out); return;
+            case Op::Max: {
+                // max(a, b) < t exactly where both are: each below t. Where either is not, the
+                // maximum is not either.
+                double other[kLeafVoxels];
+                mA->evaluateLeafBelow(leaf, threshold, out);
+                mB->evaluateLeafBelow(leaf, threshold, other);
+                for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], other[i]);
+                return;
+            }
+            default: Field::evaluateLeafBelow(leaf, threshold, out); return;
+        }
+    }
+
+    double cost() const override { return mA->cost() + mB->cost() + 1.0; }
+
     Interval bound(const Box& box, double h) const override
     {
         const Interval a = mA->bound(box, h), b = mB->bound(box, h);
@@ -161,6 +185,41 @@ public:
     }
 
 private:
+    /// a + b for a caller that keeps only values above (or below) threshold: the cheaper operand
+    /// x exactly, the other, y, only beyond threshold − (the largest or least x). Where y is not
+    /// exact it lies at or beyond that, so fl(x + y) does not pass threshold either (rounding is
+    /// monotone); where x + y passes threshold, y is beyond it and so exact. Sums are formed in
+    /// the same order as evaluateLeaf's (a + b), so the kept values are its bits.
+    void sumBeyond(const LeafPoints& leaf, double threshold, bool above, double* out) const
+    {
+        const bool aFirst = mA->cost() <= mB->cost();
+        const FieldPtr& x = aFirst ? mA : mB;
+        const FieldPtr& y = aFirst ? mB : mA;
+        double xs[kLeafVoxels];
+        x->evaluateLeaf(leaf, xs);
+        double edge = above ? -kInf : kInf;
+        bool finite = true;
+        for (int i = 0; i < kLeafVoxels; ++i) {
+            finite = finite && std::isfinite(xs[i]);
+            edge = above ? std::max(edge, xs[i]) : std::min(edge, xs[i]);
+        }
+        const auto sum = [&](double v) { return edge + v; };
+        const double t =
+            finite ? seekThreshold(
+                         sum, threshold - edge,
+                         [&](double s) { return above ? s <= threshold : s >= threshold; },
+                         /*up=*/!above)
+                   : std::numeric_limits<double>::quiet_NaN();
+        if (std::isnan(t)) {
+            y->evaluateLeaf(leaf, out);
+        } else if (above) {
+            y->evaluateLeafAbove(leaf, t, out);
+        } else {
+            y->evaluateLeafBelow(leaf, t, out);
+        }
+        for (int i = 0; i < kLeafVoxels; ++i) out[i] = aFirst ? xs[i] + out[i] : out[i] + xs[i];
+    }
+
     double apply(double a, double b) const
     {
         switch (mOp) {
@@ -211,22 +270,51 @@ public:
 
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
     {
-        // Constant a, b, c, d (affineField): non-decreasing in v when (d − c) and (b − a) have
-        // the same sign, so the threshold moves to v.
+        evaluateBeyond(leaf, threshold, /*above=*/true, out);
+    }
+
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        evaluateBeyond(leaf, threshold, /*above=*/false, out);
+    }
+
+    double cost() const override
+    {
+        double c = 1.0;
+        for (const auto& f : mIn) c += f->cost();
+        return c;
+    }
+
+    /// Constant a, b, c, d (affineField): y(v) = remap(v, a, b, c, d) is monotone in v, so a
+    /// threshold on y is one on v: on the same side when y increases, on the other when it
+    /// decreases (−v, a cloud's inside from its distance). t is a v at which y has reached the
+    /// threshold's far side, so every v the input may return beyond t maps beyond threshold too.
+    void evaluateBeyond(const LeafPoints& leaf, double threshold, bool above, double* out) const
+    {
         const double a = constantValue(mIn[1]), b = constantValue(mIn[2]);
         const double c = constantValue(mIn[3]), d = constantValue(mIn[4]);
         const bool constant = !std::isnan(a) && !std::isnan(b) && !std::isnan(c) && !std::isnan(d);
-        if (!constant || !((d - c > 0 && b - a > 0) || (d - c < 0 && b - a < 0))) {
+        const bool increasing = d - c > 0 && b - a > 0, decreasing = (d - c) * (b - a) < 0;
+        if (!constant || !(increasing || decreasing)) {
             evaluateLeaf(leaf, out);
             return;
         }
         const auto y = [&](double v) { return remap(v, a, b, c, d); };
-        const double t = inverseThreshold(y, a + (threshold - c) * (b - a) / (d - c), threshold);
+        const double guess = a + (threshold - c) * (b - a) / (d - c);
+        // Above: inputs on the input's "not kept" side must map to at most threshold; below: to
+        // at least threshold. Increasing y keeps the side; decreasing y swaps it.
+        const bool childAbove = above == increasing;
+        const auto accept = [&](double v) { return above ? v <= threshold : v >= threshold; };
+        const double t = seekThreshold(y, guess, accept, /*up=*/!childAbove);
         if (std::isnan(t)) {
             evaluateLeaf(leaf, out);
             return;
         }
-        mIn[0]->evaluateLeafAbove(leaf, t, out);
+        if (childAbove) {
+            mIn[0]->evaluateLeafAbove(leaf, t, out);
+        } else {
+            mIn[0]->evaluateLeafBelow(leaf, t, out);
+        }
         detail::leafKernels().remapConstant(out, a, b, c, d);  // y() per voxel, vectorised
     }
 
@@ -281,12 +369,24 @@ public:
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
         mV->evaluateLeaf(leaf, out);
-        bool any = false;
-        for (int n = 0; n < kLeafVoxels; ++n) any |= partial(out[n]);
-        double a[kLeafVoxels];
-        if (any) mA->evaluateLeaf(leaf, a);
-        for (int n = 0; n < kLeafVoxels; ++n) out[n] = erode(out[n], any ? a[n] : 0.0);
+        finish(leaf, out);
     }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // For a ≥ 0, erode(v, a) ≤ max(v, 0): a value above threshold ≥ 0 needs v above it, and
+        // a v at or below threshold erodes to at most threshold. So v is only needed above
+        // threshold (the amount's bound over all space says whether a can be negative: cheap,
+        // as noises bound a box that large by their range without evaluating).
+        if (!(threshold >= 0.0) || !(mA->bound(kEverywhere, leaf.voxelSize).lo >= 0.0)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        mV->evaluateLeafAbove(leaf, threshold, out);
+        finish(leaf, out);
+    }
+
+    double cost() const override { return mV->cost() + mA->cost() + 1.0; }
 
     Interval bound(const Box& box, double h) const override
     {
@@ -304,6 +404,16 @@ public:
     }
 
 private:
+    /// out = erode(v, a) for the values v in out, a evaluated only when some v is partial.
+    void finish(const LeafPoints& leaf, double* out) const
+    {
+        bool any = false;
+        for (int n = 0; n < kLeafVoxels; ++n) any |= partial(out[n]);
+        double a[kLeafVoxels];
+        if (any) mA->evaluateLeaf(leaf, a);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = erode(out[n], any ? a[n] : 0.0);
+    }
+
     FieldPtr mV, mA;
 };
 
@@ -337,6 +447,22 @@ public:
         mV->evaluateLeafAbove(leaf, threshold, out);
         detail::leafKernels().clampValues(out, mLo, mHi);
     }
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (mHi < threshold) {
+            evaluateLeaf(leaf, out);  // every value is below threshold
+            return;
+        }
+        if (mLo >= threshold) {
+            std::fill(out, out + kLeafVoxels, mLo);  // no value is below threshold
+            return;
+        }
+        // Below threshold exactly where the input is; an input at or above it clamps to at least
+        // min(threshold, hi) = threshold.
+        mV->evaluateLeafBelow(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
+    }
+    double cost() const override { return mV->cost() + 1.0; }
     Interval bound(const Box& box, double h) const override
     {
         const Interval v = mV->bound(box, h);
@@ -383,6 +509,7 @@ public:
     }
     Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
     double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+    double cost() const override { return mF->cost(); }
 
 private:
     static uint64_t nextId()
@@ -404,6 +531,16 @@ void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
 
 void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const
 {
+    evaluateLeaf(leaf, out);
+}
+
+void Field::evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const
+{
+    const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+    if (b.lo >= threshold) {
+        std::fill(out, out + kLeafVoxels, b.lo);  // no value below threshold: not evaluated
+        return;
+    }
     evaluateLeaf(leaf, out);
 }
 

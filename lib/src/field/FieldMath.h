@@ -93,4 +93,27 @@ inline double inverseThreshold(F&& y, double guess, double threshold)
     return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// For y(v) monotone in v: the first v from guess, stepping towards +∞ (up) or −∞, at which
+/// accept(y(v)) holds, or NaN when none is found quickly. The thresholds of the mirror cases of
+/// inverseThreshold: a child may then return anything on the far side of it.
+template <typename F, typename A>
+inline double seekThreshold(F&& y, double guess, A&& accept, bool up)
+{
+    if (!std::isfinite(guess)) return std::numeric_limits<double>::quiet_NaN();
+    for (int i = 0; i < 64; ++i) {
+        if (accept(y(guess))) return guess;
+        guess = std::nextafter(guess, up ? kInf : -kInf);
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
+/// A box holding every point a grid can have, for bounds over all space.
+inline constexpr Box kEverywhere{glm::dvec3(-1e300), glm::dvec3(1e300)};
+
+/// The box of a leaf's voxel centres.
+inline Box leafBox(const LeafPoints& leaf)
+{
+    return Box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize};
+}
+
 }  // namespace vdbnoise::fieldmath

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace vdbnoise {
 
@@ -112,6 +113,14 @@ public:
             return 1.0;
         }
         return octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
+    }
+
+    /// A few arithmetic nodes per Perlin octave.
+    double cost() const override
+    {
+        const bool single = mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
+                            mSpec.type == NoiseType::Dots3D;
+        return 2.0 + 3.0 * (single ? 1.0 : double(mSpec.fractal.maxOctaves));
     }
 
 private:
@@ -258,6 +267,9 @@ public:
     }
     Interval bound(const Box&, double) const override { return {0.0, kInf}; }
 
+    /// A Worley search costs some ten Perlin octaves per order.
+    double cost() const override { return 30.0 * double(worleyOrder(mParams.feature)); }
+
 private:
     WorleyParams mParams;
     double mFrequency;
@@ -273,6 +285,8 @@ public:
     {
         validate(params);
         mParams.feature = WorleyFeature::F1;
+        for (int i = 0; i < std::clamp(fractal.maxOctaves, 0, kMaxOctaveLimit); ++i)
+            mProcesses.emplace_back(mParams.density, octaveSeed(i));
         // The mean of clamp(1 − F1) stands in for octaves the voxel cannot hold; measure it once
         // on a fixed point set (deterministic).
         double sum = 0;
@@ -311,8 +325,8 @@ public:
                     for (int t = 0; t < kLeafDim; ++t)
                         s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
                                                        : q[a][t] * o.frequency;
-                const WorleyPointProcess process(mParams.density, octaveSeed(o.index));
-                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric, process, f1);
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
+                                          mProcesses[size_t(o.index)], f1);
             }
             for (int v = 0; v < kLeafVoxels; ++v) {
                 const double value = o.blend > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
@@ -321,6 +335,28 @@ public:
             total += o.weight;
         });
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
+    }
+
+    /// Not evaluated at all where the bound over the leaf keeps every value on the far side of
+    /// the threshold (the billows of a cloud's leaves outside its reach).
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+        if (b.hi <= threshold) {
+            std::fill(out, out + kLeafVoxels, b.hi);
+            return;
+        }
+        evaluateLeaf(leaf, out);
+    }
+
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+        if (b.lo >= threshold) {
+            std::fill(out, out + kLeafVoxels, b.lo);
+            return;
+        }
+        evaluateLeaf(leaf, out);
     }
 
     Interval bound(const Box& box, double voxelSize) const override
@@ -348,6 +384,8 @@ public:
 
     double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
 
+    double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
+
 private:
     double octaves(double voxelSize) const
     {
@@ -373,11 +411,13 @@ private:
         return octaveTimeOffset(mFractal.seed ^ 0x68E31DA4u, octave, mFractal.time);
     }
 
+    /// clamp(1 − F1) of octave i's process: worley(q, params with the octave's seed), whose
+    /// process is built once.
     double octaveValue(const glm::dvec3& q, int octave) const
     {
-        WorleyParams p = mParams;
-        p.seed = octaveSeed(octave);
-        return std::clamp(1.0 - worley(q, p), 0.0, 1.0);
+        return std::clamp(
+            1.0 - worleyNearest(q, 1, mParams.metric, mProcesses[size_t(octave)]).distance[0], 0.0,
+            1.0);
     }
 
     double evaluateAt(const glm::dvec3& q, double n) const
@@ -395,6 +435,7 @@ private:
     }
 
     WorleyParams mParams;
+    std::vector<WorleyPointProcess> mProcesses;  ///< octave i's, seed octaveSeed(i)
     FractalParams mFractal;
     double mFrequency;
     glm::dvec3 mOffset;

@@ -74,6 +74,17 @@ public:
     /// threshold (default: evaluateLeaf).
     virtual void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const;
 
+    /// The mirror of evaluateLeafAbove for a caller that keeps only values below threshold:
+    /// equal to evaluateLeaf wherever its value is below threshold, elsewhere some value not
+    /// below it. The default leaves the leaf unevaluated when the bound over it allows no value
+    /// below threshold, and evaluates it otherwise.
+    virtual void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const;
+
+    /// A rough cost of evaluateLeaf, in units of a plain arithmetic node (default 1): a sum of
+    /// two fields evaluates the cheaper one first, so that it can spare the dearer one. Never
+    /// changes a value.
+    virtual double cost() const { return 1.0; }
+
     /// A conservative bound of the values over box (every value inside lies in it).
     virtual Interval bound(const Box& box, double voxelSize) const = 0;
 
