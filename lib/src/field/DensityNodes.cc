@@ -1,0 +1,219 @@
+// The density-shaping nodes: clamp, erosion and the per-leaf cache (field/Field.h).
+
+#include "vdbnoise/field/Field.h"
+
+#include "vdbnoise/Errors.h"
+#include "vdbnoise/detail/LeafKernels.h"
+
+#include "field/FieldMath.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+
+namespace vdbnoise {
+
+namespace {
+
+using namespace fieldmath;
+
+/// Erosion of a density: v for v ≤ 0 (as 0) and v ≥ 1, max(0, (v − a)/(1 − a)) in between (0 for
+/// a ≥ 1). Continuous in v at 1, non-decreasing in v and non-increasing in a.
+class ErodeField final : public Field {
+public:
+    ErodeField(FieldPtr v, FieldPtr a) : mV(std::move(v)), mA(std::move(a))
+    {
+        if (!mV || !mA) throw ValueError("erode has a missing input");
+    }
+
+    /// Whether v needs the erosion amount at all.
+    static bool partial(double v) { return v > 0.0 && v < 1.0; }
+
+    static double erode(double v, double a)
+    {
+        if (!partial(v)) return v >= 1.0 ? v : 0.0;
+        if (!(a < 1.0)) return 0.0;
+        return std::max(0.0, (v - a) / (1.0 - a));
+    }
+
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        const double v = mV->evaluate(p, h);
+        return erode(v, partial(v) ? mA->evaluate(p, h) : 0.0);
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mV->evaluateLeaf(leaf, out);
+        finish(leaf, out);
+    }
+
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        // For a ≥ 0, erode(v, a) ≤ max(v, 0): a value above threshold ≥ 0 needs v above it, and
+        // a v at or below threshold erodes to at most threshold. So v is only needed above
+        // threshold (the amount's bound over all space says whether a can be negative: cheap,
+        // as noises bound a box that large by their range without evaluating).
+        if (!(threshold >= 0.0) || !(mA->bound(kEverywhere, leaf.voxelSize).lo >= 0.0)) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        mV->evaluateLeafAbove(leaf, threshold, out);
+        finish(leaf, out);
+    }
+
+    double cost() const override { return mV->cost() + mA->cost() + 1.0; }
+
+    Interval bound(const Box& box, double h) const override
+    {
+        const Interval v = mV->bound(box, h);
+        if (!partial(v.lo) && !partial(v.hi) && (v.hi <= 0.0 || v.lo >= 1.0)) {
+            return {erode(v.lo, 0.0), erode(v.hi, 0.0)};
+        }
+        const Interval a = mA->bound(box, h);
+        return {erode(v.lo, a.hi), erode(v.hi, a.lo)};
+    }
+
+    double octavesUsed(double h) const override
+    {
+        return std::max(mV->octavesUsed(h), mA->octavesUsed(h));
+    }
+
+private:
+    /// out = erode(v, a) for the values v in out, a evaluated only when some v is partial.
+    void finish(const LeafPoints& leaf, double* out) const
+    {
+        bool any = false;
+        for (int n = 0; n < kLeafVoxels; ++n) any |= partial(out[n]);
+        double a[kLeafVoxels];
+        if (any) mA->evaluateLeaf(leaf, a);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = erode(out[n], any ? a[n] : 0.0);
+    }
+
+    FieldPtr mV, mA;
+};
+
+class ClampField final : public Field {
+public:
+    ClampField(FieldPtr v, double lo, double hi) : mV(std::move(v)), mLo(lo), mHi(hi)
+    {
+        if (!mV) throw ValueError("clamp has a missing input");
+        if (!(lo <= hi)) throw ValueError("clamp needs lo <= hi");
+    }
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        return apply(mV->evaluate(p, h));
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mV->evaluateLeaf(leaf, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);  // apply() per voxel, vectorised
+    }
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (mLo > threshold) {
+            evaluateLeaf(leaf, out);  // every value is above threshold
+            return;
+        }
+        if (mHi <= threshold) {
+            std::fill(out, out + kLeafVoxels, mLo);  // no value is above threshold
+            return;
+        }
+        // Non-decreasing: above threshold exactly where the input is.
+        mV->evaluateLeafAbove(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
+    }
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (mHi < threshold) {
+            evaluateLeaf(leaf, out);  // every value is below threshold
+            return;
+        }
+        if (mLo >= threshold) {
+            std::fill(out, out + kLeafVoxels, mLo);  // no value is below threshold
+            return;
+        }
+        // Below threshold exactly where the input is; an input at or above it clamps to at least
+        // min(threshold, hi) = threshold.
+        mV->evaluateLeafBelow(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
+    }
+    double cost() const override { return mV->cost() + 1.0; }
+    Interval bound(const Box& box, double h) const override
+    {
+        const Interval v = mV->bound(box, h);
+        return {apply(v.lo), apply(v.hi)};
+    }
+    double octavesUsed(double h) const override { return mV->octavesUsed(h); }
+
+private:
+    double apply(double v) const { return v < mLo ? mLo : v > mHi ? mHi : std::isnan(v) ? mLo : v; }
+
+    FieldPtr mV;
+    double mLo, mHi;
+};
+
+class CachedField final : public Field {
+public:
+    explicit CachedField(FieldPtr f) : mF(std::move(f))
+    {
+        if (!mF) throw ValueError("cached field has a missing input");
+    }
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        // One slot per thread, shared by every cached field: the readers of a leaf ask for it one
+        // after another. The input is evaluated into out first and the slot filled after, so a
+        // cached field inside this one (which takes the slot over) cannot mix its values in.
+        struct Slot {
+            uint64_t id = 0;
+            glm::dvec3 origin{0.0};
+            double voxelSize = 0;
+            double values[kLeafVoxels];
+        };
+        thread_local Slot slot;
+        if (slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize) {
+            std::copy(slot.values, slot.values + kLeafVoxels, out);
+            return;
+        }
+        slot.id = 0;  // invalid until filled (the input may throw)
+        mF->evaluateLeaf(leaf, out);
+        std::copy(out, out + kLeafVoxels, slot.values);
+        slot.id = mId;
+        slot.origin = leaf.origin;
+        slot.voxelSize = leaf.voxelSize;
+    }
+    Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
+    double octavesUsed(double h) const override { return mF->octavesUsed(h); }
+    double cost() const override { return mF->cost(); }
+
+private:
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
+
+    FieldPtr mF;
+    uint64_t mId = nextId();
+};
+
+}  // namespace
+
+FieldPtr erodeField(FieldPtr v, FieldPtr a)
+{
+    return std::make_shared<ErodeField>(v, a);
+}
+
+FieldPtr clampField(FieldPtr v, double lo, double hi)
+{
+    return std::make_shared<ClampField>(v, lo, hi);
+}
+
+FieldPtr cachedField(FieldPtr field)
+{
+    return std::make_shared<CachedField>(std::move(field));
+}
+
+}  // namespace vdbnoise
