@@ -363,23 +363,32 @@ public:
     {
         // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
         // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
-        // the value stays within L·r of its value at the centre, r the half diagonal and L the
-        // octaves' weights times their frequencies. Only worth a centre evaluation when L·r < 1.
+        // octave i's value stays within L_i·r of its value at the centre (r the half diagonal,
+        // L_i the frequency times λ_i) and within [0, 1]. Octaves with L_i·r ≥ 1 are [0, 1]
+        // without a search; the others cost one point search at the centre. The intervals are
+        // weighted as the sum weights the values, the mean standing in past the octave count.
         const double n = octaves(voxelSize);
         const double metric = mParams.metric == WorleyMetric::Manhattan ? std::sqrt(3.0) : 1.0;
-        double slope = 0, total = 0;
+        const double r = glm::length(0.5 * (box.max - box.min));
+        const glm::dvec3 q = (0.5 * (box.min + box.max)) * mFrequency + mOffset;
+        double lo = 0, hi = 0, total = 0;
         const OctaveSchedule octaves = schedule(n);
         octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
-            slope += o.weight * o.blend * o.frequency;
+            double a = 0.0, b = 1.0;
+            const double reach = metric * mFrequency * o.frequency * r;
+            if (o.blend > 0 && reach < 1.0) {
+                const glm::dvec3 qi = mFractal.time != 0.0 ? q + octaveDrift(o.index) : q;
+                const double v = octaveValue(qi * o.frequency, o.index);
+                a = std::max(0.0, v - reach);
+                b = std::min(1.0, v + reach);
+            }
+            lo += o.weight * (o.blend * a + (1 - o.blend) * mMean);
+            hi += o.weight * (o.blend * b + (1 - o.blend) * mMean);
             total += o.weight;
         });
         if (!(total > 0)) return {mMean, mMean};
-        const glm::dvec3 half = 0.5 * (box.max - box.min);
-        const double reach = metric * mFrequency * slope / total * glm::length(half);
-        if (!(reach < 1.0)) return {0.0, 1.0};
-        const double v = evaluateAt((0.5 * (box.min + box.max)) * mFrequency + mOffset, n);
-        const double margin = reach + 1e-9;  // and the rounding of the sums
-        return {std::max(0.0, v - margin), std::min(1.0, v + margin)};
+        const double margin = 1e-9;  // the rounding of the sums and of the distances
+        return {std::max(0.0, lo / total - margin), std::min(1.0, hi / total + margin)};
     }
 
     double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
