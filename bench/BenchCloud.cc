@@ -7,6 +7,7 @@
 
 #include "scene/CloudRecipe.h"  // the recipe's stages (lib/src, private)
 
+#include "vdbnoise/noise/Fractal.h"
 #include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
@@ -135,6 +136,56 @@ void runCloudProfile(const Options& o)
         "tree building)\n");
 }
 
+/// `vdbnoise cloud ARGS --quiet --stats` through the real binary: wall seconds and the output.
+double runCloudCli(const Options& o, const std::string& args, std::string& text)
+{
+    const std::string command = o.cli + " cloud --quiet --stats " + args;
+    const auto start = std::chrono::steady_clock::now();
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) throw std::runtime_error("cannot run " + command);
+    text.clear();
+    char buffer[512];
+    while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
+    if (pclose(pipe) != 0) throw std::runtime_error("failed: " + command);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The first row: the default cloud's time per active voxel written (one thread,
+/// --res 384, whole process) against a naive scalar FBm-6 sample (the point API per voxel into
+/// memory, as the kernels section's baseline), at many and at few voxels per cell.
+void runCloudPerVoxel(const Options& o)
+{
+    const int res = o.quick ? 48 : 384;
+    const std::string out = o.out + "/per-voxel-tmp.vdb";
+    std::string text;
+    double wall = 1e300;
+    for (int run = 0; run < (o.quick ? 1 : 3); ++run)
+        wall = std::min(
+            wall,
+            runCloudCli(o, "--threads 1 --res " + std::to_string(res) + " -o '" + out + "'", text));
+    std::remove(out.c_str());
+    const double active = std::max(statValue(text, "voxels active"), 1.0);
+    FractalParams fp;
+    fp.maxOctaves = 6;
+    fp.octaveBias = 10.0;  // six octaves whatever the footprint, as the kernels section's FBm-6
+    const Naive naive{[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }};
+    const double minTime = o.quick ? 0.01 : 0.3;
+    const double many = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 2.0, minTime);
+    const double few = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 8.0, minTime);
+    const double ns = 1e9 * wall / active;
+    const double worst = ns / std::min(many, few);
+    std::printf(
+        "\ncloud per active voxel: `vdbnoise cloud --threads 1 --res %d` %.3f s wall for %.0f "
+        "active "
+        "voxels = %.1f ns each;\n  naive scalar FBm-6 sample %.1f ns (many voxels/cell), %.1f ns "
+        "(few): %.3fx / %.3fx (target <= 0.25x: %s)\n",
+        res, wall, active, ns, many, few, ns / many, ns / few, worst <= 0.25 ? "met" : "missed");
+    Csv csv(o.out + "/cloud_per_voxel.csv",
+            "res,wall_seconds,active_voxels,ns_per_active,naive_fbm6_many_ns,naive_fbm6_few_ns,"
+            "ratio_many,ratio_few");
+    csv.row(res, wall, active, ns, many, few, ns / many, ns / few);
+}
+
 /// How the default cloud's cost grows with --res, through the real binary (2 threads): wall
 /// time, sampling time, active voxels and peak resident memory from `--stats`.
 void runCloudGrowth(const Options& o)
@@ -148,17 +199,9 @@ void runCloudGrowth(const Options& o)
             "peak_mib");
     const std::string out = o.out + "/growth-tmp.vdb";
     for (int res : o.quick ? std::vector<int>{32, 64} : std::vector<int>{128, 256, 512, 1024}) {
-        const std::string command = o.cli + " cloud --threads 2 --quiet --stats --res " +
-                                    std::to_string(res) + " -o '" + out + "'";
-        const auto start = std::chrono::steady_clock::now();
-        FILE* pipe = popen(command.c_str(), "r");
-        if (!pipe) throw std::runtime_error("cannot run " + command);
         std::string text;
-        char buffer[512];
-        while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
-        if (pclose(pipe) != 0) throw std::runtime_error("failed: " + command);
         const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            runCloudCli(o, "--threads 2 --res " + std::to_string(res) + " -o '" + out + "'", text);
         const double active = statValue(text, "voxels active"),
                      domain = statValue(text, "voxels in domain"),
                      sampling = statValue(text, "sampling seconds"),
@@ -166,8 +209,13 @@ void runCloudGrowth(const Options& o)
         std::printf("%6d %10.3f %10.3f %14.0f %14.0f %12.1f %10.1f\n", res, wall, sampling, active,
                     domain, 1e9 * wall / std::max(active, 1.0), peak);
         csv.row(res, wall, sampling, active, domain, 1e9 * wall / std::max(active, 1.0), peak);
+        if (res == 1024) {
+            std::printf("default cloud --res 1024, 2 threads: %.2f s wall (target <= 3 s: %s)\n",
+                        wall, wall <= 3.0 ? "met" : "missed");
+        }
     }
     std::remove(out.c_str());
+    runCloudPerVoxel(o);
 }
 
 }  // namespace

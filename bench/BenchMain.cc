@@ -8,6 +8,9 @@
 //            this process, for every instruction set               -> kernels.csv
 //   cloud    the default cloud's density histogram and boundary width in voxels, and its cost
 //            (time, active voxels, tiles) per --res                      -> cloud.csv
+//            with its stage profile, its growth to --res 1024 (target 3 s) and its time per
+//            active voxel against a naive FBm-6 sample (target 0.25x)
+//                               -> cloud_profile.csv, cloud_growth.csv, cloud_per_voxel.csv
 //   cli      `vdbnoise field --noise fbm --octaves 6 --res 256 --frequency 2 --compression none`:
 //            wall time of the real binary against a naive scalar loop computing the same values
 //            into memory, with noise, tree building, page faults and file writing measured
