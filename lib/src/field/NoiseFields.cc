@@ -359,7 +359,44 @@ public:
         evaluateLeaf(leaf, out);
     }
 
+    /// The bound over box, remembered per thread for the last box: a leaf is bounded by the
+    /// sampler, then by the nodes above this one that decide whether to evaluate it, on the same
+    /// box computed in other ways. The bound is taken over the box grown by a hair (so it holds
+    /// over every box within that hair) and given for any box inside the grown one.
     Interval bound(const Box& box, double voxelSize) const override
+    {
+        struct Last {
+            uint64_t id = 0;
+            double voxelSize = 0;
+            Box box;
+            Interval value;
+        };
+        thread_local Last last;
+        const auto inside = [](const Box& b, const Box& outer) {
+            for (int a = 0; a < 3; ++a)
+                if (!(b.min[a] >= outer.min[a] && b.max[a] <= outer.max[a])) return false;
+            return true;
+        };
+        if (last.id == mId && last.voxelSize == voxelSize && inside(box, last.box))
+            return last.value;
+        Box grown = box;
+        for (int a = 0; a < 3; ++a) {
+            const double hair = 1e-12 * (1.0 + std::fabs(box.min[a]) + std::fabs(box.max[a])) +
+                                1e-9 * (box.max[a] - box.min[a]);
+            grown.min[a] -= hair;
+            grown.max[a] += hair;
+        }
+        const Interval value = boundOver(grown, voxelSize);
+        last = Last{mId, voxelSize, grown, value};
+        return value;
+    }
+
+    double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
+
+    double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
+
+private:
+    Interval boundOver(const Box& box, double voxelSize) const
     {
         // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
         // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
@@ -391,11 +428,12 @@ public:
         return {std::max(0.0, lo / total - margin), std::min(1.0, hi / total + margin)};
     }
 
-    double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
+    static uint64_t nextId()
+    {
+        static std::atomic<uint64_t> counter{0};
+        return ++counter;
+    }
 
-    double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
-
-private:
     double octaves(double voxelSize) const
     {
         return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
@@ -444,6 +482,7 @@ private:
     }
 
     WorleyParams mParams;
+    uint64_t mId = nextId();  ///< this field among all, for the per-thread bound of bound()
     std::vector<WorleyPointProcess> mProcesses;  ///< octave i's, seed octaveSeed(i)
     FractalParams mFractal;
     double mFrequency;
