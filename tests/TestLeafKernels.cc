@@ -329,6 +329,21 @@ private:
     FieldPtr mF;
 };
 
+/// Samples field as the sampler does and with every threshold shortcut off (ExactOnly); expects
+/// the same topology and values, and returns the exact grid.
+openvdb::FloatGrid::Ptr expectSameGridAsExact(const FieldPtr& field, const SamplerSettings& s,
+                                              size_t index)
+{
+    const auto fast = sampleField(*field, s);
+    const auto exact = sampleField(ExactOnly(field), s);
+    EXPECT_TRUE(fast->tree().hasSameTopology(exact->tree())) << index;
+    size_t differ = 0;
+    for (auto it = exact->cbeginValueOn(); it; ++it)
+        differ += fast->tree().getValue(it.getCoord()) != *it;
+    EXPECT_EQ(differ, 0u) << index;
+    return exact;
+}
+
 }  // namespace
 
 TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
@@ -358,13 +373,7 @@ TEST(LeafKernels, ThresholdedLeavesStopEarlyAndKeepEveryActiveVoxel)
     fields.push_back(minField(constantField(0.5), n));
     for (size_t f = 0; f < fields.size(); ++f) {
         const FieldPtr& field = fields[f];
-        const auto fast = sampleField(*field, s);
-        const auto exact = sampleField(ExactOnly(field), s);
-        ASSERT_TRUE(fast->tree().hasSameTopology(exact->tree())) << f;
-        size_t differ = 0;
-        for (auto it = exact->cbeginValueOn(); it; ++it)
-            differ += fast->tree().getValue(it.getCoord()) != *it;
-        EXPECT_EQ(differ, 0u) << f;
+        const auto exact = expectSameGridAsExact(field, s, f);
         // Some leaves did stop early, and every value they returned stays at or below the cutoff.
         int stopped = 0;
         for (int x = 0; x < 64; x += 8)
@@ -562,13 +571,7 @@ TEST(LeafKernels, SumsAndReversedMapsCarryTheThresholdAndKeepEveryActiveVoxel)
         makeCloudField(CloudParams{}), makeCloudField(animated)};
     for (size_t f = 0; f < fields.size(); ++f) {
         const FieldPtr& field = fields[f];
-        const auto fast = sampleField(*field, s);
-        const auto exact = sampleField(ExactOnly(field), s);
-        ASSERT_TRUE(fast->tree().hasSameTopology(exact->tree())) << f;
-        size_t differ = 0;
-        for (auto it = exact->cbeginValueOn(); it; ++it)
-            differ += fast->tree().getValue(it.getCoord()) != *it;
-        EXPECT_EQ(differ, 0u) << f;
+        const auto exact = expectSameGridAsExact(field, s, f);
         EXPECT_GT(exact->activeVoxelCount(), 1000u) << f;
         // (The clamps map every value past the threshold to the same bound, so the values alone
         // do not show the work spared; the distance below does.)
