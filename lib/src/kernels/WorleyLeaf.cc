@@ -164,7 +164,6 @@ struct Scratch {
     std::vector<int32_t> cube[3];
     std::vector<double> offset[3];
     int count = 0;  // points in the core box
-    int ring0 = 0;  // points in the leaf's own cubes (the first of them)
     std::vector<uint64_t> cubeKey, cubeHash, states;
     std::vector<int32_t> cubeAt;  // per core cube: its coordinates relative to the box, 3 each
     std::vector<double> cubeU;
@@ -182,7 +181,7 @@ struct Scratch {
     return s;
 }
 
-/// Gathers the core box B_1: the leaf's own cubes first (sc.ring0 points, the nearest, tested
+/// Gathers the core box B_1: the leaf's own cubes first (the nearest: the first points are tested
 /// against every voxel), then the ring around them. WorleyPointProcess::forEachOffsetOfHash for
 /// every cube, in three passes the instruction-set kernels run side by side: the cube hashes and
 /// count uniforms, the counts (the Poisson table), the points' offsets. SplitMix64 from state h
@@ -199,7 +198,7 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
     sc.cubeAt.resize(size_t(3 * box));
     uint64_t* key = sc.cubeKey.data();
     int32_t* at = sc.cubeAt.data();
-    int cubes = 0, ring0Cubes = 0;
+    int cubes = 0;
     const auto column = [&](uint64_t hxy, int32_t ux, int32_t uy, int64_t cz0, int64_t cz1) {
         for (int64_t cz = cz0; cz <= cz1; ++cz, ++cubes) {
             key[cubes] = hxy ^ uint64_t(cz);
@@ -229,7 +228,6 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
                 }
             }
         }
-        if (ring == 0) ring0Cubes = cubes;
     }
     sc.cubeHash.resize(size_t(cubes));
     sc.cubeU.resize(size_t(cubes));
@@ -240,10 +238,7 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
     table.counts(sc.cubeU.data(), cubes, sc.cubeCount.data());
 
     int points = 0;
-    for (int c = 0; c < cubes; ++c) {
-        if (c == ring0Cubes) sc.ring0 = points;
-        points += sc.cubeCount[size_t(c)];
-    }
+    for (int c = 0; c < cubes; ++c) points += sc.cubeCount[size_t(c)];
     sc.count = points;
     sc.states.resize(size_t(points));
     for (int a = 0; a < 3; ++a) {

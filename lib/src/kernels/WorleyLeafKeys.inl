@@ -28,6 +28,24 @@ inline void insertPoint(D8 (&b)[K], double xy, const double* __restrict z)
     }
 }
 
+/// Inserts points i = from .. to − 1 (key parts xy(i) and z(i), 8 lanes) into the row's lists.
+/// For F1, the least key of the multiset, in two chains of minima joined at the end: the same
+/// value with half the latency.
+template <int K, bool Chebyshev, typename XY, typename Z>
+inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
+{
+    int i = from;
+    if constexpr (K == 1) {
+        D8 c[1] = {b[0]};
+        for (; i + 1 < to; i += 2) {
+            insertPoint<K, Chebyshev>(b, xy(i), z(i));
+            insertPoint<K, Chebyshev>(c, xy(i + 1), z(i + 1));
+        }
+        b[0] = min8(b[0], c[0]);
+    }
+    for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
+}
+
 template <int K, bool Chebyshev>
 void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
 {
@@ -42,21 +60,10 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
             D8 b[K];
             for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512 + row);
             // The nearest points against every voxel of the row...
-            int p = 0;
-            if constexpr (K == 1) {
-                // F1 is the least key of the multiset: two chains of minima, joined, are the same
-                // value with half the latency.
-                D8 c[1] = {b[0]};
-                for (; p + 1 < pts.first; p += 2) {
-                    insertPoint<K, Chebyshev>(b, combine(Chebyshev, xi[p], yj[p]), pts.z + 8 * p);
-                    insertPoint<K, Chebyshev>(c, combine(Chebyshev, xi[p + 1], yj[p + 1]),
-                                              pts.z + 8 * (p + 1));
-                }
-                b[0] = min8(b[0], c[0]);
-            }
-            for (; p < pts.first; ++p) {
-                insertPoint<K, Chebyshev>(b, combine(Chebyshev, xi[p], yj[p]), pts.z + 8 * p);
-            }
+            insertPoints<K, Chebyshev>(
+                b, 0, pts.first, [&](int q) { return combine(Chebyshev, xi[q], yj[q]); },
+                [&](int q) { return pts.z + 8 * q; });
+            int p = pts.first;
             // ...then only the points whose (x, y) part is below the row's largest k-th key:
             // every key of a point in this row is at least its (x, y) part, so the others cannot
             // change the row. Survivors are gathered first, so the loop below has no branches
@@ -68,16 +75,9 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
                     const D8 xy = combine8<Chebyshev>(load8(xi + p), load8(yj + p));
                     n = compress8(below8(xy, bound), p, xy, idx, xyList, n);
                 }
-                int s = 0;
-                if constexpr (K == 1) {
-                    D8 c[1] = {b[0]};
-                    for (; s + 1 < n; s += 2) {
-                        insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
-                        insertPoint<K, Chebyshev>(c, xyList[s + 1], pts.z + 8 * idx[s + 1]);
-                    }
-                    b[0] = min8(b[0], c[0]);
-                }
-                for (; s < n; ++s) insertPoint<K, Chebyshev>(b, xyList[s], pts.z + 8 * idx[s]);
+                insertPoints<K, Chebyshev>(
+                    b, 0, n, [&](int s) { return xyList[s]; },
+                    [&](int s) { return pts.z + 8 * idx[s]; });
             }
             for (int m = 0; m < K; ++m) store8(best + m * 512 + row, b[m]);
         }
