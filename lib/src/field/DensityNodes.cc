@@ -8,7 +8,6 @@
 #include "field/FieldMath.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 
@@ -189,14 +188,8 @@ public:
     double cost() const override { return mF->cost(); }
 
 private:
-    static uint64_t nextId()
-    {
-        static std::atomic<uint64_t> counter{0};
-        return ++counter;
-    }
-
     FieldPtr mF;
-    uint64_t mId = nextId();
+    uint64_t mId = nextFieldId();
 };
 
 }  // namespace

@@ -78,6 +78,7 @@ public:
     BinaryField(Op op, FieldPtr a, FieldPtr b) : mOp(op), mA(std::move(a)), mB(std::move(b))
     {
         if (!mA || !mB) throw ValueError("field node has a missing input");
+        mAFirst = mA->cost() <= mB->cost();
     }
 
     double evaluate(const glm::dvec3& p, double h) const override
@@ -192,7 +193,7 @@ private:
     /// the same order as evaluateLeaf's (a + b), so the kept values are its bits.
     void sumBeyond(const LeafPoints& leaf, double threshold, bool above, double* out) const
     {
-        const bool aFirst = mA->cost() <= mB->cost();
+        const bool aFirst = mAFirst;
         const FieldPtr& x = aFirst ? mA : mB;
         const FieldPtr& y = aFirst ? mB : mA;
         double xs[kLeafVoxels];
@@ -234,6 +235,7 @@ private:
 
     Op mOp;
     FieldPtr mA, mB;
+    bool mAFirst = true;  ///< a is the cheaper operand (sumBeyond evaluates it exactly)
 };
 
 class RemapField final : public Field {
@@ -355,12 +357,7 @@ void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const
 
 void Field::evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const
 {
-    const Interval b = bound(leafBox(leaf), leaf.voxelSize);
-    if (b.lo >= threshold) {
-        std::fill(out, out + kLeafVoxels, b.lo);  // no value below threshold: not evaluated
-        return;
-    }
-    evaluateLeaf(leaf, out);
+    if (!boundDropsLeaf(*this, leaf, threshold, /*above=*/false, out)) evaluateLeaf(leaf, out);
 }
 
 void VectorField::evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const

@@ -5,7 +5,9 @@
 #include "vdbnoise/field/Field.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace vdbnoise::fieldmath {
@@ -79,23 +81,9 @@ inline double leafCoordinate(const LeafPoints& leaf, int a, int t)
     return leaf.origin[a] + leaf.voxelSize * double(t);
 }
 
-/// For y(v) non-decreasing in v: the largest v found (down from guess) with y(v) ≤ threshold,
-/// or NaN when none is found quickly. Inputs at or below it map to at most threshold, so a child
-/// may return anything not above it there.
-template <typename F>
-inline double inverseThreshold(F&& y, double guess, double threshold)
-{
-    if (!std::isfinite(guess)) return std::numeric_limits<double>::quiet_NaN();
-    for (int i = 0; i < 64; ++i) {
-        if (y(guess) <= threshold) return guess;
-        guess = std::nextafter(guess, -kInf);
-    }
-    return std::numeric_limits<double>::quiet_NaN();
-}
-
 /// For y(v) monotone in v: the first v from guess, stepping towards +∞ (up) or −∞, at which
-/// accept(y(v)) holds, or NaN when none is found quickly. The thresholds of the mirror cases of
-/// inverseThreshold: a child may then return anything on the far side of it.
+/// accept(y(v)) holds, or NaN when none is found quickly. A child may then return anything on
+/// the far side of that v (inverseThreshold and the sums' and remaps' mirror cases).
 template <typename F, typename A>
 inline double seekThreshold(F&& y, double guess, A&& accept, bool up)
 {
@@ -107,6 +95,16 @@ inline double seekThreshold(F&& y, double guess, A&& accept, bool up)
     return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// For y(v) non-decreasing in v: the largest v found (down from guess) with y(v) ≤ threshold,
+/// or NaN when none is found quickly. Inputs at or below it map to at most threshold, so a child
+/// may return anything not above it there.
+template <typename F>
+inline double inverseThreshold(F&& y, double guess, double threshold)
+{
+    return seekThreshold(
+        y, guess, [threshold](double v) { return v <= threshold; }, /*up=*/false);
+}
+
 /// A box holding every point a grid can have, for bounds over all space.
 inline constexpr Box kEverywhere{glm::dvec3(-1e300), glm::dvec3(1e300)};
 
@@ -114,6 +112,26 @@ inline constexpr Box kEverywhere{glm::dvec3(-1e300), glm::dvec3(1e300)};
 inline Box leafBox(const LeafPoints& leaf)
 {
     return Box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize};
+}
+
+/// When field's bound over the leaf puts every value at or past threshold on the side its
+/// caller drops (above: at or below it; else at or above it), fills out with that bound's edge
+/// (a value on the dropped side) and returns true: the leaf need not be evaluated.
+inline bool boundDropsLeaf(const Field& field, const LeafPoints& leaf, double threshold, bool above,
+                           double* out)
+{
+    const Interval b = field.bound(leafBox(leaf), leaf.voxelSize);
+    if (above ? !(b.hi <= threshold) : !(b.lo >= threshold)) return false;
+    std::fill(out, out + kLeafVoxels, above ? b.hi : b.lo);
+    return true;
+}
+
+/// A number no other field instance has (for per-thread caches keyed by field: ids are never
+/// reused, unlike addresses).
+inline uint64_t nextFieldId()
+{
+    static std::atomic<uint64_t> counter{0};
+    return ++counter;
 }
 
 }  // namespace vdbnoise::fieldmath

@@ -12,7 +12,6 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -108,22 +107,24 @@ public:
 
     double octavesUsed(double voxelSize) const override
     {
-        if (mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
-            mSpec.type == NoiseType::Dots3D) {
-            return 1.0;
-        }
+        if (singleNoise()) return 1.0;
         return octaveCount(footprint(voxelSize), glm::dvec3(0.0), mSpec.fractal);
     }
 
     /// A few arithmetic nodes per Perlin octave.
     double cost() const override
     {
-        const bool single = mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
-                            mSpec.type == NoiseType::Dots3D;
-        return 2.0 + 3.0 * (single ? 1.0 : double(mSpec.fractal.maxOctaves));
+        return 2.0 + 3.0 * (singleNoise() ? 1.0 : double(mSpec.fractal.maxOctaves));
     }
 
 private:
+    /// Perlin and the dots: one noise, no octaves.
+    bool singleNoise() const
+    {
+        return mSpec.type == NoiseType::Perlin || mSpec.type == NoiseType::Dots ||
+               mSpec.type == NoiseType::Dots3D;
+    }
+
     /// The noise's range, whatever the box.
     Interval rangeBound(double voxelSize) const
     {
@@ -214,13 +215,6 @@ private:
         return e.plan;
     }
 
-    /// Unique per field object (ids are never reused, unlike addresses).
-    static uint64_t nextId()
-    {
-        static std::atomic<uint64_t> counter{0};
-        return ++counter;
-    }
-
     template <typename Real>
     double evaluateAt(const glm::dvec3& q, double n, const glm::ivec3& lattice) const
     {
@@ -235,7 +229,7 @@ private:
     double mFrequency;
     glm::dvec3 mOffset;
     Precision mPrecision;
-    uint64_t mId = nextId();
+    uint64_t mId = nextFieldId();
 };
 
 class WorleyField final : public Field {
@@ -338,25 +332,11 @@ public:
     }
 
     /// Not evaluated at all where the bound over the leaf keeps every value on the far side of
-    /// the threshold (the billows of a cloud's leaves outside its reach).
+    /// the threshold (the billows of a cloud's leaves outside its reach), as Field's
+    /// evaluateLeafBelow does below.
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
     {
-        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
-        if (b.hi <= threshold) {
-            std::fill(out, out + kLeafVoxels, b.hi);
-            return;
-        }
-        evaluateLeaf(leaf, out);
-    }
-
-    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
-    {
-        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
-        if (b.lo >= threshold) {
-            std::fill(out, out + kLeafVoxels, b.lo);
-            return;
-        }
-        evaluateLeaf(leaf, out);
+        if (!boundDropsLeaf(*this, leaf, threshold, /*above=*/true, out)) evaluateLeaf(leaf, out);
     }
 
     /// The bound over box, remembered per thread for the last box: a leaf is bounded by the
@@ -428,12 +408,6 @@ private:
         return {std::max(0.0, lo / total - margin), std::min(1.0, hi / total + margin)};
     }
 
-    static uint64_t nextId()
-    {
-        static std::atomic<uint64_t> counter{0};
-        return ++counter;
-    }
-
     double octaves(double voxelSize) const
     {
         return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
@@ -482,7 +456,7 @@ private:
     }
 
     WorleyParams mParams;
-    uint64_t mId = nextId();  ///< this field among all, for the per-thread bound of bound()
+    uint64_t mId = nextFieldId();  ///< this field among all, for the per-thread bound of bound()
     std::vector<WorleyPointProcess> mProcesses;  ///< octave i's, seed octaveSeed(i)
     FractalParams mFractal;
     double mFrequency;
