@@ -110,6 +110,9 @@ struct Naive {
     std::function<float(const glm::dvec3&)> value;  // at a noise-space point
 };
 
+/// The naive FBm-6 of the kernels section: six float octaves whatever the footprint.
+Naive naiveFbm6();
+
 /// ns per voxel (thread CPU time) of naive over a res³ grid of voxel size h at frequency.
 double naiveNsPerVoxel(const Naive& naive, int res, double h, double frequency, double minSeconds);
 

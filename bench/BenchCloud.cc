@@ -7,7 +7,6 @@
 
 #include "scene/CloudRecipe.h"  // the recipe's stages (lib/src, private)
 
-#include "vdbnoise/noise/Fractal.h"
 #include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/vdb/Io.h"
 #include "vdbnoise/vdb/Sampler.h"
@@ -165,10 +164,7 @@ void runCloudPerVoxel(const Options& o)
             runCloudCli(o, "--threads 1 --res " + std::to_string(res) + " -o '" + out + "'", text));
     std::remove(out.c_str());
     const double active = std::max(statValue(text, "voxels active"), 1.0);
-    FractalParams fp;
-    fp.maxOctaves = 6;
-    fp.octaveBias = 10.0;  // six octaves whatever the footprint, as the kernels section's FBm-6
-    const Naive naive{[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }};
+    const Naive naive = naiveFbm6();
     const double minTime = o.quick ? 0.01 : 0.3;
     const double many = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 2.0, minTime);
     const double few = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 8.0, minTime);

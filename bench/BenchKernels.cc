@@ -51,14 +51,7 @@ void runKernels(const Options& o)
     };
     const auto fbmCase = [&](double f, const char* regime) {
         // Six octaves whatever the footprint (bias 10 saturates the count at --octaves 6).
-        const NoiseSpec s = fbmSpec(6, 10.0);
-        const FractalParams fp = s.fractal;
-        cases.push_back({"fbm6",
-                         regime,
-                         noiseField(s, f),
-                         {[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }},
-                         f,
-                         6});
+        cases.push_back({"fbm6", regime, noiseField(fbmSpec(6, 10.0), f), naiveFbm6(), f, 6});
     };
     const auto worleyCase = [&](double f, const char* regime) {
         WorleyParams w;

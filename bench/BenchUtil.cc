@@ -3,6 +3,8 @@
 
 #include "Bench.h"
 
+#include "vdbnoise/noise/Fractal.h"
+
 #include <openvdb/openvdb.h>
 
 namespace vdbnoise::bench {
@@ -53,6 +55,14 @@ double LeafSet::fill(const Field& field)
 size_t LeafSet::voxels() const
 {
     return mLeaves->leaves.size() * kLeafVoxels;
+}
+
+Naive naiveFbm6()
+{
+    FractalParams fp;
+    fp.maxOctaves = 6;
+    fp.octaveBias = 10.0;  // saturates the count at six octaves whatever the footprint
+    return Naive{[fp](const glm::dvec3& p) { return fbmOctaves<float>(p, 6.0, fp); }};
 }
 
 double naiveNsPerVoxel(const Naive& naive, int res, double h, double frequency, double minSeconds)
