@@ -175,10 +175,11 @@ void reportCli(const Options& o, CliTimes& t, Csv& csv)
     const double faultSeconds = child["touch"];
     const double tree = std::max(0.0, child["sampler"] - child["noise"] - faultSeconds / threads);
     std::printf("naive scalar loop (1 thread, FBm float point API into memory)  %8.3f s\n", naive);
+    const double speedup = cliWall > 0 ? naive / cliWall : 0.0;
     std::printf(
         "vdbnoise field, wall time of the binary (median of %d)           %8.3f s   -> %.1fx "
-        "faster\n",
-        reps, cliWall, cliWall > 0 ? naive / cliWall : 0.0);
+        "faster (target >= 20x: %s)\n",
+        reps, cliWall, speedup, speedup >= 20.0 ? "met" : "missed");
     std::printf("  fresh process: noise (2 threads)                               %8.3f s\n",
                 child["noise"]);
     std::printf("                 sampler (noise + tree + page faults)            %8.3f s\n",

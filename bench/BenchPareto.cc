@@ -351,6 +351,16 @@ void runAccuracy(const Scenario& s, const ErrorGrid& g, const Truth& truth, Kern
             alias[2] / pointAlias[0], alias[2] / pointAlias[2]);
         csv.row(s.omega, s.footprint, row.name, n, range.low, range.high, ns, alias[0], alias[1],
                 alias[2], pointAlias[0], pointAlias[2]);
+        // The speed issue's accuracy row: the default grid as written at ω 0.7, footprints 1/16
+        // and 1/32, at most half point sampling's alias error.
+        const bool target = s.omega == 0.7 && (s.footprint == 1.0 / 16 || s.footprint == 1.0 / 32);
+        if (target && std::string(row.name) == "default") {
+            const double ratio = alias[2] / pointAlias[2];
+            std::printf(
+                "   default grid as written: %.2fx point sampling's alias error (target <= "
+                "0.5x: %s)\n",
+                ratio, ratio <= 0.5 ? "met" : "missed");
+        }
     }
 }
 
