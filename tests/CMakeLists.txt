@@ -92,6 +92,7 @@ vdbnoise_add_test(TestLod SOURCES TestLod.cc LABELS lod)
 # The band-limited truth of the alias error: bench/Spectral.h, as the bench measures it.
 target_include_directories(TestLod PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
+vdbnoise_add_test(TestMaskedLeaves SOURCES TestMaskedLeaves.cc)
 # Shapes from mesh and .vdb files, and the time-evolving noise (issue 12).
 vdbnoise_add_test(TestShape SOURCES TestShape.cc)
 vdbnoise_add_test(TestAnimation SOURCES TestAnimation.cc)

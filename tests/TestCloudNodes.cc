@@ -8,8 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <utility>
 
 using namespace vdbnoise;
 
@@ -150,4 +152,55 @@ TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)
         expectLeafEqualsPoints(*u, leaf);
         expectLeafEqualsPoints(*cut, leaf);
     }
+}
+
+TEST(CloudNodes, BoundsForACareIntervalHoldEveryValueAndSkipWorkOutsideIt)
+{
+    // boundIn may stop early once every value lies past care (a sum leaves its billows
+    // unbounded where the shape alone is beyond their reach), but must still hold every value.
+    WorleyParams worley;
+    const FractalParams billows{0.65, 4, 1.5, 0, Compat::Default};
+    NoiseSpec fbm;
+    fbm.type = NoiseType::FBm;
+    const FieldPtr distance =
+        addField(addField(sphereDistanceField(glm::dvec3(0.5), 0.3),
+                          affineField(worleyFbmField(worley, billows, 4.0), -0.1, 0.03)),
+                 affineField(noiseField(fbm, 3.0), 0.03, 0.0));
+    const FieldPtr cloud = erodeField(
+        clampField(affineField(maxField(distance, affineField(coordinateField(2), -1.0, 0.2)),
+                               -1.0 / 0.02, 0.0),
+                   0.0, 1.0),
+        clampField(affineField(worleyFbmField(worley, billows, 20.0), 0.5, 0.0), 0.0, 0.999));
+    // The cloud with the sampler's care and others; its distance with the boundary's care (the
+    // distances the clamp tells apart), where the sum's shortcut shows as a wider bound.
+    const std::pair<FieldPtr, Interval> cases[] = {{cloud, {0.0, INFINITY}},
+                                                   {cloud, {0.2, 0.6}},
+                                                   {cloud, {-INFINITY, 0.5}},
+                                                   {distance, {-0.02, 0.0}}};
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(-0.2, 1.2), w(0.001, 0.3);
+    int wider = 0, boxes = 0;
+    for (const auto& [field, care] : cases) {
+        for (int trial = 0; trial < 150; ++trial, ++boxes) {
+            Box box;
+            for (int a = 0; a < 3; ++a) {
+                box.min[a] = u(rng);
+                box.max[a] = box.min[a] + w(rng);
+            }
+            const Interval b = field->boundIn(box, 1.0 / 64, care);
+            const Interval exact = field->bound(box, 1.0 / 64);
+            wider += b.lo < exact.lo || b.hi > exact.hi;
+            for (int i = 0; i <= 6; ++i)
+                for (int j = 0; j <= 6; ++j)
+                    for (int k = 0; k <= 6; ++k) {
+                        const glm::dvec3 p =
+                            box.min + (box.max - box.min) * glm::dvec3(i, j, k) / 6.0;
+                        const double v = field->evaluate(p, 1.0 / 64);
+                        ASSERT_GE(v, b.lo) << "care " << care.lo << " trial " << trial;
+                        ASSERT_LE(v, b.hi) << "care " << care.lo << " trial " << trial;
+                    }
+        }
+    }
+    std::printf("%d of %d boxes bounded more widely (work skipped past care)\n", wider, boxes);
+    EXPECT_GT(wider, 0);
 }

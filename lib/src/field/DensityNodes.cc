@@ -45,7 +45,14 @@ public:
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
         mV->evaluateLeaf(leaf, out);
-        finish(leaf, out);
+        finish(leaf, LeafMask::all(), out);
+    }
+
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        mV->evaluateLeafMasked(leaf, mask, out);
+        finish(leaf, mask, out);
     }
 
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
@@ -59,14 +66,20 @@ public:
             return;
         }
         mV->evaluateLeafAbove(leaf, threshold, out);
-        finish(leaf, out);
+        finish(leaf, LeafMask::all(), out);
     }
 
     double cost() const override { return mV->cost() + mA->cost() + 1.0; }
 
-    Interval bound(const Box& box, double h) const override
+    Interval bound(const Box& box, double h) const override { return boundIn(box, h, unbounded()); }
+
+    /// Erosion only lowers a density (for amounts ≥ 0; else care is not passed on): below a
+    /// care.lo ≥ 0 the density's bound need not be any tighter.
+    Interval boundIn(const Box& box, double h, const Interval& care) const override
     {
-        const Interval v = mV->bound(box, h);
+        const bool lowers =
+            care.lo >= 0.0 && !caresAll(care) && mA->bound(kEverywhere, h).lo >= 0.0;
+        const Interval v = mV->boundIn(box, h, lowers ? Interval{care.lo, kInf} : unbounded());
         if (!partial(v.lo) && !partial(v.hi) && (v.hi <= 0.0 || v.lo >= 1.0)) {
             return {erode(v.lo, 0.0), erode(v.hi, 0.0)};
         }
@@ -80,14 +93,18 @@ public:
     }
 
 private:
-    /// out = erode(v, a) for the values v in out, a evaluated only when some v is partial.
-    void finish(const LeafPoints& leaf, double* out) const
+    /// out = erode(v, a) for the values v in out at the voxels of mask, a evaluated only at those
+    /// whose v is partial (the others do not read it).
+    void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
-        bool any = false;
-        for (int n = 0; n < kLeafVoxels; ++n) any |= partial(out[n]);
+        LeafMask need;
+        for (int n = 0; n < kLeafVoxels; ++n)
+            if (partial(out[n]) && mask.test(n)) need.set(n);
         double a[kLeafVoxels];
-        if (any) mA->evaluateLeaf(leaf, a);
-        for (int n = 0; n < kLeafVoxels; ++n) out[n] = erode(out[n], any ? a[n] : 0.0);
+        const bool any = !need.none();
+        if (any) mA->evaluateLeafMasked(leaf, need, a);
+        for (int n = 0; n < kLeafVoxels; ++n)
+            out[n] = erode(out[n], any && need.test(n) ? a[n] : 0.0);
     }
 
     FieldPtr mV, mA;
@@ -106,7 +123,12 @@ public:
     }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
-        mV->evaluateLeaf(leaf, out);
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        mV->evaluateLeafMasked(leaf, mask, out);
         detail::leafKernels().clampValues(out, mLo, mHi);  // apply() per voxel, vectorised
     }
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
@@ -139,9 +161,13 @@ public:
         detail::leafKernels().clampValues(out, mLo, mHi);
     }
     double cost() const override { return mV->cost() + 1.0; }
-    Interval bound(const Box& box, double h) const override
+    Interval bound(const Box& box, double h) const override { return boundIn(box, h, unbounded()); }
+    /// Values past lo or hi all clamp to it: the input's care is care within [lo, hi].
+    Interval boundIn(const Box& box, double h, const Interval& care) const override
     {
-        const Interval v = mV->bound(box, h);
+        const Interval inputCare =
+            caresAll(care) ? care : Interval{std::max(mLo, care.lo), std::min(mHi, care.hi)};
+        const Interval v = mV->boundIn(box, h, inputCare);
         return {apply(v.lo), apply(v.hi)};
     }
     double octavesUsed(double h) const override { return mV->octavesUsed(h); }
@@ -162,28 +188,42 @@ public:
     double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
         // One slot per thread, shared by every cached field: the readers of a leaf ask for it one
         // after another. The input is evaluated into out first and the slot filled after, so a
-        // cached field inside this one (which takes the slot over) cannot mix its values in.
+        // cached field inside this one (which takes the slot over) cannot mix its values in. The
+        // slot holds the voxels it was filled for: a reader asking for those or fewer (the
+        // erosion's two reads of its detail, over the same partial voxels) shares them.
         struct Slot {
             uint64_t id = 0;
             glm::dvec3 origin{0.0};
             double voxelSize = 0;
+            LeafMask mask;
             double values[kLeafVoxels];
         };
         thread_local Slot slot;
-        if (slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize) {
+        if (slot.id == mId && slot.origin == leaf.origin && slot.voxelSize == leaf.voxelSize &&
+            slot.mask.contains(mask)) {
             std::copy(slot.values, slot.values + kLeafVoxels, out);
             return;
         }
         slot.id = 0;  // invalid until filled (the input may throw)
-        mF->evaluateLeaf(leaf, out);
+        mF->evaluateLeafMasked(leaf, mask, out);
         std::copy(out, out + kLeafVoxels, slot.values);
         slot.id = mId;
         slot.origin = leaf.origin;
         slot.voxelSize = leaf.voxelSize;
+        slot.mask = mask;
     }
     Interval bound(const Box& box, double h) const override { return mF->bound(box, h); }
+    Interval boundIn(const Box& box, double h, const Interval& care) const override
+    {
+        return mF->boundIn(box, h, care);
+    }
     double octavesUsed(double h) const override { return mF->octavesUsed(h); }
     double cost() const override { return mF->cost(); }
 

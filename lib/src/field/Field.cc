@@ -79,6 +79,8 @@ public:
     {
         if (!mA || !mB) throw ValueError("field node has a missing input");
         mAFirst = mA->cost() <= mB->cost();
+        mConstA = constantValue(mA);
+        mConstB = constantValue(mB);
     }
 
     double evaluate(const glm::dvec3& p, double h) const override
@@ -87,6 +89,12 @@ public:
     }
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
     {
         // min and max of operands whose bounds over the leaf do not overlap are the one operand
         // (strictly below or above the other at every voxel, so std::min and std::max pick it at
@@ -97,13 +105,13 @@ public:
             const bool aBelow = a.hi < b.lo, bBelow = b.hi < a.lo;
             if (aBelow || bBelow) {
                 const bool useA = mOp == Op::Min ? aBelow : bBelow;
-                (useA ? mA : mB)->evaluateLeaf(leaf, out);
+                (useA ? mA : mB)->evaluateLeafMasked(leaf, mask, out);
                 return;
             }
         }
         double b[kLeafVoxels];
-        mA->evaluateLeaf(leaf, out);
-        mB->evaluateLeaf(leaf, b);
+        mA->evaluateLeafMasked(leaf, mask, out);
+        mB->evaluateLeafMasked(leaf, mask, b);
         for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], b[i]);
     }
 
@@ -111,7 +119,7 @@ public:
     {
         // With one constant operand c the node is monotone in the other, v: non-decreasing for
         // v + c, v − c, v·c (c > 0), min and max, so a threshold on the output is one on v.
-        const double ca = constantValue(mA), cb = constantValue(mB);
+        const double ca = mConstA, cb = mConstB;
         const bool constB = !std::isnan(cb), constA = !std::isnan(ca) && !constB;
         const double c = constB ? cb : ca;
         const bool monotone = (constA || constB) && std::isfinite(c) &&
@@ -180,6 +188,32 @@ public:
         return unbounded();
     }
 
+    /// A sum bounds its cheaper operand first against the dearer one's range over all space, and
+    /// the dearer one over the box only when that leaves the sum inside care; min and max pass
+    /// care to both operands.
+    Interval boundIn(const Box& box, double h, const Interval& care) const override
+    {
+        if (caresAll(care)) return bound(box, h);
+        switch (mOp) {
+            case Op::Add: {
+                const FieldPtr& x = mAFirst ? mA : mB;
+                const FieldPtr& y = mAFirst ? mB : mA;
+                const Interval range = y->bound(kEverywhere, h);
+                const Interval xb = x->boundIn(box, h, shiftCare(care, range));
+                const Interval rough = xb + range;
+                if (outside(rough, care)) return rough;
+                return xb + y->boundIn(box, h, shiftCare(care, xb));
+            }
+            case Op::Min:
+            case Op::Max: {
+                const Interval a = mA->boundIn(box, h, care), b = mB->boundIn(box, h, care);
+                return mOp == Op::Min ? Interval{std::min(a.lo, b.lo), std::min(a.hi, b.hi)}
+                                      : Interval{std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
+            }
+            default: return bound(box, h);
+        }
+    }
+
     double octavesUsed(double h) const override
     {
         return std::max(mA->octavesUsed(h), mB->octavesUsed(h));
@@ -235,7 +269,8 @@ private:
 
     Op mOp;
     FieldPtr mA, mB;
-    bool mAFirst = true;  ///< a is the cheaper operand (sumBeyond evaluates it exactly)
+    bool mAFirst = true;      ///< a is the cheaper operand (sumBeyond evaluates it exactly)
+    double mConstA, mConstB;  ///< the operands' values when constant fields, else NaN
 };
 
 class RemapField final : public Field {
@@ -245,6 +280,9 @@ public:
     {
         for (const auto& f : mIn)
             if (!f) throw ValueError("remap has a missing input");
+        for (int i = 0; i < 4; ++i) mConst[i] = constantValue(mIn[i + 1]);
+        mConstant = !std::isnan(mConst[0]) && !std::isnan(mConst[1]) && !std::isnan(mConst[2]) &&
+                    !std::isnan(mConst[3]);
     }
 
     static double remap(double v, double a, double b, double c, double d)
@@ -261,12 +299,22 @@ public:
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        mIn[0]->evaluateLeafMasked(leaf, mask, out);
+        if (mConstant) {  // affineField: the same expression with scalar operands
+            detail::leafKernels().remapConstant(out, mConst[0], mConst[1], mConst[2], mConst[3]);
+            return;
+        }
         double a[kLeafVoxels], b[kLeafVoxels], c[kLeafVoxels], d[kLeafVoxels];
-        mIn[0]->evaluateLeaf(leaf, out);
-        mIn[1]->evaluateLeaf(leaf, a);
-        mIn[2]->evaluateLeaf(leaf, b);
-        mIn[3]->evaluateLeaf(leaf, c);
-        mIn[4]->evaluateLeaf(leaf, d);
+        mIn[1]->evaluateLeafMasked(leaf, mask, a);
+        mIn[2]->evaluateLeafMasked(leaf, mask, b);
+        mIn[3]->evaluateLeafMasked(leaf, mask, c);
+        mIn[4]->evaluateLeafMasked(leaf, mask, d);
         detail::leafKernels().remapArrays(out, a, b, c, d);  // remap() per voxel, vectorised
     }
 
@@ -293,11 +341,9 @@ public:
     /// threshold's far side, so every v the input may return beyond t maps beyond threshold too.
     void evaluateBeyond(const LeafPoints& leaf, double threshold, bool above, double* out) const
     {
-        const double a = constantValue(mIn[1]), b = constantValue(mIn[2]);
-        const double c = constantValue(mIn[3]), d = constantValue(mIn[4]);
-        const bool constant = !std::isnan(a) && !std::isnan(b) && !std::isnan(c) && !std::isnan(d);
+        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
         const bool increasing = d - c > 0 && b - a > 0, decreasing = (d - c) * (b - a) < 0;
-        if (!constant || !(increasing || decreasing)) {
+        if (!mConstant || !(increasing || decreasing)) {
             evaluateLeaf(leaf, out);
             return;
         }
@@ -320,10 +366,22 @@ public:
         detail::leafKernels().remapConstant(out, a, b, c, d);  // y() per voxel, vectorised
     }
 
-    Interval bound(const Box& box, double h) const override
+    Interval bound(const Box& box, double h) const override { return boundIn(box, h, unbounded()); }
+
+    /// A constant monotone map passes care on to its input, mapped back (and swapped when it
+    /// decreases).
+    Interval boundIn(const Box& box, double h, const Interval& care) const override
     {
         Interval in[5];
-        for (int i = 0; i < 5; ++i) in[i] = mIn[i]->bound(box, h);
+        Interval inputCare = unbounded();
+        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
+        if (mConstant && !caresAll(care) && (b - a) * (d - c) != 0.0) {
+            const auto back = [&](double y) { return a + (y - c) * (b - a) / (d - c); };
+            const double u = back(care.lo), v = back(care.hi);
+            inputCare = sanitize({std::min(u, v), std::max(u, v)});
+        }
+        in[0] = mIn[0]->boundIn(box, h, inputCare);
+        for (int i = 1; i < 5; ++i) in[i] = mIn[i]->bound(box, h);
         const Interval range = in[2] - in[1];
         Interval r = in[3] + (in[0] - in[1]) * (in[4] - in[3]) / range;
         // A zero range returns c; include it when the range can vanish.
@@ -341,6 +399,8 @@ public:
 
 private:
     FieldPtr mIn[5];
+    double mConst[4];  ///< a, b, c, d when constant fields, else NaN
+    bool mConstant;    ///< all four constant (affineField)
 };
 
 }  // namespace
@@ -348,6 +408,16 @@ private:
 void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
 {
     for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
+}
+
+void Field::evaluateLeafMasked(const LeafPoints& leaf, const LeafMask&, double* out) const
+{
+    evaluateLeaf(leaf, out);
+}
+
+Interval Field::boundIn(const Box& box, double voxelSize, const Interval&) const
+{
+    return bound(box, voxelSize);
 }
 
 void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const

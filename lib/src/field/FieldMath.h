@@ -105,6 +105,28 @@ inline double inverseThreshold(F&& y, double guess, double threshold)
         y, guess, [threshold](double v) { return v <= threshold; }, /*up=*/false);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Care intervals (Field::boundIn)
+
+/// Whether every value of v lies at or below care.lo or at or above care.hi.
+inline bool outside(const Interval& v, const Interval& care)
+{
+    return v.hi <= care.lo || v.lo >= care.hi;
+}
+
+/// Whether care tells every value apart (bound() itself).
+inline bool caresAll(const Interval& care)
+{
+    return care.lo == -kInf && care.hi == kInf;
+}
+
+/// The care of x in x + y for y in other: x outside it puts x + y outside care (up to rounding,
+/// which only makes a bound wider than it need be).
+inline Interval shiftCare(const Interval& care, const Interval& other)
+{
+    return sanitize({care.lo - other.hi, care.hi - other.lo});
+}
+
 /// A box holding every point a grid can have, for bounds over all space.
 inline constexpr Box kEverywhere{glm::dvec3(-1e300), glm::dvec3(1e300)};
 

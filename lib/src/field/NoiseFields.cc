@@ -246,6 +246,11 @@ public:
     }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
         // The leaf-coherent exact search: the same distances as worley() at each voxel.
         double q[3][kLeafDim];
         for (int a = 0; a < 3; ++a)
@@ -253,7 +258,7 @@ public:
                 q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
         const int k = worleyOrder(mParams.feature);
         double dist[kWorleyMaxOrder * kLeafVoxels];
-        detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist);
+        detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist, mask.words);
         for (int n = 0; n < kLeafVoxels; ++n) {
             out[n] = mParams.feature == WorleyFeature::F2MinusF1 ? dist[kLeafVoxels + n] - dist[n]
                                                                  : dist[(k - 1) * kLeafVoxels + n];
@@ -301,6 +306,12 @@ public:
 
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
         // evaluateAt for all voxels at once, each octave by the leaf-coherent exact search.
         const double n = octaves(leaf.voxelSize);
         double q[3][kLeafDim];
@@ -320,7 +331,7 @@ public:
                         s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
                                                        : q[a][t] * o.frequency;
                 detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
-                                          mProcesses[size_t(o.index)], f1);
+                                          mProcesses[size_t(o.index)], f1, mask.words);
             }
             for (int v = 0; v < kLeafVoxels; ++v) {
                 const double value = o.blend > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
@@ -351,6 +362,9 @@ public:
             Box box;
             Interval value;
         };
+        // Bounds over all space (a sum's range of this field) are cheap, no point search, and
+        // not remembered: every box lies inside them.
+        if (box.max.x - box.min.x > 1e100) return boundOver(box, voxelSize);
         thread_local Last last;
         const auto inside = [](const Box& b, const Box& outer) {
             for (int a = 0; a < 3; ++a)

@@ -259,8 +259,24 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 }
 
 /// Tests every voxel against the gathered core points: best = the k smallest keys per voxel.
+/// Bit r set when some voxel of row r (voxels 8r … 8r + 7) is in mask (nullptr: all rows).
+uint64_t wantedRows(const uint64_t* mask)
+{
+    if (!mask) return ~uint64_t(0);
+    uint64_t rows = 0;
+    for (int w = 0; w < kLeafVoxels / 64; ++w)
+        for (int b = 0; b < 8; ++b)
+            if ((mask[w] >> (8 * b)) & 0xFFu) rows |= uint64_t(1) << (8 * w + b);
+    return rows;
+}
+
+bool wanted(const uint64_t* mask, int n)
+{
+    return !mask || ((mask[n >> 6] >> (n & 63)) & 1u);
+}
+
 template <WorleyMetric M>
-void testCore(const Split& s, int k, Scratch& sc, double* best)
+void testCore(const Split& s, int k, const uint64_t* mask, Scratch& sc, double* best)
 {
     constexpr int m = 1;
     const int count = sc.count;
@@ -292,8 +308,8 @@ void testCore(const Split& s, int k, Scratch& sc, double* best)
             xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
     std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
     const int first = std::min(count, 8);
-    leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, count, stride, first}, k,
-                             M == WorleyMetric::Chebyshev, best);
+    leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, count, stride, first, wantedRows(mask)},
+                             k, M == WorleyMetric::Chebyshev, best);
 }
 
 /// The least boundary gap per axis and voxel of the box B_margin (argument (1)).
@@ -320,7 +336,7 @@ double boundKey(const BoundaryGaps& gap, int n)
 
 /// sc.pending = the voxels whose k-th key B_1 does not prove (argument (1) with m = 1).
 template <WorleyMetric M>
-void pendingAfterCore(const Split& s, const double* kth, Scratch& sc)
+void pendingAfterCore(const Split& s, const double* kth, const uint64_t* mask, Scratch& sc)
 {
     BoundaryGaps gap;
     boundaryGaps(s, 1, gap);
@@ -331,7 +347,7 @@ void pendingAfterCore(const Split& s, const double* kth, Scratch& sc)
             for (int t = 0; t < kLeafDim; ++t) {
                 const int n = 64 * i + 8 * j + t;
                 const double g = std::min(gij, gap[2][t]);
-                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
+                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n] && wanted(mask, n);
             }
         }
     sc.pending.clear();
@@ -417,12 +433,13 @@ void searchShell(const Split& s, int m, int k, const WorleyPointProcess& process
 }
 
 template <WorleyMetric M>
-void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double* best)
+void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, const uint64_t* mask,
+                double* best)
 {
     Scratch& sc = scratch();
     gatherCore(s, process, sc);
-    testCore<M>(s, k, sc, best);
-    pendingAfterCore<M>(s, best + size_t(k - 1) * kLeafVoxels, sc);
+    testCore<M>(s, k, mask, sc, best);
+    pendingAfterCore<M>(s, best + size_t(k - 1) * kLeafVoxels, mask, sc);
 
     // Shells for the pending voxels (argument (2)).
     for (int m = 2; !sc.pending.empty() && m <= kMaxShells + 1; ++m) {
@@ -444,12 +461,16 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, double
 
 void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
                        const double qz[kLeafDim], int k, WorleyMetric metric,
-                       const WorleyPointProcess& process, double* dist)
+                       const WorleyPointProcess& process, double* dist, const uint64_t* mask)
 {
     const double* q[3] = {qx, qy, qz};
     Split s;
     if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {
         for (int n = 0; n < kLeafVoxels; ++n) {
+            if (!wanted(mask, n)) {
+                for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = kInf;
+                continue;
+            }
             const WorleyResult r = worleyNearest(
                 glm::dvec3(qx[n >> 6], qy[(n >> 3) & 7], qz[n & 7]), k, metric, process);
             for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = r.distance[i];
@@ -458,13 +479,13 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
     }
     switch (metric) {
         case WorleyMetric::Manhattan:
-            searchLeaf<WorleyMetric::Manhattan>(s, k, process, dist);
+            searchLeaf<WorleyMetric::Manhattan>(s, k, process, mask, dist);
             break;
         case WorleyMetric::Chebyshev:
-            searchLeaf<WorleyMetric::Chebyshev>(s, k, process, dist);
+            searchLeaf<WorleyMetric::Chebyshev>(s, k, process, mask, dist);
             break;
         case WorleyMetric::Euclidean:
-            searchLeaf<WorleyMetric::Euclidean>(s, k, process, dist);
+            searchLeaf<WorleyMetric::Euclidean>(s, k, process, mask, dist);
             break;
     }
     if (metric == WorleyMetric::Euclidean) leafKernels().sqrtArray(dist, k * kLeafVoxels, dist);

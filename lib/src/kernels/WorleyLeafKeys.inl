@@ -56,6 +56,7 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
         const double* __restrict xi = pts.x + std::size_t(pts.stride) * i;
         for (int j = 0; j < kLeafDim; ++j) {
             const double* __restrict yj = pts.y + std::size_t(pts.stride) * j;
+            if (!((pts.rows >> (8 * i + j)) & 1u)) continue;
             const int row = 64 * i + 8 * j;
             D8 b[K];
             for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512 + row);

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -27,6 +28,7 @@ using LeafT = FloatTree::LeafNodeType;
 using Internal1 = FloatTree::RootNodeType::ChildNodeType::ChildNodeType;  // 128³
 using Internal2 = FloatTree::RootNodeType::ChildNodeType;                 // 4096³
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kDim[3] = {int(LeafT::DIM), int(Internal1::DIM), int(Internal2::DIM)};
 
 /// A region of the tree: an aligned node box at a level (0 leaf, 1 and 2 internal).
@@ -98,7 +100,9 @@ public:
         const CoordBBox clipped = clip(r);
         if (clipped.empty()) return Verdict::Empty;
         const Box box{world(clipped.min()), world(clipped.max())};
-        const Interval b = mField.bound(box, mS.voxelSize);
+        // Only whether values pass the cutoff matters, and exact values (tiles) above it.
+        const Interval b =
+            mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
         if (b.hi <= double(mS.cutoff)) return Verdict::Empty;
         const bool whole = clipped == CoordBBox(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
         if (whole && b.lo == b.hi && std::isfinite(b.lo)) {

@@ -113,9 +113,12 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
 /// worleyNearest returns it. Gathers the feature points of the cubes around the leaf once, tests
 /// every voxel against that list, then extends ring by ring only for the voxels whose k-th
 /// distance the gathered cubes cannot yet prove (the exactness argument is in WorleyLeaf.cc).
+/// With a mask (8 words, bit n % 64 of word n / 64 for voxel n), only its voxels are searched and
+/// the others are left infinite (their rows of 8 skipped when none of it is wanted).
 void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
                        const double qz[kLeafDim], int k, WorleyMetric metric,
-                       const WorleyPointProcess& process, double* dist);
+                       const WorleyPointProcess& process, double* dist,
+                       const uint64_t* mask = nullptr);
 
 // ---------------------------------------------------------------------------------------------
 // Per-ISA entry points (lib/src/kernels/LeafKernels.inl)

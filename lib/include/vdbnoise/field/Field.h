@@ -26,6 +26,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <cstdint>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +46,35 @@ struct LeafPoints {
     glm::dvec3 point(int n) const
     {
         return origin + voxelSize * glm::dvec3(n >> 6, (n >> 3) & 7, n & 7);
+    }
+};
+
+/// A set of a leaf's voxels: bit n % 64 of words[n / 64] is voxel n of the buffer (OpenVDB's
+/// NodeMask layout), so row r (voxels 8r … 8r + 7, z fastest) is byte r % 8 of words[r / 8].
+struct LeafMask {
+    uint64_t words[kLeafVoxels / 64] = {};
+
+    /// Every voxel of the leaf.
+    static LeafMask all()
+    {
+        LeafMask m;
+        for (uint64_t& w : m.words) w = ~uint64_t(0);
+        return m;
+    }
+    bool test(int n) const { return (words[n >> 6] >> (n & 63)) & 1u; }
+    void set(int n) { words[n >> 6] |= uint64_t(1) << (n & 63); }
+    bool none() const
+    {
+        uint64_t any = 0;
+        for (const uint64_t w : words) any |= w;
+        return any == 0;
+    }
+    /// Whether every voxel of other is in this set.
+    bool contains(const LeafMask& other) const
+    {
+        for (int w = 0; w < kLeafVoxels / 64; ++w)
+            if (other.words[w] & ~words[w]) return false;
+        return true;
     }
 };
 
@@ -68,6 +99,13 @@ public:
     /// Values at the 512 voxel centres of a leaf; equal, bit for bit, to evaluate() at each.
     virtual void evaluateLeaf(const LeafPoints& leaf, double* out) const;
 
+    /// evaluateLeaf for a caller that reads only the voxels of mask: equal to it, bit for bit, at
+    /// those; the other voxels hold any value (perhaps infinite or NaN), which the caller must not
+    /// use. Lets a Worley search skip the rows and voxels nobody reads (a cloud's erosion reads
+    /// its amount only where the density is partial). Default: evaluateLeaf.
+    virtual void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                                    double* out) const;
+
     /// evaluateLeaf for a caller that keeps only values above threshold (the sampler's cutoff):
     /// equal to it wherever its value exceeds threshold, elsewhere some value not above it. Lets
     /// a fractal stop adding octaves once the remaining amplitude cannot lift the leaf over the
@@ -87,6 +125,13 @@ public:
 
     /// A conservative bound of the values over box (every value inside lies in it).
     virtual Interval bound(const Box& box, double voxelSize) const = 0;
+
+    /// bound() for a caller that tells apart only the values inside care (the sampler's cutoff,
+    /// a clamp's range): every value over box lies in it, as in bound(), but it may be wider when
+    /// what the node learns cheaply already puts every value at or below care.lo, or at or above
+    /// care.hi, so that the dearer part of the work is skipped (a sum leaves its billows
+    /// unbounded where the shape alone lies beyond their reach). Default: bound().
+    virtual Interval boundIn(const Box& box, double voxelSize, const Interval& care) const;
 
     /// Largest octave count any fractal in this field uses at the voxel size (−1: none).
     virtual double octavesUsed(double /*voxelSize*/) const { return -1.0; }
