@@ -205,20 +205,28 @@ public:
         // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
         mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff),
                                  values);
-        auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
-        float* buffer = leaf->buffer().data();
         const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
         const bool inside = mS.domain.isInside(leafBox);
         if (inside) {
-            // Buffer and value mask in one vectorised pass (same test as the loop below).
+            // Buffer and value mask in one vectorised pass (same test as the loop below), which
+            // writes every voxel and mask word. Most leaves evaluated keep no voxel: their node
+            // stays the thread's spare for the next leaf instead of being freed.
+            thread_local std::unique_ptr<LeafT> spare;
+            if (!spare) spare = std::make_unique<LeafT>(origin, 0.0f, false);
+            spare->setOrigin(origin);
             uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
-            const int on = detail::leafKernels().packLeaf(values, mS.cutoff, buffer, words);
-            auto& mask = leaf->getValueMask();
+            if (detail::leafKernels().packLeaf(values, mS.cutoff, spare->buffer().data(), words) ==
+                0) {
+                return nullptr;
+            }
+            auto& mask = spare->getValueMask();
             for (openvdb::Index w = 0; w < LeafT::NodeMaskType::WORD_COUNT; ++w) {
                 mask.template getWord<openvdb::Index64>(w) = words[w];
             }
-            return on > 0 ? leaf.release() : nullptr;
+            return spare.release();
         }
+        auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
+        float* buffer = leaf->buffer().data();
         bool any = false;
         for (int n = 0; n < kLeafVoxels; ++n) {
             const float v = float(values[n]);
