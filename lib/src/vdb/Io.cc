@@ -10,9 +10,14 @@
 
 #include <openvdb/io/Archive.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
@@ -121,15 +126,21 @@ public:
         while (size > 0) mBytes[mPending++] = *data++, --size;
     }
 
-    /// The hash as a UUID of version 8 (RFC 9562: custom) with the RFC 4122 variant.
-    std::string uuid()
+    /// The 128-bit hash, big-endian (the stream's length included); ends the stream.
+    void digest(unsigned char b[16])
     {
         for (size_t i = mPending; i < 8; ++i) mBytes[i] = 0;
         word(load(mBytes));
         word(mLength);
-        unsigned char b[16];
         for (int i = 0; i < 8; ++i)
             b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
+    }
+
+    /// The hash as a UUID of version 8 (RFC 9562: custom) with the RFC 4122 variant.
+    std::string uuid()
+    {
+        unsigned char b[16];
+        digest(b);
         b[6] = uint8_t((b[6] & 0x0F) | 0x80);
         b[8] = uint8_t((b[8] & 0x3F) | 0x80);
         char text[kUuidLength + 1];
@@ -213,6 +224,71 @@ ssize_t readAt(int fd, unsigned char* data, size_t size, off_t offset)
     return ssize_t(done);
 }
 
+/// The 128-bit hash of one piece of a file: four independent xxHash64-style lanes over its
+/// 32-byte stripes (a multiply and a rotation per word, so the lanes overlap in the CPU), then a
+/// ContentHash of the lanes, the bytes after the last stripe and the piece's length.
+void pieceDigest(const unsigned char* data, size_t size, unsigned char out[16])
+{
+    constexpr uint64_t kP1 = 0x9E3779B185EBCA87ull, kP2 = 0xC2B2AE3D27D4EB4Full;
+    const auto load = [](const unsigned char* p) {
+        uint64_t w = 0;
+        for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
+        return w;
+    };
+    uint64_t lane[4] = {kP1 + kP2, kP2, 0, 0 - kP1};
+    size_t i = 0;
+    for (; i + 32 <= size; i += 32) {
+        for (int l = 0; l < 4; ++l) {
+            const uint64_t v = lane[l] + load(data + i + 8 * size_t(l)) * kP2;
+            lane[l] = ((v << 31) | (v >> 33)) * kP1;
+        }
+    }
+    // The lanes, the piece's length and the bytes after the last stripe (fewer than 32).
+    unsigned char tail[32 + 8 + 32];
+    for (int l = 0; l < 4; ++l)
+        for (int b = 0; b < 8; ++b) tail[8 * l + b] = uint8_t(lane[l] >> (8 * b));
+    for (int b = 0; b < 8; ++b) tail[32 + b] = uint8_t(uint64_t(size) >> (8 * b));
+    std::memcpy(tail + 40, data + i, size - i);
+    ContentHash hash;
+    hash.update(tail, 40 + (size - i));
+    hash.digest(out);
+}
+
+/// The UUID of the file open at fd: the hash of its header before the UUID and of the hashes of
+/// the 1 MiB pieces of everything after it (pieceDigest), the pieces hashed in parallel (a fixed
+/// split: the same UUID for any thread count). Sets error to errno when a read fails.
+std::string contentUuid(int fd, const unsigned char* header, int& error)
+{
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        error = errno;
+        return {};
+    }
+    constexpr size_t kPiece = size_t(1) << 20;
+    const off_t start = off_t(kUuidOffset + kUuidLength);
+    const size_t rest = st.st_size > start ? size_t(st.st_size - start) : 0;
+    const size_t pieces = (rest + kPiece - 1) / kPiece;
+    std::vector<unsigned char> digests(16 * pieces);
+    std::atomic<int> failed{0};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, pieces), [&](const auto& range) {
+        std::vector<unsigned char> buffer(kPiece);
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+            const size_t size = std::min(kPiece, rest - i * kPiece);
+            const ssize_t n = readAt(fd, buffer.data(), size, start + off_t(i * kPiece));
+            if (n != ssize_t(size)) {
+                failed = n < 0 ? errno : EIO;
+                return;
+            }
+            pieceDigest(buffer.data(), size, digests.data() + 16 * i);
+        }
+    });
+    if (failed != 0) error = failed;
+    ContentHash hash;
+    hash.update(header, size_t(kUuidOffset));
+    hash.update(digests.data(), digests.size());
+    return hash.uuid();
+}
+
 /// Replaces the random UUID of the file at tmp with one hashed from every other byte of the
 /// file, so that the same grids give the same file, byte for byte; then flushes it to disk.
 void finishFile(const std::string& tmp, const std::string& path)
@@ -230,17 +306,9 @@ void finishFile(const std::string& tmp, const std::string& path)
     } else if (size_t(got) == sizeof(header) &&
                isUuidText(reinterpret_cast<const char*>(header) + kUuidOffset)) {
         knownLayout = true;
-        ContentHash hash;
-        hash.update(header, size_t(kUuidOffset));
-        std::vector<unsigned char> buffer(size_t(1) << 20);
-        for (off_t offset = off_t(sizeof(header));;) {
-            const ssize_t n = readAt(fd, buffer.data(), buffer.size(), offset);
-            if (n < 0) error = errno;
-            if (n <= 0) break;
-            hash.update(buffer.data(), size_t(n));
-            offset += n;
-        }
-        const std::string uuid = hash.uuid();
+        // Hand the bytes to the disk now, while they are hashed (fsync below then waits less).
+        ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+        const std::string uuid = contentUuid(fd, header, error);
         if (error == 0 &&
             ::pwrite(fd, uuid.data(), kUuidLength, kUuidOffset) != ssize_t(kUuidLength)) {
             error = errno != 0 ? errno : EIO;
