@@ -347,9 +347,12 @@ void pendingAfterCore(const Split& s, const double* kth, const uint64_t* mask, S
             for (int t = 0; t < kLeafDim; ++t) {
                 const int n = 64 * i + 8 * j + t;
                 const double g = std::min(gij, gap[2][t]);
-                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n] && wanted(mask, n);
+                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
             }
         }
+    if (mask) {
+        for (int n = 0; n < kLeafVoxels; ++n) open[n] = open[n] && wanted(mask, n);
+    }
     sc.pending.clear();
     for (int w = 0; w < kLeafVoxels; w += 8) {
         uint64_t word;
@@ -463,6 +466,9 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
                        const double qz[kLeafDim], int k, WorleyMetric metric,
                        const WorleyPointProcess& process, double* dist, const uint64_t* mask)
 {
+    // A mask of every voxel is no mask (the full search, without the per-voxel tests).
+    if (mask && std::all_of(mask, mask + kLeafVoxels / 64, [](uint64_t w) { return w == ~0ull; }))
+        mask = nullptr;
     const double* q[3] = {qx, qy, qz};
     Split s;
     if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {

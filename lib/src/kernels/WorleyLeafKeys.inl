@@ -46,7 +46,9 @@ inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
     for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
 }
 
-template <int K, bool Chebyshev>
+/// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
+/// its loop free of the test).
+template <int K, bool Chebyshev, bool Masked>
 void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
 {
     constexpr int kMaxSurvivors = 1024;
@@ -56,7 +58,7 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
         const double* __restrict xi = pts.x + std::size_t(pts.stride) * i;
         for (int j = 0; j < kLeafDim; ++j) {
             const double* __restrict yj = pts.y + std::size_t(pts.stride) * j;
-            if (!((pts.rows >> (8 * i + j)) & 1u)) continue;
+            if (Masked && !((pts.rows >> (8 * i + j)) & 1u)) continue;
             const int row = 64 * i + 8 * j;
             D8 b[K];
             for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512 + row);
@@ -85,23 +87,26 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
     }
 }
 
-template <bool Chebyshev>
+template <bool Chebyshev, bool Masked>
 void worleyKeysMetric(const WorleyLeafPoints& pts, int k, double* best)
 {
     switch (k) {
-        case 1: worleyKeysK<1, Chebyshev>(pts, best); return;
-        case 2: worleyKeysK<2, Chebyshev>(pts, best); return;
-        case 3: worleyKeysK<3, Chebyshev>(pts, best); return;
-        default: worleyKeysK<4, Chebyshev>(pts, best); return;
+        case 1: worleyKeysK<1, Chebyshev, Masked>(pts, best); return;
+        case 2: worleyKeysK<2, Chebyshev, Masked>(pts, best); return;
+        case 3: worleyKeysK<3, Chebyshev, Masked>(pts, best); return;
+        default: worleyKeysK<4, Chebyshev, Masked>(pts, best); return;
     }
 }
 
 void worleyKeys(const WorleyLeafPoints& pts, int k, bool chebyshev, double* best)
 {
+    const bool masked = pts.rows != ~uint64_t(0);
     if (chebyshev) {
-        worleyKeysMetric<true>(pts, k, best);
+        masked ? worleyKeysMetric<true, true>(pts, k, best)
+               : worleyKeysMetric<true, false>(pts, k, best);
     } else {
-        worleyKeysMetric<false>(pts, k, best);
+        masked ? worleyKeysMetric<false, true>(pts, k, best)
+               : worleyKeysMetric<false, false>(pts, k, best);
     }
 }
 
