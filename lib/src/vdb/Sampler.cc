@@ -80,12 +80,9 @@ public:
         return mS.origin + (glm::dvec3(ijk.x(), ijk.y(), ijk.z()) + 0.5) * mS.voxelSize;
     }
 
-    CoordBBox clip(const Region& r) const { return clipBox(r.origin, kDim[r.level]); }
-
-    /// The cube of side dim at origin, within the domain.
-    CoordBBox clipBox(const Coord& origin, int dim) const
+    CoordBBox clip(const Region& r) const
     {
-        CoordBBox box(origin, origin.offsetBy(dim - 1));
+        CoordBBox box(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
         box.intersect(mS.domain);
         return box;
     }
@@ -100,20 +97,14 @@ public:
 
     Verdict classify(const Region& r, float& value) const
     {
-        return classifyBox(r.origin, kDim[r.level], value);
-    }
-
-    /// classify for the cube of side dim at origin.
-    Verdict classifyBox(const Coord& origin, int dim, float& value) const
-    {
-        const CoordBBox clipped = clipBox(origin, dim);
+        const CoordBBox clipped = clip(r);
         if (clipped.empty()) return Verdict::Empty;
         const Box box{world(clipped.min()), world(clipped.max())};
         // Only whether values pass the cutoff matters, and exact values (tiles) above it.
         const Interval b =
             mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
         if (b.hi <= double(mS.cutoff)) return Verdict::Empty;
-        const bool whole = clipped == CoordBBox(origin, origin.offsetBy(dim - 1));
+        const bool whole = clipped == CoordBBox(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
         if (whole && b.lo == b.hi && std::isfinite(b.lo)) {
             value = float(b.lo);
             if (float(b.lo) == b.lo) return Verdict::Constant;
@@ -130,10 +121,6 @@ public:
         std::vector<uint64_t> kidSkipped(parents.size(), 0);
         forEachIndex(parents.size(), mS.threaded, 1, [&](size_t p) {
             const Region& parent = parents[p];
-            if (parent.level == 1) {
-                leavesOf(parent, kids[p], kidTiles[p], kidSkipped[p]);
-                return;
-            }
             const int child = parent.level - 1, step = kDim[child];
             const CoordBBox clipped = clip(parent);
             const Coord lo = clipped.min() & ~(step - 1), hi = clipped.max() & ~(step - 1);
@@ -157,45 +144,6 @@ public:
             skipped += kidSkipped[p];
         }
         return out;
-    }
-
-    /// The leaves of a 128³ region, found by halving it: each half-size cube that is empty skips
-    /// its leaves and each constant one makes them tiles, without bounding every leaf (the same
-    /// leaves and tiles, fewer bounds). Cubes and leaves in x, y, z order.
-    void leavesOf(const Region& parent, std::vector<Region>& leaves, std::vector<Tile>& tiles,
-                  uint64_t& skipped) const
-    {
-        split(parent.origin, kDim[1], leaves, tiles, skipped);
-    }
-
-    void split(const Coord& origin, int dim, std::vector<Region>& leaves, std::vector<Tile>& tiles,
-               uint64_t& skipped) const
-    {
-        const int half = dim / 2;
-        for (int x = 0; x < 2; ++x)
-            for (int y = 0; y < 2; ++y)
-                for (int z = 0; z < 2; ++z) {
-                    const Coord c = origin.offsetBy(x * half, y * half, z * half);
-                    if (clipBox(c, half).empty()) continue;
-                    float value = 0;
-                    const Verdict verdict = classifyBox(c, half, value);
-                    if (verdict == Verdict::Empty) {
-                        skipped += leafSlots(clipBox(c, half));
-                    } else if (half == kDim[0]) {
-                        if (verdict == Verdict::Constant) {
-                            tiles.push_back({Region{c, 0}, value});
-                        } else {
-                            leaves.push_back(Region{c, 0});
-                        }
-                    } else if (verdict == Verdict::Constant) {
-                        for (int i = 0; i < half; i += kDim[0])
-                            for (int j = 0; j < half; j += kDim[0])
-                                for (int k = 0; k < half; k += kDim[0])
-                                    tiles.push_back({Region{c.offsetBy(i, j, k), 0}, value});
-                    } else {
-                        split(c, half, leaves, tiles, skipped);
-                    }
-                }
     }
 
     /// Evaluates one leaf into a new LeafNode; nullptr when no voxel is active.
