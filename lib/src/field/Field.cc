@@ -177,15 +177,7 @@ public:
 
     Interval bound(const Box& box, double h) const override
     {
-        const Interval a = mA->bound(box, h), b = mB->bound(box, h);
-        switch (mOp) {
-            case Op::Add: return a + b;
-            case Op::Sub: return a - b;
-            case Op::Mul: return a * b;
-            case Op::Min: return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)};
-            case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
-        }
-        return unbounded();
+        return combine(mA->bound(box, h), mB->bound(box, h));
     }
 
     /// A sum bounds its cheaper operand first against the dearer one's range over all space, and
@@ -205,11 +197,7 @@ public:
                 return xb + y->boundIn(box, h, shiftCare(care, xb));
             }
             case Op::Min:
-            case Op::Max: {
-                const Interval a = mA->boundIn(box, h, care), b = mB->boundIn(box, h, care);
-                return mOp == Op::Min ? Interval{std::min(a.lo, b.lo), std::min(a.hi, b.hi)}
-                                      : Interval{std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
-            }
+            case Op::Max: return combine(mA->boundIn(box, h, care), mB->boundIn(box, h, care));
             default: return bound(box, h);
         }
     }
@@ -253,6 +241,19 @@ private:
             y->evaluateLeafBelow(leaf, t, out);
         }
         for (int i = 0; i < kLeafVoxels; ++i) out[i] = aFirst ? xs[i] + out[i] : out[i] + xs[i];
+    }
+
+    /// The node's bound from its operands' bounds a and b.
+    Interval combine(const Interval& a, const Interval& b) const
+    {
+        switch (mOp) {
+            case Op::Add: return a + b;
+            case Op::Sub: return a - b;
+            case Op::Mul: return a * b;
+            case Op::Min: return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)};
+            case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
+        }
+        return unbounded();
     }
 
     double apply(double a, double b) const

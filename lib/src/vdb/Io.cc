@@ -112,6 +112,14 @@ bool isUuidText(const char* text)
     return true;
 }
 
+/// The little-endian 64-bit word at p.
+uint64_t loadLittleEndian(const unsigned char* p)
+{
+    uint64_t w = 0;
+    for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
+    return w;
+}
+
 /// A 128-bit hash of a byte stream: two SplitMix64 chains over its little-endian 64-bit words.
 class ContentHash {
 public:
@@ -120,9 +128,9 @@ public:
         mLength += size;
         while (size > 0 && mPending > 0) {
             mBytes[mPending++] = *data++, --size;
-            if (mPending == 8) word(load(mBytes)), mPending = 0;
+            if (mPending == 8) word(loadLittleEndian(mBytes)), mPending = 0;
         }
-        for (; size >= 8; data += 8, size -= 8) word(load(data));
+        for (; size >= 8; data += 8, size -= 8) word(loadLittleEndian(data));
         while (size > 0) mBytes[mPending++] = *data++, --size;
     }
 
@@ -130,7 +138,7 @@ public:
     void digest(unsigned char b[16])
     {
         for (size_t i = mPending; i < 8; ++i) mBytes[i] = 0;
-        word(load(mBytes));
+        word(loadLittleEndian(mBytes));
         word(mLength);
         for (int i = 0; i < 8; ++i)
             b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
@@ -152,12 +160,6 @@ public:
     }
 
 private:
-    static uint64_t load(const unsigned char* p)
-    {
-        uint64_t w = 0;
-        for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
-        return w;
-    }
     void word(uint64_t w)
     {
         mA = detail::mix64(mA ^ w);
@@ -230,16 +232,11 @@ ssize_t readAt(int fd, unsigned char* data, size_t size, off_t offset)
 void pieceDigest(const unsigned char* data, size_t size, unsigned char out[16])
 {
     constexpr uint64_t kP1 = 0x9E3779B185EBCA87ull, kP2 = 0xC2B2AE3D27D4EB4Full;
-    const auto load = [](const unsigned char* p) {
-        uint64_t w = 0;
-        for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
-        return w;
-    };
     uint64_t lane[4] = {kP1 + kP2, kP2, 0, 0 - kP1};
     size_t i = 0;
     for (; i + 32 <= size; i += 32) {
         for (int l = 0; l < 4; ++l) {
-            const uint64_t v = lane[l] + load(data + i + 8 * size_t(l)) * kP2;
+            const uint64_t v = lane[l] + loadLittleEndian(data + i + 8 * size_t(l)) * kP2;
             lane[l] = ((v << 31) | (v >> 33)) * kP1;
         }
     }
