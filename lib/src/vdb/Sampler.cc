@@ -64,7 +64,7 @@ class Walker {
 public:
     /// blocks: the sorted 128³ block origins to sample (nullptr: all).
     Walker(const Field& field, const SamplerSettings& s, const std::vector<Coord>* blocks)
-        : mField(field), mS(s), mBlocks(blocks)
+        : mField(field), mS(s), mBlocks(blocks), mLattice{s.origin, s.voxelSize}
     {}
 
     /// True when the region (level ≤ 1) lies in a selected 128³ block.
@@ -77,7 +77,8 @@ public:
     /// World position of the centre of voxel ijk.
     glm::dvec3 world(const Coord& ijk) const
     {
-        return mS.origin + (glm::dvec3(ijk.x(), ijk.y(), ijk.z()) + 0.5) * mS.voxelSize;
+        return {mLattice.centre(ijk.x(), 0), mLattice.centre(ijk.y(), 1),
+                mLattice.centre(ijk.z(), 2)};
     }
 
     CoordBBox clip(const Region& r) const
@@ -99,7 +100,7 @@ public:
     {
         const CoordBBox clipped = clip(r);
         if (clipped.empty()) return Verdict::Empty;
-        const Box box{world(clipped.min()), world(clipped.max())};
+        const Box box{world(clipped.min()), world(clipped.max()), &mLattice};
         // Only whether values pass the cutoff matters, and exact values (tiles) above it.
         const Interval b =
             mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
@@ -193,6 +194,7 @@ private:
     const Field& mField;
     const SamplerSettings& mS;
     const std::vector<Coord>* mBlocks;
+    VoxelLattice mLattice;
 };
 
 /// The settings' blocks, checked (multiples of 128) and sorted.

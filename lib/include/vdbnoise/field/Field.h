@@ -78,9 +78,25 @@ struct LeafMask {
     }
 };
 
-/// An axis-aligned box in world space (inclusive).
+/// The voxel centres of a grid: voxel ijk at origin + (ijk + 0.5)·voxelSize, per axis in that
+/// order of operations (the sampler's arithmetic).
+struct VoxelLattice {
+    glm::dvec3 origin{0.0};
+    double voxelSize = 1.0;
+
+    double centre(int64_t i, int axis) const
+    {
+        return origin[axis] + (double(i) + 0.5) * voxelSize;
+    }
+};
+
+/// An axis-aligned box in world space (inclusive). The sampler names the lattice its corners lie
+/// on, when they are voxel centres of it: a bound may then share work among neighbouring boxes
+/// (Worley FBm searches the centres of a block of leaves at once). A hint only: a node that makes
+/// another box keeps or drops it, and whoever reads it checks the corners against it.
 struct Box {
     glm::dvec3 min{0.0}, max{0.0};
+    const VoxelLattice* lattice = nullptr;
 };
 
 /// A closed interval [lo, hi]; lo == hi means the value is known exactly.
