@@ -228,6 +228,48 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
     std::printf("%zu distances equal to worleyNearest, bit for bit\n", compared);
 }
 
+TEST(LeafKernels, WorleyLeavesWithinACubeAreTheExactPointSearchForEveryOrder)
+{
+    // A leaf narrower than a cube drops, for all its voxels at once, the points that k others
+    // beat everywhere (pruneLeaf): every order k, metric and instruction set, leaves inside one
+    // cube and across cube faces, densities from a few points in the gathered box to ~100.
+    IsaGuard guard;
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t compared = 0;
+    for (double density : {0.4, 1.0, 3.5})
+        for (WorleyMetric metric :
+             {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
+            for (int k = 1; k <= 4; ++k)
+                for (double cubesPerVoxel : {0.004, 0.03, 0.12}) {
+                    const WorleyPointProcess process(density, uint32_t(7 * k + int(metric)));
+                    for (int trial = 0; trial < 6; ++trial) {
+                        const double h = 0.05;
+                        const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 40.0 - 20.0;
+                        const LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
+                        std::vector<WorleyResult> expected(kVoxels);
+                        for (int v = 0; v < kVoxels; ++v)
+                            expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
+                        for (KernelIsa isa : supportedIsas()) {
+                            detail::setKernelIsa(isa);
+                            std::vector<double> dist(size_t(k) * kVoxels);
+                            detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process,
+                                                      dist.data());
+                            for (int v = 0; v < kVoxels; ++v)
+                                for (int m = 0; m < k; ++m) {
+                                    ++compared;
+                                    ASSERT_TRUE(sameBits(dist[size_t(m * kVoxels + v)],
+                                                         expected[size_t(v)].distance[m]))
+                                        << detail::kernelIsaName(isa) << " density " << density
+                                        << " metric " << int(metric) << " k " << k << " voxel " << v
+                                        << " order " << m;
+                                }
+                        }
+                    }
+                }
+    std::printf("%zu distances equal to worleyNearest, bit for bit\n", compared);
+}
+
 TEST(LeafKernels, WorleyLeafAtLargeAndNonFiniteCoordinates)
 {
     const WorleyPointProcess process(1.0, 4);

@@ -13,8 +13,10 @@
 #include "vdbnoise/detail/KernelAbi.h"
 #include "vdbnoise/detail/PerlinPerm.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #if defined(__AVX2__)
 #include <immintrin.h>

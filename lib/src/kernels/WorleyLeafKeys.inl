@@ -46,11 +46,93 @@ inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
     for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
 }
 
+/// Tables of the points a leaf keeps (pruneLeaf), in WorleyLeafPoints' layout.
+struct KeptPoints {
+    static constexpr int kMax = 128;
+    alignas(64) double x[kLeafDim * kMax];
+    alignas(64) double y[kLeafDim * kMax];
+    alignas(64) double z[kLeafDim * kMax];
+};
+
+/// Leaf-level pruning. Over the leaf's voxels, a point's keys lie between lo, its tables' least
+/// entries combined in the key's own order, and hi, their largest (rounded sums and maxima are
+/// monotone). A point whose lo is above D, the K-th smallest hi, is beaten at every voxel by the K
+/// points that give D, so it is among no voxel's K smallest keys, whichever order the rest are
+/// tested in: the keys kept are the same multiset minus values above K others. Copies the other
+/// points into kept's tables (padded as WorleyLeafPoints asks) and returns their description;
+/// returns pts itself when the copy would not pay (few points, too many, or few dropped) or the
+/// caller asks for no pruning. Where many voxels share a cube, a leaf keeps a handful of its 27
+/// to 64 points.
+template <int K, bool Chebyshev>
+WorleyLeafPoints pruneLeaf(const WorleyLeafPoints& pts, KeptPoints& kept)
+{
+    const int count = pts.count;
+    const std::size_t stride = std::size_t(pts.stride);
+    if (!pts.prune || count <= 8 || count > KeptPoints::kMax) return pts;
+    alignas(64) double lo[KeptPoints::kMax], hi[KeptPoints::kMax];
+    for (int p = 0; p < count; p += 8) {
+        D8 minX = load8(pts.x + p), maxX = minX, minY = load8(pts.y + p), maxY = minY;
+        for (std::size_t t = 1; t < std::size_t(kLeafDim); ++t) {
+            const D8 x = load8(pts.x + stride * t + p), y = load8(pts.y + stride * t + p);
+            minX = min8(minX, x), maxX = max8(maxX, x);
+            minY = min8(minY, y), maxY = max8(maxY, y);
+        }
+        store8(lo + p, combine8<Chebyshev>(minX, minY));
+        store8(hi + p, combine8<Chebyshev>(maxX, maxY));
+    }
+    // The z entries are keys (never below 0, never NaN): the least is minus the largest negation.
+    const D8 zero = splat8(0.0);
+    for (int p = 0; p < count; ++p) {
+        const D8 z = load8(pts.z + kLeafDim * std::size_t(p));
+        lo[p] = combine(Chebyshev, lo[p], -hmax8(sub8(zero, z)));
+        hi[p] = combine(Chebyshev, hi[p], hmax8(z));
+    }
+    double d[K];
+    for (int m = 0; m < K; ++m) d[m] = std::numeric_limits<double>::infinity();
+    for (int p = 0; p < count; ++p) {
+        double v = hi[p];
+        for (int m = 0; m < K; ++m) {
+            const double low = v < d[m] ? v : d[m];
+            v = v < d[m] ? d[m] : v;
+            d[m] = low;
+        }
+    }
+    const double bound = d[K - 1];
+    int keptCount = 0;
+    alignas(64) int32_t index[KeptPoints::kMax];
+    for (int p = 0; p < count; ++p) {
+        index[keptCount] = p;
+        keptCount += int(lo[p] <= bound);
+    }
+    if (keptCount > count - count / 4) return pts;
+    const int keptStride = (keptCount + 7) & ~7;
+    for (std::size_t t = 0; t < std::size_t(kLeafDim); ++t) {
+        for (int i = 0; i < keptCount; ++i) {
+            kept.x[keptStride * t + std::size_t(i)] = pts.x[stride * t + std::size_t(index[i])];
+            kept.y[keptStride * t + std::size_t(i)] = pts.y[stride * t + std::size_t(index[i])];
+        }
+        for (int i = keptCount; i < keptStride; ++i) {
+            kept.x[keptStride * t + std::size_t(i)] = std::numeric_limits<double>::infinity();
+            kept.y[keptStride * t + std::size_t(i)] = std::numeric_limits<double>::infinity();
+        }
+    }
+    for (int i = 0; i < keptCount; ++i)
+        store8(kept.z + kLeafDim * std::size_t(i), load8(pts.z + kLeafDim * std::size_t(index[i])));
+    WorleyLeafPoints out = pts;
+    out.x = kept.x, out.y = kept.y, out.z = kept.z;
+    out.count = keptCount;
+    out.stride = keptStride;
+    out.first = std::min(keptCount, pts.first);
+    return out;
+}
+
 /// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
 /// its loop free of the test).
 template <int K, bool Chebyshev, bool Masked>
-void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
+void worleyKeysK(const WorleyLeafPoints& all, double* __restrict best)
 {
+    KeptPoints kept;
+    const WorleyLeafPoints pts = pruneLeaf<K, Chebyshev>(all, kept);
     constexpr int kMaxSurvivors = 1024;
     alignas(64) int32_t idx[kMaxSurvivors + 16];
     alignas(64) double xyList[kMaxSurvivors + 16];

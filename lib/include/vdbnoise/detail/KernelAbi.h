@@ -84,6 +84,8 @@ struct WorleyLeafPoints {
     int stride;  ///< row length of x and y (count rounded up to 8; padding is +inf)
     int first;   ///< points tested against every voxel before pruning starts
     uint64_t rows = ~uint64_t(0);  ///< bit r: row r (voxels 8r … 8r + 7) is wanted; others stay
+    /// Try dropping, for the whole leaf, the points no voxel can have among its k nearest.
+    bool prune = false;
 };
 
 /// The per-axis inputs of WorleyLeafPoints' tables: for point p and axis a, the table entry of
