@@ -26,6 +26,7 @@ add_library(vdbnoise_core
   src/field/Field.cc
   src/field/DensityNodes.cc
   src/field/NoiseFields.cc
+  src/field/WorleyFields.cc
   src/field/ShapeFields.cc
   src/field/CurlField.cc
 )

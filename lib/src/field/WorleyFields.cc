@@ -1,0 +1,398 @@
+// Worley nodes: Worley noise and Worley FBm, each by the leaf-coherent exact search
+// (lib/include/vdbnoise/field/Field.h).
+
+#include "vdbnoise/field/Field.h"
+
+#include "vdbnoise/detail/LeafKernels.h"
+#include "vdbnoise/noise/Animation.h"
+
+#include "field/FieldMath.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+namespace vdbnoise {
+
+namespace {
+
+using namespace fieldmath;
+
+class WorleyField final : public Field {
+public:
+    WorleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
+        : mParams(params),
+          mFrequency(frequency),
+          mOffset(offset),
+          mProcess((validate(params), params.density), params.seed)
+    {}
+    double evaluate(const glm::dvec3& p, double) const override
+    {
+        return worley(p * mFrequency + mOffset, mParams);
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        // The leaf-coherent exact search: the same distances as worley() at each voxel.
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const int k = worleyOrder(mParams.feature);
+        double dist[kWorleyMaxOrder * kLeafVoxels];
+        detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist, mask.words);
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            out[n] = mParams.feature == WorleyFeature::F2MinusF1 ? dist[kLeafVoxels + n] - dist[n]
+                                                                 : dist[(k - 1) * kLeafVoxels + n];
+        }
+    }
+    Interval bound(const Box&, double) const override { return {0.0, kInf}; }
+
+    /// A Worley search costs some ten Perlin octaves per order.
+    double cost() const override { return 30.0 * double(worleyOrder(mParams.feature)); }
+
+private:
+    WorleyParams mParams;
+    double mFrequency;
+    glm::dvec3 mOffset;
+    WorleyPointProcess mProcess;
+};
+
+class WorleyFbmField final : public Field {
+public:
+    WorleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
+                   const glm::dvec3& offset)
+        : mParams(params), mFractal(fractal), mFrequency(frequency), mOffset(offset)
+    {
+        validate(params);
+        mParams.feature = WorleyFeature::F1;
+        for (int i = 0; i < std::clamp(fractal.maxOctaves, 0, kMaxOctaveLimit); ++i)
+            mProcesses.emplace_back(mParams.density, octaveSeed(i));
+        // The mean of clamp(1 − F1) stands in for octaves the voxel cannot hold; measure it once
+        // on a fixed point set (deterministic).
+        double sum = 0;
+        const int n = 16;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                for (int k = 0; k < n; ++k) {
+                    const glm::dvec3 q((i + 0.37) * 0.61, (j + 0.71) * 0.59, (k + 0.13) * 0.67);
+                    sum += octaveValue(q, 0);
+                }
+        mMean = sum / (n * n * n);
+    }
+
+    double evaluate(const glm::dvec3& p, double voxelSize) const override
+    {
+        return evaluateAt(p * mFrequency + mOffset, octaves(voxelSize));
+    }
+
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        // evaluateAt for all voxels at once, each octave by the leaf-coherent exact search.
+        const double n = octaves(leaf.voxelSize);
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        double sum[kLeafVoxels], f1[kLeafVoxels];
+        std::fill(sum, sum + kLeafVoxels, 0.0);
+        double total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            if (o.blend > 0) {
+                double s[3][kLeafDim];
+                const glm::dvec3 drift = octaveDrift(o.index);
+                for (int a = 0; a < 3; ++a)
+                    for (int t = 0; t < kLeafDim; ++t)
+                        s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
+                                                       : q[a][t] * o.frequency;
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
+                                          mProcesses[size_t(o.index)], f1, mask.words);
+            }
+            for (int v = 0; v < kLeafVoxels; ++v) {
+                const double value = o.blend > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
+                sum[v] += o.weight * (o.blend * value + (1 - o.blend) * mMean);
+            }
+            total += o.weight;
+        });
+        for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
+    }
+
+    /// Not evaluated at all where the bound over the leaf keeps every value on the far side of
+    /// the threshold (the billows of a cloud's leaves outside its reach), as Field's
+    /// evaluateLeafBelow does below.
+    void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        if (!boundDropsLeaf(*this, leaf, threshold, /*above=*/true, out)) evaluateLeaf(leaf, out);
+    }
+
+    /// The bound over box, remembered per thread for the last box: a leaf is bounded by the
+    /// sampler, then by the nodes above this one that decide whether to evaluate it, on the same
+    /// box computed in other ways. The bound is taken over the box grown by a hair (so it holds
+    /// over every box within that hair) and given for any box inside the grown one.
+    Interval bound(const Box& box, double voxelSize) const override
+    {
+        struct Last {
+            uint64_t id = 0;
+            double voxelSize = 0;
+            Box box;
+            Interval value;
+        };
+        // Bounds over all space (a sum's range of this field) are cheap, no point search, and
+        // not remembered: every box lies inside them.
+        if (box.max.x - box.min.x > 1e100) return boundOver(box, voxelSize);
+        thread_local Last last;
+        const auto inside = [](const Box& b, const Box& outer) {
+            for (int a = 0; a < 3; ++a)
+                if (!(b.min[a] >= outer.min[a] && b.max[a] <= outer.max[a])) return false;
+            return true;
+        };
+        if (last.id == mId && last.voxelSize == voxelSize && inside(box, last.box))
+            return last.value;
+        const Box grown = grownBox(box);
+        LeafSlot leaf;
+        const Interval value = boundOver(grown, voxelSize, leafSlot(box, leaf) ? &leaf : nullptr);
+        last = Last{mId, voxelSize, grown, value};
+        return value;
+    }
+
+    double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
+
+    double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
+
+private:
+    /// The box a bound is taken over: box grown by a hair on every side.
+    static Box grownBox(const Box& box)
+    {
+        Box grown = box;
+        for (int a = 0; a < 3; ++a) {
+            const double hair = 1e-12 * (1.0 + std::fabs(box.min[a]) + std::fabs(box.max[a])) +
+                                1e-9 * (box.max[a] - box.min[a]);
+            grown.min[a] -= hair;
+            grown.max[a] += hair;
+        }
+        return grown;
+    }
+
+    /// Octave o's noise-space point at the centre of a (grown) box, where its bound searches.
+    glm::dvec3 octavePoint(const Box& box, const Octave& o) const
+    {
+        const glm::dvec3 q = (0.5 * (box.min + box.max)) * mFrequency + mOffset;
+        return (mFractal.time != 0.0 ? q + octaveDrift(o.index) : q) * o.frequency;
+    }
+
+    /// A box that is exactly one leaf of its lattice: the index of its first voxel (multiples of
+    /// the leaf size).
+    struct LeafSlot {
+        const VoxelLattice* lattice = nullptr;
+        int64_t first[3] = {0, 0, 0};
+    };
+
+    static bool leafSlot(const Box& box, LeafSlot& slot)
+    {
+        const VoxelLattice* l = box.lattice;
+        if (!l) return false;
+        for (int a = 0; a < 3; ++a) {
+            const double i = std::nearbyint((box.min[a] - l->origin[a]) / l->voxelSize - 0.5);
+            if (!(std::fabs(i) < 0x1p52)) return false;
+            const int64_t first = int64_t(i);
+            if ((first & (kLeafDim - 1)) != 0 || l->centre(first, a) != box.min[a] ||
+                l->centre(first + kLeafDim - 1, a) != box.max[a]) {
+                return false;
+            }
+            slot.first[a] = first;
+        }
+        slot.lattice = l;
+        return true;
+    }
+
+    /// Octave o's clamp(1 − F1) at the centre of a leaf's grown box: from the leaf-coherent
+    /// search over the centres of the 8³ leaves of its 64³-voxel block (the same bits as the
+    /// point search), kept per thread for the blocks of the node being classified; the point
+    /// search where the centres lie too far apart.
+    double leafCentreValue(const LeafSlot& leaf, const Octave& o, double voxelSize,
+                           const Box& grown) const
+    {
+        // Leaf centres more than a cube apart: the block search costs more than it saves
+        // (measured on the default cloud at 512³ and 1024³, where a node's blocks are asked for
+        // three quarters of their centres).
+        const double spacing = double(kLeafDim) * voxelSize * mFrequency * o.frequency;
+        const VoxelLattice& l = *leaf.lattice;
+        if (!(spacing <= 1.0) || l.voxelSize != voxelSize)
+            return octaveValue(octavePoint(grown, o), o.index);
+        constexpr int kBlock = kLeafDim * kLeafDim;  // voxels per block side
+        int64_t block[3];
+        int t[3];
+        for (int a = 0; a < 3; ++a) {
+            block[a] = leaf.first[a] >= 0 ? leaf.first[a] / kBlock
+                                          : -((-leaf.first[a] + kBlock - 1) / kBlock);
+            t[a] = int((leaf.first[a] - block[a] * kBlock) / kLeafDim);
+        }
+        struct Entry {
+            uint64_t field = 0;
+            int octave = -1;
+            glm::dvec3 origin{0.0};
+            double voxelSize = 0;
+            int64_t block[3] = {0, 0, 0};
+            double value[kLeafVoxels];
+        };
+        // Direct-mapped by field, octave and the block's place among the 2³ blocks of a 128³
+        // node (the sampler classifies a node's leaves together): a node's blocks never evict
+        // one another.
+        constexpr int kFields = 4, kOctaves = 16;
+        thread_local std::vector<std::unique_ptr<Entry>> cache(kFields * kOctaves * 8);
+        const size_t slot = (size_t(mId % kFields) * kOctaves + size_t(o.index % kOctaves)) * 8 +
+                            size_t((block[0] & 1) * 4 + (block[1] & 1) * 2 + (block[2] & 1));
+        if (!cache[slot]) cache[slot] = std::make_unique<Entry>();
+        Entry& e = *cache[slot];
+        if (!(e.field == mId && e.octave == o.index && e.origin == l.origin &&
+              e.voxelSize == l.voxelSize && e.block[0] == block[0] && e.block[1] == block[1] &&
+              e.block[2] == block[2])) {
+            // The centres of leaves (u, u, u), u = 0..7, give every coordinate of the block: the
+            // arithmetic of octavePoint is axis by axis.
+            double s[3][kLeafDim];
+            for (int u = 0; u < kLeafDim; ++u) {
+                LeafSlot diagonal{&l, {}};
+                for (int a = 0; a < 3; ++a)
+                    diagonal.first[a] = block[a] * kBlock + int64_t(u) * kLeafDim;
+                const glm::dvec3 p = octavePoint(grownBox(leafBox(diagonal)), o);
+                for (int a = 0; a < 3; ++a) s[a][u] = p[a];
+            }
+            double f1[kLeafVoxels];
+            detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
+                                      mProcesses[size_t(o.index)], f1);
+            for (int n = 0; n < kLeafVoxels; ++n) e.value[n] = std::clamp(1.0 - f1[n], 0.0, 1.0);
+            e.field = mId;
+            e.octave = o.index;
+            e.origin = l.origin;
+            e.voxelSize = l.voxelSize;
+            for (int a = 0; a < 3; ++a) e.block[a] = block[a];
+        }
+        return e.value[kLeafDim * kLeafDim * t[0] + kLeafDim * t[1] + t[2]];
+    }
+
+    static Box leafBox(const LeafSlot& leaf)
+    {
+        Box b;
+        for (int a = 0; a < 3; ++a) {
+            b.min[a] = leaf.lattice->centre(leaf.first[a], a);
+            b.max[a] = leaf.lattice->centre(leaf.first[a] + kLeafDim - 1, a);
+        }
+        return b;
+    }
+
+    Interval boundOver(const Box& box, double voxelSize, const LeafSlot* leaf = nullptr) const
+    {
+        // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
+        // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
+        // octave i's value stays within L_i·r of its value at the centre (r the half diagonal,
+        // L_i the frequency times λ_i) and within [0, 1]. Octaves with L_i·r ≥ 1 are [0, 1]
+        // without a search; the others cost one point search at the centre (for a leaf of the
+        // sampler's lattice, a share of its block's leaf-coherent search). The intervals are
+        // weighted as the sum weights the values, the mean standing in past the octave count.
+        const double n = octaves(voxelSize);
+        const double metric = mParams.metric == WorleyMetric::Manhattan ? std::sqrt(3.0) : 1.0;
+        const double r = glm::length(0.5 * (box.max - box.min));
+        double lo = 0, hi = 0, total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            double a = 0.0, b = 1.0;
+            const double reach = metric * mFrequency * o.frequency * r;
+            if (o.blend > 0 && reach < 1.0) {
+                const double v = leaf ? leafCentreValue(*leaf, o, voxelSize, box)
+                                      : octaveValue(octavePoint(box, o), o.index);
+                a = std::max(0.0, v - reach);
+                b = std::min(1.0, v + reach);
+            }
+            lo += o.weight * (o.blend * a + (1 - o.blend) * mMean);
+            hi += o.weight * (o.blend * b + (1 - o.blend) * mMean);
+            total += o.weight;
+        });
+        if (!(total > 0)) return {mMean, mMean};
+        const double margin = 1e-9;  // the rounding of the sums and of the distances
+        return {std::max(0.0, lo / total - margin), std::min(1.0, hi / total + margin)};
+    }
+
+    double octaves(double voxelSize) const
+    {
+        return octaveCount(voxelSize * mFrequency, mFractal.maxOctaves, mFractal.octaveBias);
+    }
+
+    /// The library's schedule at lacunarity 2 (exact coordinate scaling), with the default blend
+    /// edges 0.3, 0.7 whatever the compat.
+    OctaveSchedule schedule(double n) const
+    {
+        OctaveRule rule;
+        rule.lacunarity = 2.0;
+        return OctaveSchedule(n, mFractal.maxOctaves, mFractal.omega, rule);
+    }
+
+    /// Octave i's point process seed (each octave its own process).
+    uint32_t octaveSeed(int octave) const { return mParams.seed + uint32_t(octave) * 0x9E3779B9u; }
+
+    /// The octave's time offset (Animation.h), its directions apart from a Perlin FBm's of the
+    /// same seed.
+    glm::dvec3 octaveDrift(int octave) const
+    {
+        return octaveTimeOffset(mFractal.seed ^ 0x68E31DA4u, octave, mFractal.time);
+    }
+
+    /// clamp(1 − F1) of octave i's process: worley(q, params with the octave's seed), whose
+    /// process is built once.
+    double octaveValue(const glm::dvec3& q, int octave) const
+    {
+        return std::clamp(
+            1.0 - worleyNearest(q, 1, mParams.metric, mProcesses[size_t(octave)]).distance[0], 0.0,
+            1.0);
+    }
+
+    double evaluateAt(const glm::dvec3& q, double n) const
+    {
+        // Full octaves below floor(n), a smoothstep-faded one, then the clamped mean.
+        double sum = 0, total = 0;
+        const OctaveSchedule octaves = schedule(n);
+        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
+            const glm::dvec3 qi = mFractal.time != 0.0 ? q + octaveDrift(o.index) : q;
+            const double v = o.blend > 0 ? octaveValue(qi * o.frequency, o.index) : 0.0;
+            sum += o.weight * (o.blend * v + (1 - o.blend) * mMean);
+            total += o.weight;
+        });
+        return total > 0 ? sum / total : mMean;
+    }
+
+    WorleyParams mParams;
+    uint64_t mId = nextFieldId();  ///< this field among all, for the per-thread bound of bound()
+    std::vector<WorleyPointProcess> mProcesses;  ///< octave i's, seed octaveSeed(i)
+    FractalParams mFractal;
+    double mFrequency;
+    glm::dvec3 mOffset;
+    double mMean = 0.5;
+};
+
+}  // namespace
+
+FieldPtr worleyField(const WorleyParams& params, double frequency, const glm::dvec3& offset)
+{
+    return std::make_shared<WorleyField>(params, frequency, offset);
+}
+
+FieldPtr worleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
+                        const glm::dvec3& offset)
+{
+    return std::make_shared<WorleyFbmField>(params, fractal, frequency, offset);
+}
+
+}  // namespace vdbnoise
