@@ -142,10 +142,12 @@ public:
                 const double d = leafCoordinate(leaf, a, t) - mCenter[a];
                 d2[a][t] = d * d;
             }
-        for (int n = 0; n < kLeafVoxels; ++n) {
-            // The same sum, in the same order, as evaluate() at the voxel's centre.
-            out[n] = std::sqrt(d2[0][n >> 6] + d2[1][(n >> 3) & 7] + d2[2][n & 7]) - mRadius;
-        }
+        // The same sum, in the same order, as evaluate() at the voxel's centre; the square roots
+        // (correctly rounded on every path) in the widest instruction set.
+        for (int n = 0; n < kLeafVoxels; ++n)
+            out[n] = d2[0][n >> 6] + d2[1][(n >> 3) & 7] + d2[2][n & 7];
+        detail::leafKernels().sqrtArray(out, kLeafVoxels, out);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] -= mRadius;
     }
 
     Interval bound(const Box& box, double) const override
