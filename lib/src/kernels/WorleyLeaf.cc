@@ -302,24 +302,25 @@ void testCore(const Split& s, int k, const uint64_t* mask, Scratch& sc, double* 
     in.count = count;
     in.stride = stride;
     in.square = M == WorleyMetric::Euclidean;
-    leafKernels().worleyTables(in, xt, yt, zt);
-    for (int t = 0; t < kLeafDim; ++t)
-        for (int p = count; p < stride; ++p)
-            xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
-    std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
-    const int first = std::min(count, 8);
+    in.chebyshev = M == WorleyMetric::Chebyshev;
+    in.order = k;
     // Leaf-level pruning pays where the leaf lies within about a cube (a few of its points are
-    // the nearest of every voxel); a wider leaf keeps nearly all of them (measured: the cost of
-    // trying is some 4% at 4 voxels per cube).
-    bool narrow = true;
+    // the nearest of every voxel); a wider leaf keeps nearly all of them.
+    in.prune = true;
     for (int a = 0; a < 3; ++a) {
         const double extent = std::fabs(double(s.cube[a][kLeafDim - 1] - s.cube[a][0]) +
                                         (s.frac[a][kLeafDim - 1] - s.frac[a][0]));
-        narrow = narrow && extent < 1.0;
+        in.prune = in.prune && extent < 1.0;
     }
-    leafKernels().worleyKeys(
-        WorleyLeafPoints{xt, yt, zt, count, stride, first, wantedRows(mask), narrow}, k,
-        M == WorleyMetric::Chebyshev, best);
+    const int kept = leafKernels().worleyTables(in, xt, yt, zt);
+    const int keptStride = (kept + 7) & ~7;
+    for (int t = 0; t < kLeafDim; ++t)
+        for (int p = kept; p < keptStride; ++p)
+            xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
+    std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
+    const int first = std::min(kept, 8);
+    leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, kept, stride, first, wantedRows(mask)}, k,
+                             M == WorleyMetric::Chebyshev, best);
 }
 
 /// The least boundary gap per axis and voxel of the box B_margin (argument (1)).

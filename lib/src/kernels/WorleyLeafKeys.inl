@@ -46,93 +46,11 @@ inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
     for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
 }
 
-/// Tables of the points a leaf keeps (pruneLeaf), in WorleyLeafPoints' layout.
-struct KeptPoints {
-    static constexpr int kMax = 128;
-    alignas(64) double x[kLeafDim * kMax];
-    alignas(64) double y[kLeafDim * kMax];
-    alignas(64) double z[kLeafDim * kMax];
-};
-
-/// Leaf-level pruning. Over the leaf's voxels, a point's keys lie between lo, its tables' least
-/// entries combined in the key's own order, and hi, their largest (rounded sums and maxima are
-/// monotone). A point whose lo is above D, the K-th smallest hi, is beaten at every voxel by the K
-/// points that give D, so it is among no voxel's K smallest keys, whichever order the rest are
-/// tested in: the keys kept are the same multiset minus values above K others. Copies the other
-/// points into kept's tables (padded as WorleyLeafPoints asks) and returns their description;
-/// returns pts itself when the copy would not pay (few points, too many, or few dropped) or the
-/// caller asks for no pruning. Where many voxels share a cube, a leaf keeps a handful of its 27
-/// to 64 points.
-template <int K, bool Chebyshev>
-WorleyLeafPoints pruneLeaf(const WorleyLeafPoints& pts, KeptPoints& kept)
-{
-    const int count = pts.count;
-    const std::size_t stride = std::size_t(pts.stride);
-    if (!pts.prune || count <= 8 || count > KeptPoints::kMax) return pts;
-    alignas(64) double lo[KeptPoints::kMax], hi[KeptPoints::kMax];
-    for (int p = 0; p < count; p += 8) {
-        D8 minX = load8(pts.x + p), maxX = minX, minY = load8(pts.y + p), maxY = minY;
-        for (std::size_t t = 1; t < std::size_t(kLeafDim); ++t) {
-            const D8 x = load8(pts.x + stride * t + p), y = load8(pts.y + stride * t + p);
-            minX = min8(minX, x), maxX = max8(maxX, x);
-            minY = min8(minY, y), maxY = max8(maxY, y);
-        }
-        store8(lo + p, combine8<Chebyshev>(minX, minY));
-        store8(hi + p, combine8<Chebyshev>(maxX, maxY));
-    }
-    // The z entries are keys (never below 0, never NaN): the least is minus the largest negation.
-    const D8 zero = splat8(0.0);
-    for (int p = 0; p < count; ++p) {
-        const D8 z = load8(pts.z + kLeafDim * std::size_t(p));
-        lo[p] = combine(Chebyshev, lo[p], -hmax8(sub8(zero, z)));
-        hi[p] = combine(Chebyshev, hi[p], hmax8(z));
-    }
-    double d[K];
-    for (int m = 0; m < K; ++m) d[m] = std::numeric_limits<double>::infinity();
-    for (int p = 0; p < count; ++p) {
-        double v = hi[p];
-        for (int m = 0; m < K; ++m) {
-            const double low = v < d[m] ? v : d[m];
-            v = v < d[m] ? d[m] : v;
-            d[m] = low;
-        }
-    }
-    const double bound = d[K - 1];
-    int keptCount = 0;
-    alignas(64) int32_t index[KeptPoints::kMax];
-    for (int p = 0; p < count; ++p) {
-        index[keptCount] = p;
-        keptCount += int(lo[p] <= bound);
-    }
-    if (keptCount > count - count / 4) return pts;
-    const int keptStride = (keptCount + 7) & ~7;
-    for (std::size_t t = 0; t < std::size_t(kLeafDim); ++t) {
-        for (int i = 0; i < keptCount; ++i) {
-            kept.x[keptStride * t + std::size_t(i)] = pts.x[stride * t + std::size_t(index[i])];
-            kept.y[keptStride * t + std::size_t(i)] = pts.y[stride * t + std::size_t(index[i])];
-        }
-        for (int i = keptCount; i < keptStride; ++i) {
-            kept.x[keptStride * t + std::size_t(i)] = std::numeric_limits<double>::infinity();
-            kept.y[keptStride * t + std::size_t(i)] = std::numeric_limits<double>::infinity();
-        }
-    }
-    for (int i = 0; i < keptCount; ++i)
-        store8(kept.z + kLeafDim * std::size_t(i), load8(pts.z + kLeafDim * std::size_t(index[i])));
-    WorleyLeafPoints out = pts;
-    out.x = kept.x, out.y = kept.y, out.z = kept.z;
-    out.count = keptCount;
-    out.stride = keptStride;
-    out.first = std::min(keptCount, pts.first);
-    return out;
-}
-
 /// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
 /// its loop free of the test).
 template <int K, bool Chebyshev, bool Masked>
-void worleyKeysK(const WorleyLeafPoints& all, double* __restrict best)
+void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
 {
-    KeptPoints kept;
-    const WorleyLeafPoints pts = pruneLeaf<K, Chebyshev>(all, kept);
     constexpr int kMaxSurvivors = 1024;
     alignas(64) int32_t idx[kMaxSurvivors + 16];
     alignas(64) double xyList[kMaxSurvivors + 16];
@@ -240,10 +158,63 @@ inline double axisKeyOf(double v)
     }
 }
 
+/// Leaf-level pruning (WorleyTableInput::prune). Along an axis the displacements fl(base + o) of
+/// a point to the voxels t = 0..7 never increase (the voxel coordinates grow and rounding is
+/// monotone), so its key parts over the leaf lie between those of voxels 0 and 7 (and 0 where the
+/// sign changes between them); combined in the key's own order they bound every key of the
+/// point over the leaf by lo and hi. A point whose lo is above D, the k-th smallest hi, is beaten
+/// at every voxel by the k points that give D, so it is among no voxel's k smallest keys: the
+/// keys kept are the same multiset minus values above k others, in any order. Writes the kept
+/// points' indices (in order) and returns their number, or −1 when too few are dropped to pay.
+/// Where many voxels share a cube, a leaf keeps a handful of its 27 to 64 points.
 template <bool Square>
-void worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __restrict y,
-                    double* __restrict z)
+int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
 {
+    constexpr int kMaxPoints = 256;
+    const int count = in.count, k = in.order;
+    if (count <= 8 || count > kMaxPoints || k < 1 || k > 4) return -1;
+    alignas(64) double lo[kMaxPoints], hi[kMaxPoints];
+    for (int p = 0; p < count; ++p) {
+        double l = 0, h = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double* b = in.base[a] + 8 * in.cube[a][p];
+            const double v0 = b[0] + in.offset[a][p], v7 = b[7] + in.offset[a][p];
+            const double k0 = axisKeyOf<Square>(v0), k7 = axisKeyOf<Square>(v7);
+            const double least = v7 >= 0.0 ? k7 : v0 <= 0.0 ? k0 : 0.0;
+            const double most = k0 < k7 ? k7 : k0;
+            l = a == 0 ? least : combine(in.chebyshev, l, least);
+            h = a == 0 ? most : combine(in.chebyshev, h, most);
+        }
+        lo[p] = l, hi[p] = h;
+    }
+    double d[4] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::infinity()};
+    for (int p = 0; p < count; ++p) {
+        double v = hi[p];
+        for (int m = 0; m < k; ++m) {
+            const double low = v < d[m] ? v : d[m];
+            v = v < d[m] ? d[m] : v;
+            d[m] = low;
+        }
+    }
+    const double bound = d[k - 1];
+    int kept = 0;
+    for (int p = 0; p < count; ++p) {
+        index[kept] = p;
+        kept += int(lo[p] <= bound);
+    }
+    return kept > count - count / 4 ? -1 : kept;
+}
+
+template <bool Square>
+int worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __restrict y,
+                   double* __restrict z)
+{
+    alignas(64) int32_t index[256];
+    const int pruned = in.prune ? prunePoints<Square>(in, index) : -1;
+    const int count = pruned < 0 ? in.count : pruned;
+    const auto point = [&](int p) { return pruned < 0 ? p : index[p]; };
     const std::size_t stride = std::size_t(in.stride);
     for (int t = 0; t < 8; ++t) {
         const double* __restrict bx = in.base[0] + t;
@@ -254,25 +225,31 @@ void worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __
         const double* __restrict oy = in.offset[1];
         double* __restrict xt = x + stride * std::size_t(t);
         double* __restrict yt = y + stride * std::size_t(t);
-        for (int p = 0; p < in.count; ++p) {
-            xt[p] = axisKeyOf<Square>(bx[8 * cx[p]] + ox[p]);
-            yt[p] = axisKeyOf<Square>(by[8 * cy[p]] + oy[p]);
+        if (pruned < 0) {
+            for (int p = 0; p < count; ++p) {
+                xt[p] = axisKeyOf<Square>(bx[8 * cx[p]] + ox[p]);
+                yt[p] = axisKeyOf<Square>(by[8 * cy[p]] + oy[p]);
+            }
+        } else {
+            for (int i = 0; i < count; ++i) {
+                const int p = index[i];
+                xt[i] = axisKeyOf<Square>(bx[8 * cx[p]] + ox[p]);
+                yt[i] = axisKeyOf<Square>(by[8 * cy[p]] + oy[p]);
+            }
         }
     }
-    for (int p = 0; p < in.count; ++p) {
+    for (int i = 0; i < count; ++i) {
+        const int p = point(i);
         const double* __restrict bz = in.base[2] + 8 * in.cube[2][p];
         const double oz = in.offset[2][p];
-        for (int t = 0; t < 8; ++t) z[8 * p + t] = axisKeyOf<Square>(bz[t] + oz);
+        for (int t = 0; t < 8; ++t) z[8 * i + t] = axisKeyOf<Square>(bz[t] + oz);
     }
+    return count;
 }
 
-void worleyTables(const WorleyTableInput& in, double* x, double* y, double* z)
+int worleyTables(const WorleyTableInput& in, double* x, double* y, double* z)
 {
-    if (in.square) {
-        worleyTablesOf<true>(in, x, y, z);
-    } else {
-        worleyTablesOf<false>(in, x, y, z);
-    }
+    return in.square ? worleyTablesOf<true>(in, x, y, z) : worleyTablesOf<false>(in, x, y, z);
 }
 
 void sqrtArray(const double* in, int n, double* out)  // in == out allowed (element-wise)

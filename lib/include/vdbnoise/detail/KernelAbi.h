@@ -84,8 +84,6 @@ struct WorleyLeafPoints {
     int stride;  ///< row length of x and y (count rounded up to 8; padding is +inf)
     int first;   ///< points tested against every voxel before pruning starts
     uint64_t rows = ~uint64_t(0);  ///< bit r: row r (voxels 8r … 8r + 7) is wanted; others stay
-    /// Try dropping, for the whole leaf, the points no voxel can have among its k nearest.
-    bool prune = false;
 };
 
 /// The per-axis inputs of WorleyLeafPoints' tables: for point p and axis a, the table entry of
@@ -99,6 +97,11 @@ struct WorleyTableInput {
     int count;    ///< points
     int stride;   ///< row length of the x and y tables (padding is written by the caller)
     bool square;  ///< Euclidean: the square; otherwise the absolute value
+    /// Keys combine by max (Chebyshev), else by sum; the search's order k.
+    bool chebyshev = false;
+    int order = 1;
+    /// Leave out, for the whole leaf, the points no voxel can have among its k nearest.
+    bool prune = false;
 };
 
 /// Function table of one instruction set.
@@ -124,8 +127,10 @@ struct LeafKernelTable {
     /// Feature-point offsets from SplitMix64 states: x[i], y[i], z[i] = uniform53(mix64(state[i]
     /// + j·φ)) for j = 0, 1, 2 (the point's three outputs of the cube's generator).
     void (*worleyOffsets)(const uint64_t* state, int n, double* x, double* y, double* z);
-    /// The x, y and z tables of WorleyLeafPoints (x[stride·t + p], y[stride·t + p], z[8p + t]).
-    void (*worleyTables)(const WorleyTableInput& in, double* x, double* y, double* z);
+    /// The x, y and z tables of WorleyLeafPoints (x[stride·t + p], y[stride·t + p], z[8p + t])
+    /// of the points kept (all, in order, or those in.prune keeps, in order); returns their
+    /// number.
+    int (*worleyTables)(const WorleyTableInput& in, double* x, double* y, double* z);
     /// out[i] = √in[i] for n values (IEEE, correctly rounded).
     void (*sqrtArray)(const double* in, int n, double* out);
     /// v[n] = remap(v[n], a, b, c, d) for 512 values, as RemapField (a range of 0 gives c).
