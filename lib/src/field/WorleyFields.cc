@@ -122,10 +122,9 @@ public:
                 detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
                                           mProcesses[size_t(o.index)], f1, mask.words);
             }
-            for (int v = 0; v < kLeafVoxels; ++v) {
-                const double value = o.blend > 0 ? std::clamp(1.0 - f1[v], 0.0, 1.0) : 0.0;
-                sum[v] += o.weight * (o.blend * value + (1 - o.blend) * mMean);
-            }
+            // sum += weight·(blend·clamp(1 − F1) + (1 − blend)·mean), as evaluateAt.
+            detail::leafKernels().worleyFbmOctave(o.blend > 0 ? f1 : nullptr, o.weight, o.blend,
+                                                  (1 - o.blend) * mMean, sum);
             total += o.weight;
         });
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;

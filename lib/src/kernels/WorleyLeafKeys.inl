@@ -252,6 +252,20 @@ int worleyTables(const WorleyTableInput& in, double* x, double* y, double* z)
     return in.square ? worleyTablesOf<true>(in, x, y, z) : worleyTablesOf<false>(in, x, y, z);
 }
 
+void worleyFbmOctave(const double* __restrict f1, double weight, double blend, double rest,
+                     double* __restrict sum)
+{
+    if (!f1) {
+        for (int n = 0; n < 512; ++n) sum[n] += weight * (blend * 0.0 + rest);
+        return;
+    }
+    for (int n = 0; n < 512; ++n) {
+        const double x = 1.0 - f1[n];
+        const double v = x < 0.0 ? 0.0 : 1.0 < x ? 1.0 : x;  // std::clamp(x, 0, 1)
+        sum[n] += weight * (blend * v + rest);
+    }
+}
+
 void sqrtArray(const double* in, int n, double* out)  // in == out allowed (element-wise)
 {
     for (int i = 0; i < n; ++i) out[i] = __builtin_sqrt(in[i]);

@@ -143,6 +143,10 @@ struct LeafKernelTable {
     /// Converts values to float, keeps those > cutoff and finite: buffer[n] = v or 0 and bit n
     /// of mask (8 words); returns the number kept.
     int (*packLeaf)(const double* values, float cutoff, float* buffer, uint64_t* mask);
+    /// One octave of Worley FBm into its sum, for 512 voxels: sum[n] += weight·(blend·v +
+    /// rest), v = clamp(1 − f1[n], 0, 1) (0 when f1 is null), rest = (1 − blend)·mean.
+    void (*worleyFbmOctave)(const double* f1, double weight, double blend, double rest,
+                            double* sum);
 };
 
 }  // namespace vdbnoise::detail
