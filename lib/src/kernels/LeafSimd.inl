@@ -251,6 +251,11 @@ inline unsigned below8(D8 a, double bound)
 {
     return unsigned(_mm512_cmp_pd_mask(a.v, _mm512_set1_pd(bound), _CMP_LT_OQ));
 }
+/// Bit q set when a[q] < b[q].
+inline unsigned less8(D8 a, D8 b)
+{
+    return unsigned(_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ));
+}
 inline D8 sub8(D8 a, D8 b)
 {
     return {_mm512_sub_pd(a.v, b.v)};
@@ -335,6 +340,11 @@ inline unsigned below8(D8 a, double bound)
     return unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.lo, b, _CMP_LT_OQ))) |
            (unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.hi, b, _CMP_LT_OQ))) << 4);
 }
+inline unsigned less8(D8 a, D8 b)
+{
+    return unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.lo, b.lo, _CMP_LT_OQ))) |
+           (unsigned(_mm256_movemask_pd(_mm256_cmp_pd(a.hi, b.hi, _CMP_LT_OQ))) << 4);
+}
 inline D8 sub8(D8 a, D8 b)
 {
     return {_mm256_sub_pd(a.lo, b.lo), _mm256_sub_pd(a.hi, b.hi)};
@@ -412,6 +422,12 @@ inline unsigned below8(D8 a, double bound)
 {
     unsigned bits = 0;
     for (int q = 0; q < 8; ++q) bits |= unsigned(a.v[q] < bound) << q;
+    return bits;
+}
+inline unsigned less8(D8 a, D8 b)
+{
+    unsigned bits = 0;
+    for (int q = 0; q < 8; ++q) bits |= unsigned(a.v[q] < b.v[q]) << q;
     return bits;
 }
 inline D8 sub8(D8 a, D8 b)

@@ -24,7 +24,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -351,26 +350,12 @@ void pendingAfterCore(const Split& s, const double* kth, const uint64_t* mask, S
 {
     BoundaryGaps gap;
     boundaryGaps(s, 1, gap);
-    bool open[kLeafVoxels];
-    for (int i = 0; i < kLeafDim; ++i)
-        for (int j = 0; j < kLeafDim; ++j) {
-            const double gij = std::min(gap[0][i], gap[1][j]);
-            for (int t = 0; t < kLeafDim; ++t) {
-                const int n = 64 * i + 8 * j + t;
-                const double g = std::min(gij, gap[2][t]);
-                open[n] = (M == WorleyMetric::Euclidean ? g * g : g) < kth[n];
-            }
-        }
-    if (mask) {
-        for (int n = 0; n < kLeafVoxels; ++n) open[n] = open[n] && wanted(mask, n);
-    }
+    uint64_t open[kLeafVoxels / 64];
+    leafKernels().worleyOpen(&gap[0][0], kth, M == WorleyMetric::Euclidean, open);
     sc.pending.clear();
-    for (int w = 0; w < kLeafVoxels; w += 8) {
-        uint64_t word;
-        std::memcpy(&word, open + w, 8);
-        if (!word) continue;
-        for (int n = w; n < w + 8; ++n)
-            if (open[n]) sc.pending.push_back(n);
+    for (int w = 0; w < kLeafVoxels / 64; ++w) {
+        uint64_t bits = mask ? open[w] & mask[w] : open[w];
+        for (; bits; bits &= bits - 1) sc.pending.push_back(64 * w + __builtin_ctzll(bits));
     }
 }
 

@@ -266,6 +266,22 @@ void worleyFbmOctave(const double* __restrict f1, double weight, double blend, d
     }
 }
 
+void worleyOpen(const double* __restrict gap, const double* __restrict kth, bool square,
+                uint64_t* __restrict open)
+{
+    const D8 gz = load8(gap + 16);
+    for (int i = 0; i < 8; ++i) {
+        uint64_t bits = 0;
+        for (int j = 0; j < 8; ++j) {
+            const double gij = gap[8 + j] < gap[i] ? gap[8 + j] : gap[i];  // std::min
+            const D8 g = min8(splat8(gij), gz);
+            const D8 key = square ? mul8(g, g) : g;
+            bits |= uint64_t(less8(key, load8(kth + 64 * i + 8 * j))) << (8 * j);
+        }
+        open[i] = bits;
+    }
+}
+
 void sqrtArray(const double* in, int n, double* out)  // in == out allowed (element-wise)
 {
     for (int i = 0; i < n; ++i) out[i] = __builtin_sqrt(in[i]);

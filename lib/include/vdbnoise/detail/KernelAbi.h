@@ -147,6 +147,9 @@ struct LeafKernelTable {
     /// rest), v = clamp(1 − f1[n], 0, 1) (0 when f1 is null), rest = (1 − blend)·mean.
     void (*worleyFbmOctave)(const double* f1, double weight, double blend, double rest,
                             double* sum);
+    /// The voxels a box's boundary gaps do not prove: with g = min(gap[i], gap[8 + j],
+    /// gap[16 + t]) and key = g² (square) or g, bit 8j + t of open[i] is key < kth[64i + 8j + t].
+    void (*worleyOpen)(const double* gap, const double* kth, bool square, uint64_t* open);
 };
 
 }  // namespace vdbnoise::detail
