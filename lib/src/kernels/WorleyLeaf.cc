@@ -157,12 +157,31 @@ inline void insertKey(double* best, int stride, int k, double key)
     }
 }
 
-struct Scratch {
-    std::vector<GatheredPoint> shell;
-    // The core box's points, per axis: cube coordinate relative to the box and offset.
+/// The points of a core box B_1 (gatherCore), per axis: cube coordinate relative to the box and
+/// offset; a function of the process and the box alone.
+struct CoreGather {
+    uint64_t seedKey = 0;
+    double density = -1;
+    int64_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
     std::vector<int32_t> cube[3];
     std::vector<double> offset[3];
-    int count = 0;  // points in the core box
+    int count = 0;
+
+    bool holds(const Split& s, const WorleyPointProcess& process) const
+    {
+        return seedKey == process.seedKey() && density == process.density() && lo[0] == s.lo[0] &&
+               lo[1] == s.lo[1] && lo[2] == s.lo[2] && hi[0] == s.hi[0] && hi[1] == s.hi[1] &&
+               hi[2] == s.hi[2];
+    }
+};
+
+struct Scratch {
+    std::vector<GatheredPoint> shell;
+    // The last core boxes gathered, direct-mapped by process and box: neighbouring leaves (and
+    // a cloud's coarse octaves over a whole node) share their box, and each octave of a fractal
+    // is its own process.
+    static constexpr int kGathers = 64;
+    CoreGather gathers[kGathers];
     std::vector<uint64_t> cubeKey, cubeHash, states;
     std::vector<int32_t> cubeAt;  // per core cube: its coordinates relative to the box, 3 each
     std::vector<double> cubeU;
@@ -180,14 +199,20 @@ struct Scratch {
     return s;
 }
 
-/// Gathers the core box B_1: the leaf's own cubes first (the nearest: the first points are tested
+/// The core box B_1 of the leaf, from the thread's last gathers when one holds it; else gathers
+/// it: the leaf's own cubes first (the nearest: the first points are tested
 /// against every voxel), then the ring around them. WorleyPointProcess::forEachOffsetOfHash for
 /// every cube, in three passes the instruction-set kernels run side by side: the cube hashes and
 /// count uniforms, the counts (the Poisson table), the points' offsets. SplitMix64 from state h
 /// returns mix64(h + j·φ) as its j-th output (j = 0, 1, ...): the count from output 0, point i
 /// from outputs 3i + 1 .. 3i + 3.
-void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
+const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 {
+    uint64_t h = process.seedKey();
+    for (int a = 0; a < 3; ++a) h = (h ^ uint64_t(s.lo[a])) * 0x100000001B3ull;
+    CoreGather& g = sc.gathers[(h ^ (h >> 29)) % Scratch::kGathers];
+    if (g.holds(s, process)) return g;
+    g.density = -1;  // holds nothing until it is filled
     constexpr int m = 1;
     constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
     const uint64_t seedKey = process.seedKey();
@@ -238,13 +263,13 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 
     int points = 0;
     for (int c = 0; c < cubes; ++c) points += sc.cubeCount[size_t(c)];
-    sc.count = points;
+    g.count = points;
     sc.states.resize(size_t(points));
     for (int a = 0; a < 3; ++a) {
-        sc.cube[a].resize(size_t(points));
-        sc.offset[a].resize(size_t(points));
+        g.cube[a].resize(size_t(points));
+        g.offset[a].resize(size_t(points));
     }
-    int32_t* cube[3] = {sc.cube[0].data(), sc.cube[1].data(), sc.cube[2].data()};
+    int32_t* cube[3] = {g.cube[0].data(), g.cube[1].data(), g.cube[2].data()};
     uint64_t* states = sc.states.data();
     for (int c = 0, p = 0; c < cubes; ++c) {
         uint64_t state = sc.cubeHash[size_t(c)] + kGolden;
@@ -253,8 +278,12 @@ void gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
             for (int a = 0; a < 3; ++a) cube[a][p] = at[3 * c + a];
         }
     }
-    kernels.worleyOffsets(states, points, sc.offset[0].data(), sc.offset[1].data(),
-                          sc.offset[2].data());
+    kernels.worleyOffsets(states, points, g.offset[0].data(), g.offset[1].data(),
+                          g.offset[2].data());
+    g.seedKey = process.seedKey();
+    g.density = process.density();
+    for (int a = 0; a < 3; ++a) g.lo[a] = s.lo[a], g.hi[a] = s.hi[a];
+    return g;
 }
 
 /// Tests every voxel against the gathered core points: best = the k smallest keys per voxel.
@@ -275,10 +304,11 @@ bool wanted(const uint64_t* mask, int n)
 }
 
 template <WorleyMetric M>
-void testCore(const Split& s, int k, const uint64_t* mask, Scratch& sc, double* best)
+void testCore(const Split& s, int k, const uint64_t* mask, const CoreGather& g, Scratch& sc,
+              double* best)
 {
     constexpr int m = 1;
-    const int count = sc.count;
+    const int count = g.count;
     const int stride = (count + 7) & ~7;
 
     // Per-axis key tables, exactly the search's rounding: fl(fl(double(C − c) − f) + o), with
@@ -295,8 +325,8 @@ void testCore(const Split& s, int k, const uint64_t* mask, Scratch& sc, double* 
     WorleyTableInput in;
     for (int a = 0; a < 3; ++a) {
         in.base[a] = &base[a][0][0];
-        in.cube[a] = sc.cube[a].data();
-        in.offset[a] = sc.offset[a].data();
+        in.cube[a] = g.cube[a].data();
+        in.offset[a] = g.offset[a].data();
     }
     in.count = count;
     in.stride = stride;
@@ -436,8 +466,8 @@ void searchLeaf(const Split& s, int k, const WorleyPointProcess& process, const 
                 double* best)
 {
     Scratch& sc = scratch();
-    gatherCore(s, process, sc);
-    testCore<M>(s, k, mask, sc, best);
+    const CoreGather& core = gatherCore(s, process, sc);
+    testCore<M>(s, k, mask, core, sc, best);
     pendingAfterCore<M>(s, best + size_t(k - 1) * kLeafVoxels, mask, sc);
 
     // Shells for the pending voxels (argument (2)).
