@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -134,13 +135,13 @@ TEST(CloudNodes, WorleyFbmBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
         }
 }
 
-TEST(CloudNodes, WorleyFbmBoundsOfLatticeLeavesAreThoseOfThePointSearch)
+namespace {
+
+/// Every bound of f over leaf boxes that name their lattice equals, bit for bit, the bound of the
+/// same box without it: leaves of several blocks (negative indices too), boxes off the leaf grid,
+/// lattices whose leaf spacing lies on both sides of the block searches' limits.
+void expectLatticeBoundsAsWithout(const Field& f, const std::string& what)
 {
-    // A leaf box that names the sampler's lattice takes its octaves' centre values from a block
-    // search over the centres of its 8³-leaf block; every bound must equal, bit for bit, the
-    // bound of the same box without the lattice (one point search per octave). Leaves of
-    // several blocks (negative indices too), boxes off the leaf grid, every metric, still and
-    // animated, leaf spacings on both sides of the block search's limit.
     struct Case {
         glm::dvec3 origin;
         double h;
@@ -148,45 +149,55 @@ TEST(CloudNodes, WorleyFbmBoundsOfLatticeLeavesAreThoseOfThePointSearch)
     const Case cases[] = {{glm::dvec3(0.0), 1.0 / 1024},
                           {glm::dvec3(-0.31, 0.17, -1.2), 1.0 / 512},
                           {glm::dvec3(0.5, -0.25, 0.125), 1.0 / 128}};
+    for (const Case& c : cases) {
+        const VoxelLattice lattice{c.origin, c.h};
+        std::mt19937 rng(11);
+        std::uniform_int_distribution<int> leaf(-24, 23), shift(0, 7);
+        std::vector<Box> boxes;
+        for (int trial = 0; trial < 400; ++trial) {
+            // Every fourth box off the leaf grid (shifted or one voxel short).
+            const int off = trial % 4 == 3 ? shift(rng) : 0;
+            Box box;
+            for (int a = 0; a < 3; ++a) {
+                const int64_t first = 8 * int64_t(leaf(rng)) + (a == 0 ? off : 0);
+                box.min[a] = lattice.centre(first, a);
+                box.max[a] = lattice.centre(first + 7 - (off == 7 ? 1 : 0), a);
+            }
+            boxes.push_back(box);
+        }
+        // All plain bounds first, then all lattice ones: no box of one pass can reuse the other
+        // pass's last bound.
+        std::vector<Interval> plain;
+        for (const Box& b : boxes) plain.push_back(f.bound(b, c.h));
+        for (size_t i = 0; i < boxes.size(); ++i) {
+            Box b = boxes[i];
+            b.lattice = &lattice;
+            const Interval v = f.bound(b, c.h);
+            ASSERT_EQ(std::memcmp(&v, &plain[i], sizeof v), 0)
+                << what << " h " << c.h << " box " << i << ": [" << v.lo << ", " << v.hi << "] vs ["
+                << plain[i].lo << ", " << plain[i].hi << "]";
+        }
+    }
+}
+
+}  // namespace
+
+TEST(CloudNodes, WorleyFbmBoundsOfLatticeLeavesAreThoseOfThePointSearch)
+{
+    // A lattice leaf takes its octaves' centre values from a block search over the centres of
+    // its 8³-leaf block: every metric, still and animated.
     for (WorleyMetric metric :
          {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
-        for (double time : {0.0, 2.5})
-            for (const Case& c : cases) {
-                WorleyParams w;
-                w.metric = metric;
-                w.seed = 5;
-                FractalParams fractal{0.65, 5, kGridOctaveBias, 5, Compat::Default};
-                fractal.time = time;
-                const FieldPtr f = worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3));
-                const VoxelLattice lattice{c.origin, c.h};
-                std::mt19937 rng(11);
-                std::uniform_int_distribution<int> leaf(-24, 23), shift(0, 7);
-                std::vector<Box> boxes;
-                for (int trial = 0; trial < 400; ++trial) {
-                    // Every fourth box off the leaf grid (shifted or one voxel short).
-                    const int off = trial % 4 == 3 ? shift(rng) : 0;
-                    Box box;
-                    for (int a = 0; a < 3; ++a) {
-                        const int64_t first = 8 * int64_t(leaf(rng)) + (a == 0 ? off : 0);
-                        box.min[a] = lattice.centre(first, a);
-                        box.max[a] = lattice.centre(first + 7 - (off == 7 ? 1 : 0), a);
-                    }
-                    boxes.push_back(box);
-                }
-                // All point-search bounds first, then all lattice ones: no box of one pass can
-                // reuse the other pass's last bound.
-                std::vector<Interval> plain;
-                for (const Box& b : boxes) plain.push_back(f->bound(b, c.h));
-                for (size_t i = 0; i < boxes.size(); ++i) {
-                    Box b = boxes[i];
-                    b.lattice = &lattice;
-                    const Interval v = f->bound(b, c.h);
-                    ASSERT_EQ(std::memcmp(&v, &plain[i], sizeof v), 0)
-                        << "metric " << int(metric) << " time " << time << " h " << c.h << " box "
-                        << i << ": [" << v.lo << ", " << v.hi << "] vs [" << plain[i].lo << ", "
-                        << plain[i].hi << "]";
-                }
-            }
+        for (double time : {0.0, 2.5}) {
+            WorleyParams w;
+            w.metric = metric;
+            w.seed = 5;
+            FractalParams fractal{0.65, 5, kGridOctaveBias, 5, Compat::Default};
+            fractal.time = time;
+            expectLatticeBoundsAsWithout(*worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3)),
+                                         "worley fbm, metric " + std::to_string(int(metric)) +
+                                             ", time " + std::to_string(time));
+        }
 }
 
 TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)

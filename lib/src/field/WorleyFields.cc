@@ -7,6 +7,7 @@
 #include "vdbnoise/noise/Animation.h"
 
 #include "field/FieldMath.h"
+#include "field/LeafCentres.h"
 
 #include <glm/geometric.hpp>
 
@@ -162,8 +163,9 @@ public:
         if (last.id == mId && last.voxelSize == voxelSize && inside(box, last.box))
             return last.value;
         const Box grown = grownBox(box);
-        LeafSlot leaf;
-        const Interval value = boundOver(grown, voxelSize, leafSlot(box, leaf) ? &leaf : nullptr);
+        LatticeLeaf leaf;
+        const Interval value =
+            boundOver(grown, voxelSize, latticeLeaf(box, leaf) ? &leaf : nullptr);
         last = Last{mId, voxelSize, grown, value};
         return value;
     }
@@ -193,36 +195,10 @@ private:
         return (mFractal.time != 0.0 ? q + octaveDrift(o.index) : q) * o.frequency;
     }
 
-    /// A box that is exactly one leaf of its lattice: the index of its first voxel (multiples of
-    /// the leaf size).
-    struct LeafSlot {
-        const VoxelLattice* lattice = nullptr;
-        int64_t first[3] = {0, 0, 0};
-    };
-
-    static bool leafSlot(const Box& box, LeafSlot& slot)
-    {
-        const VoxelLattice* l = box.lattice;
-        if (!l) return false;
-        for (int a = 0; a < 3; ++a) {
-            const double i = std::nearbyint((box.min[a] - l->origin[a]) / l->voxelSize - 0.5);
-            if (!(std::fabs(i) < 0x1p52)) return false;
-            const int64_t first = int64_t(i);
-            if ((first & (kLeafDim - 1)) != 0 || l->centre(first, a) != box.min[a] ||
-                l->centre(first + kLeafDim - 1, a) != box.max[a]) {
-                return false;
-            }
-            slot.first[a] = first;
-        }
-        slot.lattice = l;
-        return true;
-    }
-
-    /// Octave o's clamp(1 − F1) at the centre of a leaf's grown box: from the leaf-coherent
-    /// search over the centres of the 8³ leaves of its 64³-voxel block (the same bits as the
-    /// point search), kept per thread for the blocks of the node being classified; the point
-    /// search where the centres lie too far apart.
-    double leafCentreValue(const LeafSlot& leaf, const Octave& o, double voxelSize,
+    /// Octave o's clamp(1 − F1) at the centre of a lattice leaf's grown box: from the
+    /// leaf-coherent search over its block's leaf centres (LeafCentres.h; the same bits as the
+    /// point search); the point search where the centres lie too far apart.
+    double leafCentreValue(const LatticeLeaf& leaf, const Octave& o, double voxelSize,
                            const Box& grown) const
     {
         // Leaf centres more than a cube apart: the block search costs more than it saves
@@ -232,68 +208,21 @@ private:
         const VoxelLattice& l = *leaf.lattice;
         if (!(spacing <= 1.0) || l.voxelSize != voxelSize)
             return octaveValue(octavePoint(grown, o), o.index);
-        constexpr int kBlock = kLeafDim * kLeafDim;  // voxels per block side
-        int64_t block[3];
-        int t[3];
-        for (int a = 0; a < 3; ++a) {
-            block[a] = leaf.first[a] >= 0 ? leaf.first[a] / kBlock
-                                          : -((-leaf.first[a] + kBlock - 1) / kBlock);
-            t[a] = int((leaf.first[a] - block[a] * kBlock) / kLeafDim);
-        }
-        struct Entry {
-            uint64_t field = 0;
-            int octave = -1;
-            glm::dvec3 origin{0.0};
-            double voxelSize = 0;
-            int64_t block[3] = {0, 0, 0};
-            double value[kLeafVoxels];
-        };
-        // Direct-mapped by field, octave and the block's place among the 2³ blocks of a 128³
-        // node (the sampler classifies a node's leaves together): a node's blocks never evict
-        // one another.
-        constexpr int kFields = 4, kOctaves = 16;
-        thread_local std::vector<std::unique_ptr<Entry>> cache(kFields * kOctaves * 8);
-        const size_t slot = (size_t(mId % kFields) * kOctaves + size_t(o.index % kOctaves)) * 8 +
-                            size_t((block[0] & 1) * 4 + (block[1] & 1) * 2 + (block[2] & 1));
-        if (!cache[slot]) cache[slot] = std::make_unique<Entry>();
-        Entry& e = *cache[slot];
-        if (!(e.field == mId && e.octave == o.index && e.origin == l.origin &&
-              e.voxelSize == l.voxelSize && e.block[0] == block[0] && e.block[1] == block[1] &&
-              e.block[2] == block[2])) {
-            // The centres of leaves (u, u, u), u = 0..7, give every coordinate of the block: the
-            // arithmetic of octavePoint is axis by axis.
-            double s[3][kLeafDim];
-            for (int u = 0; u < kLeafDim; ++u) {
-                LeafSlot diagonal{&l, {}};
-                for (int a = 0; a < 3; ++a)
-                    diagonal.first[a] = block[a] * kBlock + int64_t(u) * kLeafDim;
-                const glm::dvec3 p = octavePoint(grownBox(leafBox(diagonal)), o);
-                for (int a = 0; a < 3; ++a) s[a][u] = p[a];
-            }
-            double f1[kLeafVoxels];
-            detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
-                                      mProcesses[size_t(o.index)], f1);
-            for (int n = 0; n < kLeafVoxels; ++n) e.value[n] = std::clamp(1.0 - f1[n], 0.0, 1.0);
-            e.field = mId;
-            e.octave = o.index;
-            e.origin = l.origin;
-            e.voxelSize = l.voxelSize;
-            for (int a = 0; a < 3; ++a) e.block[a] = block[a];
-        }
-        return e.value[kLeafDim * kLeafDim * t[0] + kLeafDim * t[1] + t[2]];
+        return fieldmath::leafCentreValue(
+            mId, o.index, leaf, [&](const int64_t block[3], double* values) {
+                double s[3][kLeafDim];
+                for (int u = 0; u < kLeafDim; ++u) {
+                    const glm::dvec3 p = octavePoint(grownBox(diagonalLeafBox(l, block, u)), o);
+                    for (int a = 0; a < 3; ++a) s[a][u] = p[a];
+                }
+                double f1[kLeafVoxels];
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
+                                          mProcesses[size_t(o.index)], f1);
+                for (int n = 0; n < kLeafVoxels; ++n) values[n] = std::clamp(1.0 - f1[n], 0.0, 1.0);
+            });
     }
 
-    static Box leafBox(const LeafSlot& leaf)
-    {
-        Box b;
-        for (int a = 0; a < 3; ++a) {
-            b.min[a] = leaf.lattice->centre(leaf.first[a], a);
-            b.max[a] = leaf.lattice->centre(leaf.first[a] + kLeafDim - 1, a);
-        }
-        return b;
-    }
-
-    Interval boundOver(const Box& box, double voxelSize, const LeafSlot* leaf = nullptr) const
+    Interval boundOver(const Box& box, double voxelSize, const LatticeLeaf* leaf = nullptr) const
     {
         // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
         // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
