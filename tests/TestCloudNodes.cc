@@ -30,6 +30,17 @@ void expectLeafEqualsPoints(const Field& f, const LeafPoints& leaf)
     }
 }
 
+/// The cloud's billows (inverted Worley F1 FBm, five octaves) with another metric, time and seed.
+FieldPtr billowsLike(WorleyMetric metric, double time, uint32_t seed)
+{
+    WorleyParams w;
+    w.metric = metric;
+    w.seed = seed;
+    FractalParams fractal{0.65, 5, kGridOctaveBias, seed, Compat::Default};
+    fractal.time = time;
+    return worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3));
+}
+
 void expectBoundsConservative(const Field& f, uint32_t seed)
 {
     std::mt19937 rng(seed);
@@ -101,12 +112,7 @@ TEST(CloudNodes, WorleyFbmBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
     for (WorleyMetric metric :
          {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
         for (double time : {0.0, 2.5}) {
-            WorleyParams w;
-            w.metric = metric;
-            w.seed = 3;
-            FractalParams fractal{0.65, 5, kGridOctaveBias, 3, Compat::Default};
-            fractal.time = time;
-            const FieldPtr f = worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3));
+            const FieldPtr f = billowsLike(metric, time, 3);
             std::mt19937 rng(7);
             std::uniform_real_distribution<double> u(-0.5, 1.5), width(0.0005, 0.05);
             double widths = 0;
@@ -189,12 +195,7 @@ TEST(CloudNodes, WorleyFbmBoundsOfLatticeLeavesAreThoseOfThePointSearch)
     for (WorleyMetric metric :
          {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
         for (double time : {0.0, 2.5}) {
-            WorleyParams w;
-            w.metric = metric;
-            w.seed = 5;
-            FractalParams fractal{0.65, 5, kGridOctaveBias, 5, Compat::Default};
-            fractal.time = time;
-            expectLatticeBoundsAsWithout(*worleyFbmField(w, fractal, 3.0, glm::dvec3(17.3)),
+            expectLatticeBoundsAsWithout(*billowsLike(metric, time, 5),
                                          "worley fbm, metric " + std::to_string(int(metric)) +
                                              ", time " + std::to_string(time));
         }

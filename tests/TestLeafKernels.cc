@@ -64,6 +64,33 @@ glm::dvec3 voxel(const LeafCoords& c, int n)
     return {c.q[0][n >> 6], c.q[1][(n >> 3) & 7], c.q[2][n & 7]};
 }
 
+/// worleyLeafNearest over leaf c against worleyNearest at each voxel, bit for bit, on every
+/// instruction set (a failure for the first difference); returns the distances compared.
+size_t compareWorleyLeafWithPoints(const LeafCoords& c, int k, WorleyMetric metric,
+                                   const WorleyPointProcess& process, double density)
+{
+    std::vector<WorleyResult> expected(kVoxels);
+    for (int v = 0; v < kVoxels; ++v)
+        expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
+    size_t compared = 0;
+    for (KernelIsa isa : supportedIsas()) {
+        detail::setKernelIsa(isa);
+        std::vector<double> dist(size_t(k) * kVoxels);
+        detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process, dist.data());
+        for (int v = 0; v < kVoxels; ++v)
+            for (int m = 0; m < k; ++m) {
+                ++compared;
+                if (!sameBits(dist[size_t(m * kVoxels + v)], expected[size_t(v)].distance[m])) {
+                    ADD_FAILURE() << detail::kernelIsaName(isa) << " density " << density
+                                  << " metric " << int(metric) << " k " << k << " voxel " << v
+                                  << " order " << m;
+                    return compared;
+                }
+            }
+    }
+    return compared;
+}
+
 }  // namespace
 
 TEST(LeafKernels, ReportsTheInstructionSets)
@@ -201,27 +228,10 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
                 const double h = 0.05;
                 const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 100.0 - 50.0;
                 const LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
-                std::vector<WorleyResult> expected(kVoxels);
-                for (int v = 0; v < kVoxels; ++v)
-                    expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
                 fallbacks +=
                     cubesPerVoxel > 2.0;  // wider than kMaxSpan cubes: the per-voxel search
-                for (KernelIsa isa : supportedIsas()) {
-                    detail::setKernelIsa(isa);
-                    std::vector<double> dist(size_t(k) * kVoxels);
-                    detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process,
-                                              dist.data());
-                    for (int v = 0; v < kVoxels; ++v) {
-                        for (int m = 0; m < k; ++m) {
-                            ++compared;
-                            ASSERT_TRUE(sameBits(dist[size_t(m * kVoxels + v)],
-                                                 expected[size_t(v)].distance[m]))
-                                << detail::kernelIsaName(isa) << " density " << density
-                                << " metric " << int(metric) << " k " << k << " voxel " << v
-                                << " order " << m;
-                        }
-                    }
-                }
+                compared += compareWorleyLeafWithPoints(c, k, metric, process, density);
+                if (HasFailure()) return;
             }
         }
     }
@@ -231,7 +241,7 @@ TEST(LeafKernels, WorleyLeafIsTheExactPointSearch)
 TEST(LeafKernels, WorleyLeavesWithinACubeAreTheExactPointSearchForEveryOrder)
 {
     // A leaf narrower than a cube drops, for all its voxels at once, the points that k others
-    // beat everywhere (pruneLeaf): every order k, metric and instruction set, leaves inside one
+    // beat everywhere (prunePoints): every order k, metric and instruction set, leaves inside one
     // cube and across cube faces, densities from a few points in the gathered box to ~100.
     IsaGuard guard;
     std::mt19937_64 rng(23);
@@ -247,24 +257,8 @@ TEST(LeafKernels, WorleyLeavesWithinACubeAreTheExactPointSearchForEveryOrder)
                         const double h = 0.05;
                         const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 40.0 - 20.0;
                         const LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
-                        std::vector<WorleyResult> expected(kVoxels);
-                        for (int v = 0; v < kVoxels; ++v)
-                            expected[size_t(v)] = worleyNearest(voxel(c, v), k, metric, process);
-                        for (KernelIsa isa : supportedIsas()) {
-                            detail::setKernelIsa(isa);
-                            std::vector<double> dist(size_t(k) * kVoxels);
-                            detail::worleyLeafNearest(c.q[0], c.q[1], c.q[2], k, metric, process,
-                                                      dist.data());
-                            for (int v = 0; v < kVoxels; ++v)
-                                for (int m = 0; m < k; ++m) {
-                                    ++compared;
-                                    ASSERT_TRUE(sameBits(dist[size_t(m * kVoxels + v)],
-                                                         expected[size_t(v)].distance[m]))
-                                        << detail::kernelIsaName(isa) << " density " << density
-                                        << " metric " << int(metric) << " k " << k << " voxel " << v
-                                        << " order " << m;
-                                }
-                        }
+                        compared += compareWorleyLeafWithPoints(c, k, metric, process, density);
+                        if (HasFailure()) return;
                     }
                 }
     std::printf("%zu distances equal to worleyNearest, bit for bit\n", compared);
