@@ -242,7 +242,8 @@ TEST(LeafKernels, WorleyLeavesWithinACubeAreTheExactPointSearchForEveryOrder)
 {
     // A leaf narrower than a cube drops, for all its voxels at once, the points that k others
     // beat everywhere (prunePoints): every order k, metric and instruction set, leaves inside one
-    // cube and across cube faces, densities from a few points in the gathered box to ~100.
+    // cube and across cube faces, densities from a few points in the gathered box to ~100,
+    // coordinates rising, falling and out of order.
     IsaGuard guard;
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -251,12 +252,15 @@ TEST(LeafKernels, WorleyLeavesWithinACubeAreTheExactPointSearchForEveryOrder)
         for (WorleyMetric metric :
              {WorleyMetric::Euclidean, WorleyMetric::Manhattan, WorleyMetric::Chebyshev})
             for (int k = 1; k <= 4; ++k)
-                for (double cubesPerVoxel : {0.004, 0.03, 0.12}) {
+                for (double cubesPerVoxel : {0.004, 0.03, 0.12, -0.03}) {
+                    // Negative: coordinates that fall along every axis (the API allows it).
                     const WorleyPointProcess process(density, uint32_t(7 * k + int(metric)));
                     for (int trial = 0; trial < 6; ++trial) {
                         const double h = 0.05;
                         const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 40.0 - 20.0;
-                        const LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
+                        LeafCoords c = leafCoords(origin, h, cubesPerVoxel / h);
+                        // Every other trial out of order along x (voxels 0 and 3 swapped).
+                        if (trial % 2) std::swap(c.q[0][0], c.q[0][3]);
                         compared += compareWorleyLeafWithPoints(c, k, metric, process, density);
                         if (HasFailure()) return;
                     }

@@ -11,6 +11,7 @@
 
 #include "vdbnoise/field/Field.h"
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>

@@ -166,7 +166,7 @@ public:
         LatticeLeaf leaf;
         const Interval value =
             boundOver(grown, voxelSize, latticeLeaf(box, leaf) ? &leaf : nullptr);
-        last = Last{mId, voxelSize, grown, value};
+        last = Last{mId, voxelSize, Box{grown.min, grown.max}, value};  // no lattice kept
         return value;
     }
 

@@ -55,6 +55,7 @@ struct Split {
     int64_t cube[3][kLeafDim];
     double frac[3][kLeafDim];
     int64_t lo[3], hi[3];
+    bool monotone = true;  ///< every axis's coordinates non-decreasing or non-increasing in t
 };
 
 /// splitWorleyPoint per axis; false for non-finite coordinates or too wide a leaf.
@@ -73,6 +74,12 @@ bool splitAxes(const double* const q[3], Split& s)
             s.hi[a] = std::max(s.hi[a], s.cube[a][t]);
         }
         if (s.hi[a] - s.lo[a] > kMaxSpan) return false;
+        bool up = true, down = true;
+        for (int t = 1; t < kLeafDim; ++t) {
+            up = up && q[a][t] >= q[a][t - 1];
+            down = down && q[a][t] <= q[a][t - 1];
+        }
+        s.monotone = s.monotone && (up || down);
     }
     return true;
 }
@@ -182,6 +189,7 @@ struct Scratch {
     // is its own process.
     static constexpr int kGathers = 64;
     CoreGather gathers[kGathers];
+    CoreGather wide;
     std::vector<uint64_t> cubeKey, cubeHash, states;
     std::vector<int32_t> cubeAt;  // per core cube: its coordinates relative to the box, 3 each
     std::vector<double> cubeU;
@@ -208,16 +216,19 @@ struct Scratch {
 /// from outputs 3i + 1 .. 3i + 3.
 const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
 {
-    uint64_t h = process.seedKey();
-    for (int a = 0; a < 3; ++a) h = (h ^ uint64_t(s.lo[a])) * 0x100000001B3ull;
-    CoreGather& g = sc.gathers[(h ^ (h >> 29)) % Scratch::kGathers];
-    if (g.holds(s, process)) return g;
-    g.density = -1;  // holds nothing until it is filled
     constexpr int m = 1;
-    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
-    const uint64_t seedKey = process.seedKey();
     int64_t box = 1;
     for (int a = 0; a < 3; ++a) box *= s.hi[a] - s.lo[a] + 1 + 2 * m;
+    // Boxes expecting many points (wide leaves at high densities) use one entry that is never
+    // kept, so that the kept entries stay small.
+    uint64_t h = process.seedKey();
+    for (int a = 0; a < 3; ++a) h = (h ^ uint64_t(s.lo[a])) * 0x100000001B3ull;
+    const bool wide = double(box) * process.density() > 2048.0;
+    CoreGather& g = wide ? sc.wide : sc.gathers[(h ^ (h >> 29)) % Scratch::kGathers];
+    if (!wide && g.holds(s, process)) return g;
+    g.density = -1;  // holds nothing until it is filled
+    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
+    const uint64_t seedKey = process.seedKey();
     sc.cubeKey.resize(size_t(box));
     sc.cubeAt.resize(size_t(3 * box));
     uint64_t* key = sc.cubeKey.data();
@@ -280,6 +291,7 @@ const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, 
     }
     kernels.worleyOffsets(states, points, g.offset[0].data(), g.offset[1].data(),
                           g.offset[2].data());
+    if (wide) return g;
     g.seedKey = process.seedKey();
     g.density = process.density();
     for (int a = 0; a < 3; ++a) g.lo[a] = s.lo[a], g.hi[a] = s.hi[a];
@@ -334,8 +346,9 @@ void testCore(const Split& s, int k, const uint64_t* mask, const CoreGather& g, 
     in.chebyshev = M == WorleyMetric::Chebyshev;
     in.order = k;
     // Leaf-level pruning pays where the leaf lies within about a cube (a few of its points are
-    // the nearest of every voxel); a wider leaf keeps nearly all of them.
-    in.prune = true;
+    // the nearest of every voxel); a wider leaf keeps nearly all of them. Its bounds need the
+    // coordinates monotone along each axis (a grid's always are; the API allows any).
+    in.prune = s.monotone;
     for (int a = 0; a < 3; ++a) {
         const double extent = std::fabs(double(s.cube[a][kLeafDim - 1] - s.cube[a][0]) +
                                         (s.frac[a][kLeafDim - 1] - s.frac[a][0]));

@@ -158,10 +158,11 @@ inline double axisKeyOf(double v)
     }
 }
 
-/// Leaf-level pruning (WorleyTableInput::prune). Along an axis the displacements fl(base + o) of
-/// a point to the voxels t = 0..7 never increase (the voxel coordinates grow and rounding is
-/// monotone), so its key parts over the leaf lie between those of voxels 0 and 7 (and 0 where the
-/// sign changes between them); combined in the key's own order they bound every key of the
+/// Leaf-level pruning (WorleyTableInput::prune, which the caller sets only for coordinates
+/// monotone along every axis). Along an axis the displacements fl(base + o) of a point to the
+/// voxels t = 0..7 are then monotone too (rounding is), so its key parts over the leaf lie
+/// between those of voxels 0 and 7, whichever way they run (and 0 where the sign changes between
+/// them); combined in the key's own order they bound every key of the
 /// point over the leaf by lo and hi. A point whose lo is above D, the k-th smallest hi, is beaten
 /// at every voxel by the k points that give D, so it is among no voxel's k smallest keys: the
 /// keys kept are the same multiset minus values above k others, in any order. Writes the kept
@@ -180,7 +181,9 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
             const double* b = in.base[a] + 8 * in.cube[a][p];
             const double v0 = b[0] + in.offset[a][p], v7 = b[7] + in.offset[a][p];
             const double k0 = axisKeyOf<Square>(v0), k7 = axisKeyOf<Square>(v7);
-            const double least = v7 >= 0.0 ? k7 : v0 <= 0.0 ? k0 : 0.0;
+            const double vLo = v7 < v0 ? v7 : v0, vHi = v7 < v0 ? v0 : v7;
+            const double kLo = v7 < v0 ? k7 : k0, kHi = v7 < v0 ? k0 : k7;
+            const double least = vLo >= 0.0 ? kLo : vHi <= 0.0 ? kHi : 0.0;
             const double most = k0 < k7 ? k7 : k0;
             l = a == 0 ? least : combine(in.chebyshev, l, least);
             h = a == 0 ? most : combine(in.chebyshev, h, most);
