@@ -207,28 +207,11 @@ struct Scratch {
     return s;
 }
 
-/// The core box B_1 of the leaf, from the thread's last gathers when one holds it; else gathers
-/// it: the leaf's own cubes first (the nearest: the first points are tested
-/// against every voxel), then the ring around them. WorleyPointProcess::forEachOffsetOfHash for
-/// every cube, in three passes the instruction-set kernels run side by side: the cube hashes and
-/// count uniforms, the counts (the Poisson table), the points' offsets. SplitMix64 from state h
-/// returns mix64(h + j·φ) as its j-th output (j = 0, 1, ...): the count from output 0, point i
-/// from outputs 3i + 1 .. 3i + 3.
-const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
+/// The cubes of the core box B_1 (the leaf's own first, then the ring), box of them: their hash
+/// keys in sc.cubeKey and their coordinates relative to the box in sc.cubeAt; returns their number.
+int listCoreCubes(const Split& s, uint64_t seedKey, int64_t box, Scratch& sc)
 {
     constexpr int m = 1;
-    int64_t box = 1;
-    for (int a = 0; a < 3; ++a) box *= s.hi[a] - s.lo[a] + 1 + 2 * m;
-    // Boxes expecting many points (wide leaves at high densities) use one entry that is never
-    // kept, so that the kept entries stay small.
-    uint64_t h = process.seedKey();
-    for (int a = 0; a < 3; ++a) h = (h ^ uint64_t(s.lo[a])) * 0x100000001B3ull;
-    const bool wide = double(box) * process.density() > 2048.0;
-    CoreGather& g = wide ? sc.wide : sc.gathers[(h ^ (h >> 29)) % Scratch::kGathers];
-    if (!wide && g.holds(s, process)) return g;
-    g.density = -1;  // holds nothing until it is filled
-    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
-    const uint64_t seedKey = process.seedKey();
     sc.cubeKey.resize(size_t(box));
     sc.cubeAt.resize(size_t(3 * box));
     uint64_t* key = sc.cubeKey.data();
@@ -264,6 +247,33 @@ const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, 
             }
         }
     }
+    return cubes;
+}
+
+/// The core box B_1 of the leaf, from the thread's last gathers when one holds it; else gathers
+/// it: the leaf's own cubes first (the nearest: the first points are tested
+/// against every voxel), then the ring around them. WorleyPointProcess::forEachOffsetOfHash for
+/// every cube, in three passes the instruction-set kernels run side by side: the cube hashes and
+/// count uniforms, the counts (the Poisson table), the points' offsets. SplitMix64 from state h
+/// returns mix64(h + j·φ) as its j-th output (j = 0, 1, ...): the count from output 0, point i
+/// from outputs 3i + 1 .. 3i + 3.
+const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, Scratch& sc)
+{
+    constexpr int m = 1;
+    int64_t box = 1;
+    for (int a = 0; a < 3; ++a) box *= s.hi[a] - s.lo[a] + 1 + 2 * m;
+    // Boxes expecting many points (wide leaves at high densities) use one entry that is never
+    // kept, so that the kept entries stay small.
+    uint64_t h = process.seedKey();
+    for (int a = 0; a < 3; ++a) h = (h ^ uint64_t(s.lo[a])) * 0x100000001B3ull;
+    const bool wide = double(box) * process.density() > 2048.0;
+    CoreGather& g = wide ? sc.wide : sc.gathers[(h ^ (h >> 29)) % Scratch::kGathers];
+    if (!wide && g.holds(s, process)) return g;
+    g.density = -1;  // holds nothing until it is filled
+    constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
+    const int cubes = listCoreCubes(s, process.seedKey(), box, sc);
+    const uint64_t* key = sc.cubeKey.data();
+    const int32_t* at = sc.cubeAt.data();
     sc.cubeHash.resize(size_t(cubes));
     sc.cubeU.resize(size_t(cubes));
     sc.cubeCount.resize(size_t(cubes));
