@@ -188,31 +188,38 @@ private:
         return grown;
     }
 
-    /// Octave o's noise-space point at the centre of a (grown) box, where its bound searches.
-    glm::dvec3 octavePoint(const Box& box, const Octave& o) const
+    /// The noise-space point at the centre of a (grown) box.
+    glm::dvec3 noiseCentre(const Box& box) const
     {
-        const glm::dvec3 q = (0.5 * (box.min + box.max)) * mFrequency + mOffset;
+        return (0.5 * (box.min + box.max)) * mFrequency + mOffset;
+    }
+
+    /// Octave o's point for the noise-space point q (its drift, then its frequency).
+    glm::dvec3 octavePoint(const glm::dvec3& q, const Octave& o) const
+    {
         return (mFractal.time != 0.0 ? q + octaveDrift(o.index) : q) * o.frequency;
     }
 
-    /// Octave o's clamp(1 − F1) at the centre of a lattice leaf's grown box: from the
-    /// leaf-coherent search over its block's leaf centres (LeafCentres.h; the same bits as the
-    /// point search); the point search where the centres lie too far apart.
-    double leafCentreValue(const LatticeLeaf& leaf, const Octave& o, double voxelSize,
-                           const Box& grown) const
+    /// Octave o's clamp(1 − F1) at q, the noise-space centre of a grown box. For a lattice leaf
+    /// (leaf not null) from the leaf-coherent search over its block's leaf centres
+    /// (LeafCentres.h; the same bits as the point search), else, or where the centres lie too
+    /// far apart, by the point search.
+    double centreValue(const glm::dvec3& q, const LatticeLeaf* leaf, const Octave& o,
+                       double voxelSize) const
     {
         // Leaf centres more than a cube apart: the block search costs more than it saves
         // (measured on the default cloud at 512³ and 1024³, where a node's blocks are asked for
         // three quarters of their centres).
         const double spacing = double(kLeafDim) * voxelSize * mFrequency * o.frequency;
-        const VoxelLattice& l = *leaf.lattice;
-        if (!(spacing <= 1.0) || l.voxelSize != voxelSize)
-            return octaveValue(octavePoint(grown, o), o.index);
+        if (!leaf || !(spacing <= 1.0) || leaf->lattice->voxelSize != voxelSize)
+            return octaveValue(octavePoint(q, o), o.index);
+        const VoxelLattice& l = *leaf->lattice;
         return fieldmath::leafCentreValue(
-            mId, o.index, leaf, [&](const int64_t block[3], double* values) {
+            mId, o.index, *leaf, [&](const int64_t block[3], double* values) {
                 double s[3][kLeafDim];
                 for (int u = 0; u < kLeafDim; ++u) {
-                    const glm::dvec3 p = octavePoint(grownBox(diagonalLeafBox(l, block, u)), o);
+                    const glm::dvec3 p =
+                        octavePoint(noiseCentre(grownBox(diagonalLeafBox(l, block, u))), o);
                     for (int a = 0; a < 3; ++a) s[a][u] = p[a];
                 }
                 double f1[kLeafVoxels];
@@ -234,14 +241,14 @@ private:
         const double n = octaves(voxelSize);
         const double metric = mParams.metric == WorleyMetric::Manhattan ? std::sqrt(3.0) : 1.0;
         const double r = glm::length(0.5 * (box.max - box.min));
+        const glm::dvec3 q = noiseCentre(box);
         double lo = 0, hi = 0, total = 0;
         const OctaveSchedule octaves = schedule(n);
         octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
             double a = 0.0, b = 1.0;
             const double reach = metric * mFrequency * o.frequency * r;
             if (o.blend > 0 && reach < 1.0) {
-                const double v = leaf ? leafCentreValue(*leaf, o, voxelSize, box)
-                                      : octaveValue(octavePoint(box, o), o.index);
+                const double v = centreValue(q, leaf, o, voxelSize);
                 a = std::max(0.0, v - reach);
                 b = std::min(1.0, v + reach);
             }
@@ -293,8 +300,7 @@ private:
         double sum = 0, total = 0;
         const OctaveSchedule octaves = schedule(n);
         octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
-            const glm::dvec3 qi = mFractal.time != 0.0 ? q + octaveDrift(o.index) : q;
-            const double v = o.blend > 0 ? octaveValue(qi * o.frequency, o.index) : 0.0;
+            const double v = o.blend > 0 ? octaveValue(octavePoint(q, o), o.index) : 0.0;
             sum += o.weight * (o.blend * v + (1 - o.blend) * mMean);
             total += o.weight;
         });

@@ -190,9 +190,8 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
         }
         lo[p] = l, hi[p] = h;
     }
-    double d[4] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                   std::numeric_limits<double>::infinity(),
-                   std::numeric_limits<double>::infinity()};
+    double d[4];
+    std::fill(d, d + 4, std::numeric_limits<double>::infinity());
     for (int p = 0; p < count; ++p) {
         double v = hi[p];
         for (int m = 0; m < k; ++m) {
