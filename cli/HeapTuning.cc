@@ -13,12 +13,14 @@ namespace vdbnoise::cli {
 
 void tuneHeapForVolumes()
 {
-#if defined(__linux__) && defined(__GLIBC__) && defined(M_ARENA_MAX) && defined(MADV_HUGEPAGE)
+#if defined(__linux__) && defined(__GLIBC__) && defined(M_TOP_PAD) && defined(MADV_HUGEPAGE)
     if (const char* off = std::getenv("VDBNOISE_HEAP_TUNING"); off && std::strcmp(off, "0") == 0)
         return;
-    // Every thread allocates from the main arena (brk heap), which grows 256 MiB at a time (address
-    // space only until touched), keeps what it freed, and serves blocks up to 32 MiB itself.
-    mallopt(M_ARENA_MAX, 1);
+    // The main arena (brk heap) grows 256 MiB at a time (address space only until touched), keeps
+    // what it freed, and serves blocks up to 32 MiB itself. The other threads keep arenas of their
+    // own: with all of them on one arena, the compression of a file's leaves, which allocates and
+    // frees several blocks per leaf on every thread, waits on its lock (a 1024³ cloud wrote in
+    // 0.7 s instead of 0.3 s, bench/: `cloud` section).
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
     mallopt(M_TOP_PAD, 256 << 20);
