@@ -44,6 +44,7 @@ target_compile_features(vdbnoise_core PUBLIC cxx_std_17)
 
 add_library(vdbnoise
   src/vdb/Io.cc
+  src/vdb/ParallelBuffers.cc
   src/vdb/VdbFile.cc
   src/vdb/GridInfoText.cc
   src/vdb/Slice.cc

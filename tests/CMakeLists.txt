@@ -83,6 +83,9 @@ find_package(OpenEXR CONFIG REQUIRED)
 vdbnoise_add_test(TestCloudscape SOURCES TestCloudscape.cc LIBS PNG::PNG OpenEXR::OpenEXR)
 find_package(nlohmann_json CONFIG REQUIRED)
 vdbnoise_add_test(TestScene SOURCES TestScene.cc LIBS nlohmann_json::nlohmann_json)
+# .vdb writing: the parallel leaf buffers (lib/src/vdb/ParallelBuffers.h) against OpenVDB's writer.
+vdbnoise_add_test(TestWriteVdb SOURCES TestWriteVdb.cc)
+target_include_directories(TestWriteVdb PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 # Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
 vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
 # NanoVDB output; runs Debian's nanovdb_validate and nanovdb_convert (libnanovdb-tools).

@@ -6,6 +6,7 @@
 #include "vdbnoise/version.h"
 
 #include "noise/NameTable.h"
+#include "vdb/ParallelBuffers.h"
 #include "vdb/TempFile.h"
 
 #include <openvdb/io/Archive.h>
@@ -188,6 +189,9 @@ void writeArchive(const std::string& tmp, const std::string& path,
     // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h). A block
     // that cannot be written fails the write, seek or flush that flushes it, and all after it.
     detail::BlockStreamBuf blocks(out.rdbuf());
+    detail::BlockStreamBuf blocks(out.rdbuf(), size_t(4) << 20, [advice] {
+        if (advice >= 0) ::sync_file_range(advice, 0, 0, SYNC_FILE_RANGE_WRITE);
+    });
     try {
         std::ostream os(&blocks);
         os.exceptions(std::ios::badbit | std::ios::failbit);
@@ -373,20 +377,24 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
     uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
     if (options.compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
     if (options.compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
-    // The half-float flag is grid metadata: write grids that share the caller's trees and
-    // transforms with a copy of their metadata that has the flag set, leaving the caller's grids
-    // untouched (a copied transform could differ in the last bit; a shared one cannot).
+    // Compressed, the grids written share the caller's trees and transforms and compress their
+    // leaf buffers in parallel (vdb/ParallelBuffers.h; uncompressed, the copy into the file is
+    // the work, and it is serial either way). The half-float flag is grid metadata: the grids
+    // written carry a copy of it with the flag set, leaving the caller's grids untouched (a copied
+    // transform could differ in the last bit; a shared one cannot).
+    const bool parallel = options.compression != Compression::None;
     openvdb::GridCPtrVec written;
     written.reserve(grids.size());
     for (const auto& grid : grids) {
         if (!options.halfFloat || !grid) {
-            written.push_back(grid);
+            written.push_back(parallel ? detail::withParallelBuffers(grid) : grid);
             continue;
         }
         openvdb::MetaMap metadata(*grid);
         metadata.removeMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT);
         metadata.insertMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT, openvdb::BoolMetadata(true));
-        written.push_back(grid->copyGridReplacingMetadata(metadata));
+        written.push_back(parallel ? detail::withParallelBuffers(grid, &metadata)
+                                   : grid->copyGridReplacingMetadata(metadata));
     }
     detail::writeAtomically(path, [&](const std::string& tmp) {
         writeArchive(tmp, path, written, codec, fileMetadata);
