@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 namespace vdbnoise {
@@ -188,7 +189,13 @@ void writeArchive(const std::string& tmp, const std::string& path,
     errno = 0;
     // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h). A block
     // that cannot be written fails the write, seek or flush that flushes it, and all after it.
-    detail::BlockStreamBuf blocks(out.rdbuf());
+    // After each block the disk is asked to start writing what the file has so far (advice: no
+    // wait, errors are fsync's to report), so that the fsync at the end waits for the last blocks
+    // only, not for the whole file.
+    const int advice = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    const std::unique_ptr<const int, void (*)(const int*)> closeAdvice(&advice, [](const int* fd) {
+        if (*fd >= 0) ::close(*fd);
+    });
     detail::BlockStreamBuf blocks(out.rdbuf(), size_t(4) << 20, [advice] {
         if (advice >= 0) ::sync_file_range(advice, 0, 0, SYNC_FILE_RANGE_WRITE);
     });

@@ -8,8 +8,10 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <functional>
 #include <ios>
 #include <streambuf>
+#include <utility>
 #include <vector>
 
 namespace vdbnoise::detail {
@@ -17,11 +19,13 @@ namespace vdbnoise::detail {
 /// Buffers output in blocks of `block` bytes and hands each full block to sink; seeks and sync
 /// flush first, so tellp/seekp (OpenVDB patches grid offsets) see the sink's positions. A failed
 /// hand-over is sticky: every later write, seek and sync fails too, and failed() says so (a
-/// failure inside tellp sets no stream state, so the writer must ask).
+/// failure inside tellp sets no stream state, so the writer must ask). afterBlock, if set, runs
+/// after each block the sink took (a file writer starts the disk's writeback there).
 class BlockStreamBuf final : public std::streambuf {
 public:
-    explicit BlockStreamBuf(std::streambuf* sink, std::size_t block = std::size_t(4) << 20)
-        : mSink(sink), mBuffer(block)
+    explicit BlockStreamBuf(std::streambuf* sink, std::size_t block = std::size_t(4) << 20,
+                            std::function<void()> afterBlock = {})
+        : mSink(sink), mBuffer(block), mAfterBlock(std::move(afterBlock))
     {
         setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
     }
@@ -78,11 +82,13 @@ private:
             return false;
         }
         setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+        if (n > 0 && mAfterBlock) mAfterBlock();
         return true;
     }
 
     std::streambuf* mSink;
     std::vector<char> mBuffer;
+    std::function<void()> mAfterBlock;
     bool mFailed = false;
 };
 
