@@ -19,6 +19,7 @@
 #include <unistd.h>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 using namespace vdbnoise;
 
@@ -206,6 +207,46 @@ TEST_F(SamplerTest, LeavesTheBoundCallsEmptyAreEmpty)
                     paramName(shape), claimedEmpty, (res / 8) * (res / 8) * (res / 8), wrong);
         EXPECT_EQ(wrong, 0) << paramName(shape);
         EXPECT_GT(claimedEmpty, 100) << paramName(shape);
+    }
+}
+
+TEST_F(SamplerTest, BlocksTheBoundCallsEmptyHoldNoVoxelAboveTheCutoff)
+{
+    // The sampler skips the leaves of a 32³ block whose bound proves it empty: every value of
+    // every voxel in such a block, evaluated densely, is at or below the cutoff.
+    for (const CloudShape shape : {CloudShape::Sphere, CloudShape::Cumulus}) {
+        CloudParams cloud;
+        cloud.shape = shape;
+        const FieldPtr field = makeCloudField(cloud);
+        const int res = 128, block = 32;
+        const SamplerSettings s = unitCube(res);
+        int claimedEmpty = 0, wrong = 0;
+        for (int x = 0; x < res; x += block)
+            for (int y = 0; y < res; y += block)
+                for (int z = 0; z < res; z += block) {
+                    const openvdb::Coord o(x, y, z);
+                    const Box box{voxelCentre(s, o), voxelCentre(s, o.offsetBy(block - 1))};
+                    if (!(field
+                              ->boundIn(box, s.voxelSize,
+                                        Interval{s.cutoff, std::numeric_limits<double>::infinity()})
+                              .hi <= s.cutoff))
+                        continue;
+                    ++claimedEmpty;
+                    for (int lx = 0; lx < block; lx += 8)
+                        for (int ly = 0; ly < block; ly += 8)
+                            for (int lz = 0; lz < block; lz += 8) {
+                                double values[kLeafVoxels];
+                                field->evaluateLeaf(
+                                    LeafPoints{voxelCentre(s, o.offsetBy(lx, ly, lz)), s.voxelSize},
+                                    values);
+                                for (double v : values) wrong += v > s.cutoff;
+                            }
+                }
+        std::printf("%s: %d of %d blocks bounded empty; %d voxels above the cutoff in them\n",
+                    paramName(shape), claimedEmpty, (res / block) * (res / block) * (res / block),
+                    wrong);
+        EXPECT_EQ(wrong, 0) << paramName(shape);
+        EXPECT_GT(claimedEmpty, 8) << paramName(shape);
     }
 }
 

@@ -113,6 +113,53 @@ public:
         return Verdict::Descend;
     }
 
+    /// Whether the bound of a clipped box proves every value in it at or below the cutoff.
+    bool provedEmpty(const CoordBBox& clipped) const
+    {
+        const Box box{world(clipped.min()), world(clipped.max()), &mLattice};
+        const Interval b =
+            mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
+        return b.hi <= double(mS.cutoff);
+    }
+
+    /// The children of parent (level ≥ 1) by their bounds, into kids, tiles and skipped (leaf
+    /// slots). A 128³ node is first split into blocks of kBlock³ voxels: a block whose bound
+    /// proves every value at or below the cutoff skips its leaves' bounds all at once. The grid is
+    /// the same (none of the block's voxels would be kept); fewer leaves are evaluated.
+    void classifyChildren(const Region& parent, std::vector<Region>& kids, std::vector<Tile>& tiles,
+                          uint64_t& skipped) const
+    {
+        constexpr int kBlock = 32;
+        const int child = parent.level - 1, step = kDim[child];
+        const CoordBBox clipped = clip(parent);
+        const int blockStep = child == 0 ? kBlock : kDim[parent.level];
+        const Coord bLo = clipped.min() & ~(blockStep - 1), bHi = clipped.max() & ~(blockStep - 1);
+        for (int bx = bLo.x(); bx <= bHi.x(); bx += blockStep)
+            for (int by = bLo.y(); by <= bHi.y(); by += blockStep)
+                for (int bz = bLo.z(); bz <= bHi.z(); bz += blockStep) {
+                    const Coord o(bx, by, bz);
+                    CoordBBox block(o, o.offsetBy(blockStep - 1));
+                    block.intersect(clipped);
+                    if (child == 0 && provedEmpty(block)) {
+                        skipped += leafSlots(block);
+                        continue;
+                    }
+                    const Coord lo = block.min() & ~(step - 1), hi = block.max() & ~(step - 1);
+                    for (int x = lo.x(); x <= hi.x(); x += step)
+                        for (int y = lo.y(); y <= hi.y(); y += step)
+                            for (int z = lo.z(); z <= hi.z(); z += step) {
+                                const Region r{Coord(x, y, z), child};
+                                if (child == 1 && !selected(r)) continue;
+                                float value = 0;
+                                switch (classify(r, value)) {
+                                    case Verdict::Empty: skipped += leafSlots(clip(r)); break;
+                                    case Verdict::Constant: tiles.push_back({r, value}); break;
+                                    case Verdict::Descend: kids.push_back(r); break;
+                                }
+                            }
+                }
+    }
+
     /// Classifies the children of parents (level ≥ 1) in parallel; keeps the order.
     std::vector<Region> descend(const std::vector<Region>& parents, std::vector<Tile>& tiles,
                                 uint64_t& skipped) const
@@ -121,22 +168,7 @@ public:
         std::vector<std::vector<Tile>> kidTiles(parents.size());
         std::vector<uint64_t> kidSkipped(parents.size(), 0);
         forEachIndex(parents.size(), mS.threaded, 1, [&](size_t p) {
-            const Region& parent = parents[p];
-            const int child = parent.level - 1, step = kDim[child];
-            const CoordBBox clipped = clip(parent);
-            const Coord lo = clipped.min() & ~(step - 1), hi = clipped.max() & ~(step - 1);
-            for (int x = lo.x(); x <= hi.x(); x += step)
-                for (int y = lo.y(); y <= hi.y(); y += step)
-                    for (int z = lo.z(); z <= hi.z(); z += step) {
-                        const Region r{Coord(x, y, z), child};
-                        if (child == 1 && !selected(r)) continue;
-                        float value = 0;
-                        switch (classify(r, value)) {
-                            case Verdict::Empty: kidSkipped[p] += leafSlots(clip(r)); break;
-                            case Verdict::Constant: kidTiles[p].push_back({r, value}); break;
-                            case Verdict::Descend: kids[p].push_back(r); break;
-                        }
-                    }
+            classifyChildren(parents[p], kids[p], kidTiles[p], kidSkipped[p]);
         });
         std::vector<Region> out;
         for (size_t p = 0; p < parents.size(); ++p) {
