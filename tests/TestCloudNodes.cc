@@ -201,6 +201,48 @@ TEST(CloudNodes, WorleyFbmBoundsOfLatticeLeavesAreThoseOfThePointSearch)
         }
 }
 
+TEST(CloudNodes, WorleyFbmBoundsOfEvaluatedLeavesAreTheirLatticeLeafsAndHoldTheirValues)
+{
+    // The box a leaf's evaluation bounds (lib/src/field/FieldMath.h, leafBox).
+    const auto evaluatedBox = [](const LeafPoints& l) {
+        return Box{l.origin, l.origin + double(kLeafDim - 1) * l.voxelSize, l.lattice};
+    };
+    // A leaf's evaluation bounds the box of its LeafPoints (origin + 7·voxelSize, which may
+    // differ in the last bits from the lattice's centres) with the sampler's lattice as a hint:
+    // the bound is the exact lattice leaf's, bit for bit, and holds every value of the leaf.
+    const FieldPtr f = billowsLike(WorleyMetric::Euclidean, 0.0, 5);
+    for (const double h : {1.0 / 1024, 1.0 / 384, 1.0 / 128}) {
+        const VoxelLattice lattice{glm::dvec3(-0.31, 0.17, -1.2), h};
+        std::mt19937 rng(3);
+        std::uniform_int_distribution<int> leafIndex(-24, 23);
+        std::vector<Box> exact;
+        std::vector<LeafPoints> leaves;
+        int lastBitsApart = 0;
+        for (int trial = 0; trial < 300; ++trial) {
+            Box box;
+            for (int a = 0; a < 3; ++a) {
+                const int64_t first = 8 * int64_t(leafIndex(rng));
+                box.min[a] = lattice.centre(first, a);
+                box.max[a] = lattice.centre(first + 7, a);
+            }
+            exact.push_back(box);
+            leaves.push_back(LeafPoints{box.min, h, &lattice});
+            lastBitsApart += evaluatedBox(leaves.back()).max != box.max;
+        }
+        std::vector<Interval> plain;  // all plain bounds first: no reuse of the last bound
+        for (const Box& b : exact) plain.push_back(f->bound(b, h));
+        for (size_t i = 0; i < leaves.size(); ++i) {
+            const Interval v = f->bound(evaluatedBox(leaves[i]), h);
+            ASSERT_EQ(std::memcmp(&v, &plain[i], sizeof v), 0) << "h " << h << " leaf " << i;
+            double values[kLeafVoxels];
+            f->evaluateLeaf(leaves[i], values);
+            for (double x : values) ASSERT_TRUE(x >= v.lo && x <= v.hi) << x;
+        }
+        std::printf("h %g: %d of %zu evaluated leaf boxes differ from their lattice leaf's\n", h,
+                    lastBitsApart, leaves.size());
+    }
+}
+
 TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)
 {
     // A union of eight spheres cut flat by a plane (min and max nodes whose operands' bounds

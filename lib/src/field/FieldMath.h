@@ -130,10 +130,10 @@ inline Interval shiftCare(const Interval& care, const Interval& other)
 /// A box holding every point a grid can have, for bounds over all space.
 inline constexpr Box kEverywhere{glm::dvec3(-1e300), glm::dvec3(1e300)};
 
-/// The box of a leaf's voxel centres.
+/// The box of a leaf's voxel centres (with the leaf's lattice hint).
 inline Box leafBox(const LeafPoints& leaf)
 {
-    return Box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize};
+    return Box{leaf.origin, leaf.origin + double(kLeafDim - 1) * leaf.voxelSize, leaf.lattice};
 }
 
 /// When field's bound over the leaf puts every value at or past threshold on the side its

@@ -162,10 +162,10 @@ public:
         };
         if (last.id == mId && last.voxelSize == voxelSize && inside(box, last.box))
             return last.value;
-        const Box grown = grownBox(box);
         LatticeLeaf leaf;
-        const Interval value =
-            boundOver(grown, voxelSize, latticeLeaf(box, leaf) ? &leaf : nullptr);
+        const bool onLattice = leafAround(box, leaf);
+        const Box grown = grownBox(onLattice ? leaf.box() : box);
+        const Interval value = boundOver(grown, voxelSize, onLattice ? &leaf : nullptr);
         last = Last{mId, voxelSize, Box{grown.min, grown.max}, value};  // no lattice kept
         return value;
     }
@@ -186,6 +186,30 @@ private:
             grown.max[a] += hair;
         }
         return grown;
+    }
+
+    /// The lattice leaf (box.lattice) whose grown box holds box: box is that leaf as the sampler
+    /// classifies it (latticeLeaf: the same corners), or the same voxels' box computed another
+    /// way, as a leaf's evaluation does (leafBox: origin + 7·voxelSize, which may differ in the
+    /// last bits). The bound over the leaf's grown box then holds over box and is computed as
+    /// the classification computed it, from the block search.
+    static bool leafAround(const Box& box, LatticeLeaf& leaf)
+    {
+        if (latticeLeaf(box, leaf)) return true;
+        const VoxelLattice* l = box.lattice;
+        if (!l || !(l->voxelSize > 0)) return false;
+        LatticeLeaf near{l, {}};
+        for (int a = 0; a < 3; ++a) {
+            const double i = std::nearbyint((box.min[a] - l->origin[a]) / l->voxelSize - 0.5);
+            if (!(std::fabs(i) < 0x1p52)) return false;
+            near.first[a] = int64_t(i);
+            if ((near.first[a] & (kLeafDim - 1)) != 0) return false;
+        }
+        const Box g = grownBox(near.box());
+        for (int a = 0; a < 3; ++a)
+            if (!(box.min[a] >= g.min[a] && box.max[a] <= g.max[a])) return false;
+        leaf = near;
+        return true;
     }
 
     /// The noise-space point at the centre of a (grown) box.

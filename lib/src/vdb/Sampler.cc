@@ -184,8 +184,8 @@ public:
     {
         double values[kLeafVoxels];
         // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
-        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize}, double(mS.cutoff),
-                                 values);
+        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize, &mLattice},
+                                 double(mS.cutoff), values);
         const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
         const bool inside = mS.domain.isInside(leafBox);
         if (inside) {

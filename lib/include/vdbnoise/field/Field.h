@@ -36,11 +36,16 @@ namespace vdbnoise {
 
 // kLeafDim and kLeafVoxels, the voxels per leaf axis and per leaf, are in detail/LeafSize.h.
 
+struct VoxelLattice;
+
 /// The voxel centres of one leaf: origin + (i, j, k)·voxelSize for i, j, k in [0, 8), stored
 /// with k (z) fastest, as OpenVDB's leaf buffers are.
 struct LeafPoints {
     glm::dvec3 origin{0.0};  ///< world position of the centre of voxel (0, 0, 0)
     double voxelSize = 1.0;  ///< world distance between neighbouring centres
+    /// The sampler's lattice, whose leaf these voxels are (a hint, as Box::lattice: the bound of
+    /// the leaf's box carries it, and a reader checks the box against it).
+    const VoxelLattice* lattice = nullptr;
 
     /// World position of voxel n of the buffer (n = 64i + 8j + k).
     glm::dvec3 point(int n) const
