@@ -195,9 +195,18 @@ void runCloudGrowth(const Options& o)
             "peak_mib");
     const std::string out = o.out + "/growth-tmp.vdb";
     for (int res : o.quick ? std::vector<int>{32, 64} : std::vector<int>{128, 256, 512, 1024}) {
-        std::string text;
-        const double wall =
-            runCloudCli(o, "--threads 2 --res " + std::to_string(res) + " -o '" + out + "'", text);
+        // The row (1024³) the median of three runs, on a machine whose speed varies.
+        const int runs = res == 1024 ? 3 : 1;
+        std::vector<std::pair<double, std::string>> results;
+        for (int run = 0; run < runs; ++run) {
+            std::string runText;
+            const double t = runCloudCli(
+                o, "--threads 2 --res " + std::to_string(res) + " -o '" + out + "'", runText);
+            results.emplace_back(t, runText);
+        }
+        std::sort(results.begin(), results.end());
+        const double wall = results[results.size() / 2].first;
+        const std::string& text = results[results.size() / 2].second;
         const double active = statValue(text, "voxels active"),
                      domain = statValue(text, "voxels in domain"),
                      sampling = statValue(text, "sampling seconds"),
@@ -206,8 +215,11 @@ void runCloudGrowth(const Options& o)
                     domain, 1e9 * wall / std::max(active, 1.0), peak);
         csv.row(res, wall, sampling, active, domain, 1e9 * wall / std::max(active, 1.0), peak);
         if (res == 1024) {
-            std::printf("default cloud --res 1024, 2 threads: %.2f s wall (target <= 3 s: %s)\n",
-                        wall, wall <= 3.0 ? "met" : "missed");
+            std::printf(
+                "default cloud --res 1024, 2 threads: %.2f s wall, median of %d (runs %.2f to "
+                "%.2f s; target <= 3 s: %s)\n",
+                wall, runs, results.front().first, results.back().first,
+                wall <= 3.0 ? "met" : "missed");
         }
     }
     std::remove(out.c_str());
