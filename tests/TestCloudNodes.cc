@@ -103,6 +103,12 @@ TEST(CloudNodes, ErodeRemovesThinDensityAndKeepsTheSaturatedInterior)
     expectLeafEqualsPoints(*eroded, LeafPoints{glm::dvec3(0.1, 0.2, 0.3), 1.0 / 32});
     expectLeafEqualsPoints(*eroded, LeafPoints{glm::dvec3(0.45), 1.0 / 128});
     expectBoundsConservative(*eroded, 2);
+    // Every case of the leaf's erosion against the point's: densities below 0, partial and
+    // from 1 up (along x), amounts below 0, partial and from 1 up (along y).
+    const FieldPtr ramps = erodeField(affineField(coordinateField(0), 2.0, -0.5),
+                                      affineField(coordinateField(1), 2.0, -0.5));
+    for (const double o : {0.0, 0.25, 0.5, 0.75})
+        expectLeafEqualsPoints(*ramps, LeafPoints{glm::dvec3(o, 0.75 - o, 0.1), 1.0 / 16});
 }
 
 TEST(CloudNodes, WorleyFbmBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)

@@ -95,16 +95,34 @@ public:
 private:
     /// out = erode(v, a) for the values v in out at the voxels of mask, a evaluated only at those
     /// whose v is partial (the others do not read it).
+    /// Branch-free over a leaf (both sides computed, one kept): erode's value, bit for bit.
     void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
         LeafMask need;
-        for (int n = 0; n < kLeafVoxels; ++n)
-            if (partial(out[n]) && mask.test(n)) need.set(n);
+        for (int w = 0; w < kLeafVoxels / 64; ++w) {
+            uint64_t bits = 0;
+            for (int b = 0; b < 64; ++b) bits |= uint64_t(partial(out[64 * w + b])) << b;
+            need.words[w] = bits & mask.words[w];
+        }
         double a[kLeafVoxels];
-        const bool any = !need.none();
-        if (any) mA->evaluateLeafMasked(leaf, need, a);
+        if (need.none()) {
+            for (int n = 0; n < kLeafVoxels; ++n) out[n] = erodeSelect(out[n], 0.0);
+            return;
+        }
+        mA->evaluateLeafMasked(leaf, need, a);
         for (int n = 0; n < kLeafVoxels; ++n)
-            out[n] = erode(out[n], any && need.test(n) ? a[n] : 0.0);
+            out[n] = erodeSelect(out[n], need.test(n) ? a[n] : 0.0);
+    }
+
+    /// erode(v, a) as selects: max(0, (v − a)/(1 − a)) for a partial v and a < 1, 0 for a
+    /// partial v and any other a (NaN included), v for v ≥ 1, else 0.
+    static double erodeSelect(double v, double a)
+    {
+        const double q = (v - a) / (1.0 - a);
+        const double e = 0.0 < q ? q : 0.0;  // std::max(0.0, q)
+        const double p = a < 1.0 ? e : 0.0;
+        const double whole = v >= 1.0 ? v : 0.0;
+        return partial(v) ? p : whole;
     }
 
     FieldPtr mV, mA;
