@@ -95,34 +95,30 @@ public:
 private:
     /// out = erode(v, a) for the values v in out at the voxels of mask, a evaluated only at those
     /// whose v is partial (the others do not read it).
-    /// Branch-free over a leaf (both sides computed, one kept): erode's value, bit for bit.
+    /// Over a leaf: erode(v, 0) = max(v, 0) (NaN as 0) at every voxel, branch-free, then the
+    /// amount's erosion at the voxels that read it (those of need): erode's bits everywhere.
     void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
         LeafMask need;
         for (int w = 0; w < kLeafVoxels / 64; ++w) {
             uint64_t bits = 0;
-            for (int b = 0; b < 64; ++b) bits |= uint64_t(partial(out[64 * w + b])) << b;
+            for (int b = 0; b < 64; ++b) {
+                const double v = out[64 * w + b];
+                bits |= uint64_t(int(v > 0.0) & int(v < 1.0)) << b;  // partial(v)
+            }
             need.words[w] = bits & mask.words[w];
         }
+        const bool any = !need.none();
         double a[kLeafVoxels];
-        if (need.none()) {
-            for (int n = 0; n < kLeafVoxels; ++n) out[n] = erodeSelect(out[n], 0.0);
-            return;
+        if (any) mA->evaluateLeafMasked(leaf, need, a);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = 0.0 < out[n] ? out[n] : 0.0;
+        if (!any) return;
+        for (int w = 0; w < kLeafVoxels / 64; ++w) {
+            for (uint64_t bits = need.words[w]; bits != 0; bits &= bits - 1) {
+                const int n = 64 * w + __builtin_ctzll(bits);
+                out[n] = erode(out[n], a[n]);
+            }
         }
-        mA->evaluateLeafMasked(leaf, need, a);
-        for (int n = 0; n < kLeafVoxels; ++n)
-            out[n] = erodeSelect(out[n], need.test(n) ? a[n] : 0.0);
-    }
-
-    /// erode(v, a) as selects: max(0, (v − a)/(1 − a)) for a partial v and a < 1, 0 for a
-    /// partial v and any other a (NaN included), v for v ≥ 1, else 0.
-    static double erodeSelect(double v, double a)
-    {
-        const double q = (v - a) / (1.0 - a);
-        const double e = 0.0 < q ? q : 0.0;  // std::max(0.0, q)
-        const double p = a < 1.0 ? e : 0.0;
-        const double whole = v >= 1.0 ? v : 0.0;
-        return partial(v) ? p : whole;
     }
 
     FieldPtr mV, mA;
