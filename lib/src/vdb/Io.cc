@@ -193,12 +193,20 @@ void writeArchive(const std::string& tmp, const std::string& path,
     // wait, errors are fsync's to report), so that the fsync at the end waits for the last blocks
     // only, not for the whole file.
     const int advice = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    errno = 0;  // a failed open is only advice lost
     const std::unique_ptr<const int, void (*)(const int*)> closeAdvice(&advice, [](const int* fd) {
         if (*fd >= 0) ::close(*fd);
     });
     detail::BlockStreamBuf blocks(out.rdbuf(), size_t(4) << 20, [advice] {
+        const int saved = errno;
         if (advice >= 0) ::sync_file_range(advice, 0, 0, SYNC_FILE_RANGE_WRITE);
+        errno = saved;
     });
+    // The cause of a failed block: its own errno (it may have been written on another thread,
+    // the leaf buffers are serialised in parallel), else this thread's.
+    const auto cause = [&blocks] {
+        return blocks.error() != 0 ? blocks.error() : errno != 0 ? errno : EIO;
+    };
     try {
         std::ostream os(&blocks);
         os.exceptions(std::ios::badbit | std::ios::failbit);
@@ -208,10 +216,10 @@ void writeArchive(const std::string& tmp, const std::string& path,
         os.flush();
         out.flush();
     } catch (const std::ios_base::failure&) {
-        error = errno != 0 ? errno : EIO;
+        error = cause();
     }
     // A failure inside tellp sets no stream state; the buffer remembers it.
-    if (error == 0 && blocks.failed()) error = errno != 0 ? errno : EIO;
+    if (error == 0 && blocks.failed()) error = cause();
     if (error == 0) {
         out.exceptions(std::ios::goodbit);
         errno = 0;

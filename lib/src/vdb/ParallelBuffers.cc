@@ -3,9 +3,11 @@
 #include <openvdb/openvdb.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <memory>
+#include <stdexcept>
 #include <streambuf>
 #include <string>
 #include <vector>
@@ -62,33 +64,42 @@ void writeBuffersOf(std::ostream& os, const TreeT& tree, bool toHalf)
     }
     const size_t batches = (leaves.size() + kLeavesPerBatch - 1) / kLeavesPerBatch;
     size_t next = 0;
+    const auto input = tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                                      [&](tbb::flow_control& control) -> size_t {
+                                                          if (next == batches) {
+                                                              control.stop();
+                                                              return 0;
+                                                          }
+                                                          return next++;
+                                                      });
+    const auto serialise =
+        tbb::make_filter<size_t, std::string>(tbb::filter_mode::parallel, [&](size_t batch) {
+            std::string bytes;
+            bytes.reserve(kLeavesPerBatch *
+                          (sizeof(LeafT) + LeafT::SIZE * sizeof(typename LeafT::ValueType)));
+            StringSink sink(bytes);
+            std::ostream memory(&sink);
+            memory.copyfmt(os);
+            const size_t end = std::min(leaves.size(), (batch + 1) * kLeavesPerBatch);
+            for (size_t i = batch * kLeavesPerBatch; i < end; ++i)
+                leaves[i]->writeBuffers(memory, toHalf);
+            return bytes;
+        });
+    size_t written = 0;
+    const auto output = tbb::make_filter<std::string, void>(
+        tbb::filter_mode::serial_in_order, [&](const std::string& bytes) {
+            os.write(bytes.data(), std::streamsize(bytes.size()));
+            ++written;
+        });
+    // The stream's fill character is set on its first use: set it here, so that the batches'
+    // copyfmt only read the stream.
+    (void)os.fill();
+    // A context of its own: a cancelled task group of the caller's would otherwise stop the
+    // pipeline early, without an exception, and leave the file without some of its leaves.
+    tbb::task_group_context context(tbb::task_group_context::isolated);
     const size_t tokens = 2 * size_t(std::max(1, tbb::this_task_arena::max_concurrency())) + 1;
-    tbb::parallel_pipeline(
-        tokens, tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
-                                               [&](tbb::flow_control& control) -> size_t {
-                                                   if (next == batches) control.stop();
-                                                   return next++;
-                                               }) &
-                    tbb::make_filter<size_t, std::string>(
-                        tbb::filter_mode::parallel,
-                        [&](size_t batch) {
-                            std::string bytes;
-                            bytes.reserve(
-                                kLeavesPerBatch *
-                                (sizeof(LeafT) + LeafT::SIZE * sizeof(typename LeafT::ValueType)));
-                            StringSink sink(bytes);
-                            std::ostream memory(&sink);
-                            memory.copyfmt(os);
-                            const size_t end =
-                                std::min(leaves.size(), (batch + 1) * kLeavesPerBatch);
-                            for (size_t i = batch * kLeavesPerBatch; i < end; ++i)
-                                leaves[i]->writeBuffers(memory, toHalf);
-                            return bytes;
-                        }) &
-                    tbb::make_filter<std::string, void>(
-                        tbb::filter_mode::serial_in_order, [&](const std::string& bytes) {
-                            os.write(bytes.data(), std::streamsize(bytes.size()));
-                        }));
+    tbb::parallel_pipeline(tokens, input & serialise & output, context);
+    if (written != batches) throw std::runtime_error("writing the leaf buffers stopped early");
 }
 
 /// A grid sharing another grid's tree and transform, with its own copy of metadata, that writes

@@ -7,6 +7,7 @@
 ///        calls; through this buffer it costs one per block.
 
 #include <algorithm>
+#include <cerrno>
 #include <cstddef>
 #include <functional>
 #include <ios>
@@ -32,6 +33,10 @@ public:
 
     /// Whether any block could not be handed to the sink (then nothing after it was either).
     bool failed() const { return mFailed; }
+
+    /// errno as the failed hand-over left it, on the thread that made it (0: none, or unknown):
+    /// the writer may report the failure on another thread, whose errno says nothing of it.
+    int error() const { return mError; }
 
 protected:
     int_type overflow(int_type c) override
@@ -77,8 +82,10 @@ private:
     {
         if (mFailed) return false;
         const std::streamsize n = pptr() - pbase();
+        errno = 0;
         if (n > 0 && mSink->sputn(pbase(), n) != n) {
             mFailed = true;
+            mError = errno;
             return false;
         }
         setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
@@ -90,6 +97,7 @@ private:
     std::vector<char> mBuffer;
     std::function<void()> mAfterBlock;
     bool mFailed = false;
+    int mError = 0;
 };
 
 }  // namespace vdbnoise::detail
