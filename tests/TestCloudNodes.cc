@@ -217,6 +217,7 @@ TEST(CloudNodes, WorleyFbmBoundsOfEvaluatedLeavesAreTheirLatticeLeafsAndHoldThei
     // differ in the last bits from the lattice's centres) with the sampler's lattice as a hint:
     // the bound is the exact lattice leaf's, bit for bit, and holds every value of the leaf.
     const FieldPtr f = billowsLike(WorleyMetric::Euclidean, 0.0, 5);
+    int apart = 0;  // boxes that are not their lattice leaf's bit for bit: the case tested
     for (const double h : {1.0 / 1024, 1.0 / 384, 1.0 / 128}) {
         const VoxelLattice lattice{glm::dvec3(-0.31, 0.17, -1.2), h};
         std::mt19937 rng(3);
@@ -246,7 +247,9 @@ TEST(CloudNodes, WorleyFbmBoundsOfEvaluatedLeavesAreTheirLatticeLeafsAndHoldThei
         }
         std::printf("h %g: %d of %zu evaluated leaf boxes differ from their lattice leaf's\n", h,
                     lastBitsApart, leaves.size());
+        apart += lastBitsApart;
     }
+    EXPECT_GT(apart, 100);
 }
 
 TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)

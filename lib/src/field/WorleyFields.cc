@@ -166,6 +166,9 @@ public:
         const bool onLattice = leafAround(box, leaf);
         const Box grown = grownBox(onLattice ? leaf.box() : box);
         const Interval value = boundOver(grown, voxelSize, onLattice ? &leaf : nullptr);
+        // A sampler block's bound serves the leaves inside it too: looser than theirs, but at
+        // 256³–512³ the leaves evaluated are the same, and each saves its own (measured: keeping
+        // only leaf-sized boxes made a one-thread 512³ cloud 1.05x slower).
         last = Last{mId, voxelSize, Box{grown.min, grown.max}, value};  // no lattice kept
         return value;
     }
