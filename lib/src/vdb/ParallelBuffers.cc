@@ -72,9 +72,16 @@ void writeBuffersOf(std::ostream& os, const TreeT& tree, bool toHalf)
                                                           }
                                                           return next++;
                                                       });
+    // The batches' bytes live in slots this function owns, one per token, and only indices
+    // pass between the stages: a pipeline that stops on an exception drops the items in flight
+    // without destroying them. The last stage is serial in order, so the batches alive at once
+    // are consecutive and never share a slot.
+    const size_t tokens = 2 * size_t(std::max(1, tbb::this_task_arena::max_concurrency())) + 1;
+    std::vector<std::string> slots(tokens);
     const auto serialise =
-        tbb::make_filter<size_t, std::string>(tbb::filter_mode::parallel, [&](size_t batch) {
-            std::string bytes;
+        tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel, [&](size_t batch) {
+            std::string& bytes = slots[batch % tokens];
+            bytes.clear();
             bytes.reserve(kLeavesPerBatch *
                           (sizeof(LeafT) + LeafT::SIZE * sizeof(typename LeafT::ValueType)));
             StringSink sink(bytes);
@@ -83,11 +90,12 @@ void writeBuffersOf(std::ostream& os, const TreeT& tree, bool toHalf)
             const size_t end = std::min(leaves.size(), (batch + 1) * kLeavesPerBatch);
             for (size_t i = batch * kLeavesPerBatch; i < end; ++i)
                 leaves[i]->writeBuffers(memory, toHalf);
-            return bytes;
+            return batch;
         });
     size_t written = 0;
-    const auto output = tbb::make_filter<std::string, void>(
-        tbb::filter_mode::serial_in_order, [&](const std::string& bytes) {
+    const auto output =
+        tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t batch) {
+            const std::string& bytes = slots[batch % tokens];
             os.write(bytes.data(), std::streamsize(bytes.size()));
             ++written;
         });
@@ -97,7 +105,6 @@ void writeBuffersOf(std::ostream& os, const TreeT& tree, bool toHalf)
     // A context of its own: a cancelled task group of the caller's would otherwise stop the
     // pipeline early, without an exception, and leave the file without some of its leaves.
     tbb::task_group_context context(tbb::task_group_context::isolated);
-    const size_t tokens = 2 * size_t(std::max(1, tbb::this_task_arena::max_concurrency())) + 1;
     tbb::parallel_pipeline(tokens, input & serialise & output, context);
     if (written != batches) throw std::runtime_error("writing the leaf buffers stopped early");
 }
