@@ -94,9 +94,8 @@ public:
 
 private:
     /// out = erode(v, a) for the values v in out at the voxels of mask, a evaluated only at those
-    /// whose v is partial (the others do not read it).
-    /// Over a leaf: erode(v, 0) = max(v, 0) (NaN as 0) at every voxel, branch-free, then the
-    /// amount's erosion at the voxels that read it (those of need): erode's bits everywhere.
+    /// whose v is partial (the others do not read it): erode(v, 0) = max(v, 0) (NaN as 0) over
+    /// the leaf, branch-free, then erode(v, a) at the voxels that read a; erode's bits everywhere.
     void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
         LeafMask need;

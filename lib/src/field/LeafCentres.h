@@ -37,20 +37,18 @@ struct LatticeLeaf {
     }
 };
 
-/// Whether box is exactly one leaf of the lattice it names (its corners checked bit for bit).
-inline bool latticeLeaf(const Box& box, LatticeLeaf& leaf)
+/// The leaf of the lattice box names whose first voxel is nearest box.min, when that voxel is a
+/// leaf's first (false without a lattice, or far off it). Whether the box is that leaf, or near
+/// enough to it, is the caller's to check.
+inline bool nearestLatticeLeaf(const Box& box, LatticeLeaf& leaf)
 {
     const VoxelLattice* l = box.lattice;
     if (!l || !(l->voxelSize > 0)) return false;
     for (int a = 0; a < 3; ++a) {
         const double i = std::nearbyint((box.min[a] - l->origin[a]) / l->voxelSize - 0.5);
         if (!(std::fabs(i) < 0x1p52)) return false;
-        const int64_t first = int64_t(i);
-        if ((first & (kLeafDim - 1)) != 0 || l->centre(first, a) != box.min[a] ||
-            l->centre(first + kLeafDim - 1, a) != box.max[a]) {
-            return false;
-        }
-        leaf.first[a] = first;
+        leaf.first[a] = int64_t(i);
+        if ((leaf.first[a] & (kLeafDim - 1)) != 0) return false;
     }
     leaf.lattice = l;
     return true;

@@ -192,22 +192,14 @@ private:
     }
 
     /// The lattice leaf (box.lattice) whose grown box holds box: box is that leaf as the sampler
-    /// classifies it (latticeLeaf: the same corners), or the same voxels' box computed another
-    /// way, as a leaf's evaluation does (leafBox: origin + 7·voxelSize, which may differ in the
-    /// last bits). The bound over the leaf's grown box then holds over box and is computed as
-    /// the classification computed it, from the block search.
+    /// classifies it (the same corners, so the same grown box), or the same voxels' box computed
+    /// another way, as a leaf's evaluation does (leafBox: origin + 7·voxelSize, which may differ
+    /// in the last bits). The bound over the leaf's grown box then holds over box and is computed
+    /// as the classification computed it, from the block search.
     static bool leafAround(const Box& box, LatticeLeaf& leaf)
     {
-        if (latticeLeaf(box, leaf)) return true;
-        const VoxelLattice* l = box.lattice;
-        if (!l || !(l->voxelSize > 0)) return false;
-        LatticeLeaf near{l, {}};
-        for (int a = 0; a < 3; ++a) {
-            const double i = std::nearbyint((box.min[a] - l->origin[a]) / l->voxelSize - 0.5);
-            if (!(std::fabs(i) < 0x1p52)) return false;
-            near.first[a] = int64_t(i);
-            if ((near.first[a] & (kLeafDim - 1)) != 0) return false;
-        }
+        LatticeLeaf near;
+        if (!nearestLatticeLeaf(box, near)) return false;
         const Box g = grownBox(near.box());
         for (int a = 0; a < 3; ++a)
             if (!(box.min[a] >= g.min[a] && box.max[a] <= g.max[a])) return false;

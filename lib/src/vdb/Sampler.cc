@@ -96,14 +96,19 @@ public:
                uint64_t(hi.z() - lo.z() + 1);
     }
 
+    /// The field's bound over the voxel centres of a clipped box. Only whether values pass the
+    /// cutoff matters, and exact values (tiles) above it.
+    Interval cutoffBound(const CoordBBox& clipped) const
+    {
+        const Box box{world(clipped.min()), world(clipped.max()), &mLattice};
+        return mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
+    }
+
     Verdict classify(const Region& r, float& value) const
     {
         const CoordBBox clipped = clip(r);
         if (clipped.empty()) return Verdict::Empty;
-        const Box box{world(clipped.min()), world(clipped.max()), &mLattice};
-        // Only whether values pass the cutoff matters, and exact values (tiles) above it.
-        const Interval b =
-            mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
+        const Interval b = cutoffBound(clipped);
         if (b.hi <= double(mS.cutoff)) return Verdict::Empty;
         const bool whole = clipped == CoordBBox(r.origin, r.origin.offsetBy(kDim[r.level] - 1));
         if (whole && b.lo == b.hi && std::isfinite(b.lo)) {
@@ -116,10 +121,7 @@ public:
     /// Whether the bound of a clipped box proves every value in it at or below the cutoff.
     bool provedEmpty(const CoordBBox& clipped) const
     {
-        const Box box{world(clipped.min()), world(clipped.max()), &mLattice};
-        const Interval b =
-            mField.boundIn(box, mS.voxelSize, Interval{double(mS.cutoff), kInfinity});
-        return b.hi <= double(mS.cutoff);
+        return cutoffBound(clipped).hi <= double(mS.cutoff);
     }
 
     /// The children of parent (level ≥ 1) by their bounds, into kids, tiles and skipped (leaf
