@@ -2,6 +2,7 @@
 // the float grid Perlin kernel is as accurate as perlin<float>, and the leaf-coherent Worley
 // search is the exact point search, voxel for voxel.
 
+#include "IsaUtil.h"
 #include "TestUtil.h"
 
 #include "vdbnoise/detail/LeafKernels.h"
@@ -21,25 +22,12 @@
 
 using namespace vdbnoise;
 using detail::KernelIsa;
+using test::IsaGuard;
+using test::supportedIsas;
 
 namespace {
 
 constexpr int kVoxels = 512;
-
-std::vector<KernelIsa> supportedIsas()
-{
-    std::vector<KernelIsa> isas;
-    for (KernelIsa isa : {KernelIsa::Scalar, KernelIsa::Sse2, KernelIsa::Avx2, KernelIsa::Avx512}) {
-        if (detail::kernelIsaSupported(isa)) isas.push_back(isa);
-    }
-    return isas;
-}
-
-/// Restores the active instruction set at the end of a test.
-struct IsaGuard {
-    KernelIsa saved = detail::activeKernelIsa();
-    ~IsaGuard() { detail::setKernelIsa(saved); }
-};
 
 bool sameBits(double a, double b)
 {

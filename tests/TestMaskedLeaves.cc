@@ -3,6 +3,8 @@
 // Worley search itself, the fields built on it, the per-leaf cache and the cloud; and a mask never
 // lets a cache serve voxels it did not compute.
 
+#include "IsaUtil.h"
+
 #include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/scene/Scene.h"
@@ -92,10 +94,32 @@ void expectMaskedEqualsPoints(const Field& f, const char* name, uint32_t seed)
     EXPECT_EQ(leaves, 18u) << name << ": too few leaves with values other than 0 and 1";
 }
 
+/// The masked voxels of dist (k orders) against worleyNearest, bit for bit; the number compared.
+size_t compareMasked(const double (&q)[3][kLeafDim], int k, WorleyMetric metric,
+                     const WorleyPointProcess& process, const LeafMask& mask,
+                     const std::vector<double>& dist)
+{
+    size_t compared = 0;
+    for (int n = 0; n < kLeafVoxels; ++n) {
+        if (!mask.test(n)) continue;
+        const WorleyResult r = worleyNearest(
+            glm::dvec3(q[0][n >> 6], q[1][(n >> 3) & 7], q[2][n & 7]), k, metric, process);
+        for (int m = 0; m < k; ++m, ++compared) {
+            if (!sameBits(dist[size_t(m * kLeafVoxels + n)], r.distance[m])) {
+                ADD_FAILURE() << "voxel " << n << " order " << m;
+                return compared;
+            }
+        }
+    }
+    return compared;
+}
+
 }  // namespace
 
 TEST(MaskedLeaves, WorleySearchOverAMaskIsTheExactPointSearch)
 {
+    // Every instruction set: rows go in pairs where both are wanted, alone where one is.
+    test::IsaGuard guard;
     size_t compared = 0;
     for (double density : {0.05, 1.0, 8.0}) {
         const WorleyPointProcess process(density, 5);
@@ -109,20 +133,15 @@ TEST(MaskedLeaves, WorleySearchOverAMaskIsTheExactPointSearch)
                             q[a][t] = (0.3 * a - 7.1 + t) * cubesPerVoxel;
                     for (const LeafMask& mask : masks(uint32_t(k * 7 + int(density)))) {
                         std::vector<double> dist(size_t(k) * kLeafVoxels);
-                        detail::worleyLeafNearest(q[0], q[1], q[2], k, metric, process, dist.data(),
-                                                  mask.words);
-                        for (int n = 0; n < kLeafVoxels; ++n) {
-                            if (!mask.test(n)) continue;
-                            const WorleyResult r = worleyNearest(
-                                glm::dvec3(q[0][n >> 6], q[1][(n >> 3) & 7], q[2][n & 7]), k,
-                                metric, process);
-                            for (int m = 0; m < k; ++m, ++compared) {
-                                ASSERT_TRUE(
-                                    sameBits(dist[size_t(m * kLeafVoxels + n)], r.distance[m]))
-                                    << "density " << density << " metric " << int(metric)
-                                    << " cubes/voxel " << cubesPerVoxel << " k " << k << " voxel "
-                                    << n << " order " << m;
-                            }
+                        for (detail::KernelIsa isa : test::supportedIsas()) {
+                            detail::setKernelIsa(isa);
+                            detail::worleyLeafNearest(q[0], q[1], q[2], k, metric, process,
+                                                      dist.data(), mask.words);
+                            compared += compareMasked(q, k, metric, process, mask, dist);
+                            ASSERT_FALSE(HasFailure())
+                                << detail::kernelIsaName(isa) << " density " << density
+                                << " metric " << int(metric) << " cubes/voxel " << cubesPerVoxel
+                                << " k " << k;
                         }
                     }
                 }

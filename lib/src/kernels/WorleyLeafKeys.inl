@@ -46,43 +46,97 @@ inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
     for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
 }
 
-/// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
-/// its loop free of the test).
-template <int K, bool Chebyshev, bool Masked>
-void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
+/// One row (voxels row … row + 7, the x parts xi and the y parts yj): the k smallest keys into
+/// best[m·512 + row …].
+template <int K, bool Chebyshev>
+void keysOfRow(const WorleyLeafPoints& pts, const double* __restrict xi,
+               const double* __restrict yj, double* __restrict best)
 {
     constexpr int kMaxSurvivors = 1024;
     alignas(64) int32_t idx[kMaxSurvivors + 16];
     alignas(64) double xyList[kMaxSurvivors + 16];
+    D8 b[K];
+    for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512);
+    // The nearest points against every voxel of the row...
+    insertPoints<K, Chebyshev>(
+        b, 0, pts.first, [&](int q) { return combine(Chebyshev, xi[q], yj[q]); },
+        [&](int q) { return pts.z + 8 * q; });
+    int p = pts.first;
+    // ...then only the points whose (x, y) part is below the row's largest k-th key: every key
+    // of a point in this row is at least its (x, y) part, so the others cannot change the row.
+    // Survivors are gathered first, so the loop below has no branches that depend on the data.
+    const double bound = hmax8(b[K - 1]);
+    while (p < pts.count) {
+        int n = 0;
+        for (; p < pts.count && n < kMaxSurvivors; p += 8) {
+            const D8 xy = combine8<Chebyshev>(load8(xi + p), load8(yj + p));
+            n = compress8(below8(xy, bound), p, xy, idx, xyList, n);
+        }
+        insertPoints<K, Chebyshev>(
+            b, 0, n, [&](int s) { return xyList[s]; }, [&](int s) { return pts.z + 8 * idx[s]; });
+    }
+    for (int m = 0; m < K; ++m) store8(best + m * 512, b[m]);
+}
+
+/// Two neighbouring rows (y parts y0 and y0 + stride, best and best + 8) side by side, each
+/// exactly as keysOfRow does it (the same keys, inserted in the same order): two independent
+/// chains of minima that share the x parts and the z rows, where one row alone waits on its
+/// latency (few voxels per cube: 1.1× faster, bench/ kernels section).
+template <int K, bool Chebyshev>
+void keysOfRowPair(const WorleyLeafPoints& pts, const double* __restrict xi,
+                   const double* __restrict y0, double* __restrict best)
+{
+    constexpr int kMaxSurvivors = 512;
+    alignas(64) int32_t idx0[kMaxSurvivors + 16], idx1[kMaxSurvivors + 16];
+    alignas(64) double xy0[kMaxSurvivors + 16], xy1[kMaxSurvivors + 16];
+    const double* __restrict y1 = y0 + pts.stride;
+    D8 b0[K], b1[K];
+    for (int m = 0; m < K; ++m) b0[m] = load8(best + m * 512), b1[m] = load8(best + m * 512 + 8);
+    const double* __restrict z = pts.z;
+    for (int q = 0; q < pts.first; ++q) {
+        insertPoint<K, Chebyshev>(b0, combine(Chebyshev, xi[q], y0[q]), z + 8 * q);
+        insertPoint<K, Chebyshev>(b1, combine(Chebyshev, xi[q], y1[q]), z + 8 * q);
+    }
+    const double bound0 = hmax8(b0[K - 1]), bound1 = hmax8(b1[K - 1]);
+    int p = pts.first;
+    while (p < pts.count) {
+        int n0 = 0, n1 = 0;
+        for (; p < pts.count && n0 < kMaxSurvivors && n1 < kMaxSurvivors; p += 8) {
+            const D8 x = load8(xi + p);
+            const D8 a0 = combine8<Chebyshev>(x, load8(y0 + p));
+            const D8 a1 = combine8<Chebyshev>(x, load8(y1 + p));
+            n0 = compress8(below8(a0, bound0), p, a0, idx0, xy0, n0);
+            n1 = compress8(below8(a1, bound1), p, a1, idx1, xy1, n1);
+        }
+        const int both = n0 < n1 ? n0 : n1;
+        for (int s = 0; s < both; ++s) {
+            insertPoint<K, Chebyshev>(b0, xy0[s], z + 8 * idx0[s]);
+            insertPoint<K, Chebyshev>(b1, xy1[s], z + 8 * idx1[s]);
+        }
+        for (int s = both; s < n0; ++s) insertPoint<K, Chebyshev>(b0, xy0[s], z + 8 * idx0[s]);
+        for (int s = both; s < n1; ++s) insertPoint<K, Chebyshev>(b1, xy1[s], z + 8 * idx1[s]);
+    }
+    for (int m = 0; m < K; ++m) store8(best + m * 512, b0[m]), store8(best + m * 512 + 8, b1[m]);
+}
+
+/// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
+/// its loop free of the test). Rows go in pairs where both are wanted.
+template <int K, bool Chebyshev, bool Masked>
+void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
+{
     for (int i = 0; i < kLeafDim; ++i) {
         const double* __restrict xi = pts.x + std::size_t(pts.stride) * i;
-        for (int j = 0; j < kLeafDim; ++j) {
+        for (int j = 0; j < kLeafDim; j += 2) {
             const double* __restrict yj = pts.y + std::size_t(pts.stride) * j;
-            if (Masked && !((pts.rows >> (8 * i + j)) & 1u)) continue;
             const int row = 64 * i + 8 * j;
-            D8 b[K];
-            for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512 + row);
-            // The nearest points against every voxel of the row...
-            insertPoints<K, Chebyshev>(
-                b, 0, pts.first, [&](int q) { return combine(Chebyshev, xi[q], yj[q]); },
-                [&](int q) { return pts.z + 8 * q; });
-            int p = pts.first;
-            // ...then only the points whose (x, y) part is below the row's largest k-th key:
-            // every key of a point in this row is at least its (x, y) part, so the others cannot
-            // change the row. Survivors are gathered first, so the loop below has no branches
-            // that depend on the data.
-            const double bound = hmax8(b[K - 1]);
-            while (p < pts.count) {
-                int n = 0;
-                for (; p < pts.count && n < kMaxSurvivors; p += 8) {
-                    const D8 xy = combine8<Chebyshev>(load8(xi + p), load8(yj + p));
-                    n = compress8(below8(xy, bound), p, xy, idx, xyList, n);
-                }
-                insertPoints<K, Chebyshev>(
-                    b, 0, n, [&](int s) { return xyList[s]; },
-                    [&](int s) { return pts.z + 8 * idx[s]; });
+            const bool want0 = !Masked || ((pts.rows >> (8 * i + j)) & 1u);
+            const bool want1 = !Masked || ((pts.rows >> (8 * i + j + 1)) & 1u);
+            if (want0 && want1) {
+                keysOfRowPair<K, Chebyshev>(pts, xi, yj, best + row);
+                continue;
             }
-            for (int m = 0; m < K; ++m) store8(best + m * 512 + row, b[m]);
+            if (want0) keysOfRow<K, Chebyshev>(pts, xi, yj, best + row);
+            if (want1) keysOfRow<K, Chebyshev>(pts, xi, yj + pts.stride, best + row + 8);
         }
     }
 }
