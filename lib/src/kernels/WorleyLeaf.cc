@@ -285,18 +285,28 @@ const CoreGather& gatherCore(const Split& s, const WorleyPointProcess& process, 
     int points = 0;
     for (int c = 0; c < cubes; ++c) points += sc.cubeCount[size_t(c)];
     g.count = points;
-    sc.states.resize(size_t(points));
+    // Each cube writes kSlots points whatever its count (the next cube overwrites those past
+    // its count), so that the loop has no branch on the counts (Poisson: unpredictable); the
+    // rare cube with more points writes the rest one by one. The arrays hold kSlots spare
+    // entries for the last cube's.
+    constexpr int kSlots = 4;
+    sc.states.resize(size_t(points + kSlots));
     for (int a = 0; a < 3; ++a) {
-        g.cube[a].resize(size_t(points));
+        g.cube[a].resize(size_t(points + kSlots));
         g.offset[a].resize(size_t(points));
     }
     int32_t* cube[3] = {g.cube[0].data(), g.cube[1].data(), g.cube[2].data()};
     uint64_t* states = sc.states.data();
-    for (int c = 0, p = 0; c < cubes; ++c) {
-        uint64_t state = sc.cubeHash[size_t(c)] + kGolden;
-        for (int i = 0; i < sc.cubeCount[size_t(c)]; ++i, ++p, state += 3 * kGolden) {
-            states[p] = state;
-            for (int a = 0; a < 3; ++a) cube[a][p] = at[3 * c + a];
+    const int32_t* count = sc.cubeCount.data();
+    for (int c = 0, p = 0; c < cubes; p += count[c], ++c) {
+        const uint64_t state = sc.cubeHash[size_t(c)] + kGolden;
+        for (int i = 0; i < kSlots; ++i) {
+            states[p + i] = state + uint64_t(i) * (3 * kGolden);
+            for (int a = 0; a < 3; ++a) cube[a][p + i] = at[3 * c + a];
+        }
+        for (int i = kSlots; i < count[c]; ++i) {
+            states[p + i] = state + uint64_t(i) * (3 * kGolden);
+            for (int a = 0; a < 3; ++a) cube[a][p + i] = at[3 * c + a];
         }
     }
     kernels.worleyOffsets(states, points, g.offset[0].data(), g.offset[1].data(),
