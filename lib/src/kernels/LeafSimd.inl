@@ -283,6 +283,18 @@ inline void storeTrunc8(int32_t* p, D8 a)
 {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm512_cvttpd_epi32(a.v));
 }
+/// |a| (exact).
+inline D8 abs8(D8 a)
+{
+    return {_mm512_abs_pd(a.v)};
+}
+/// table[idx[q]] for q = 0..7, every idx[q] in [0, 16): a permute of the table's two registers.
+inline D8 tableLookup8(const double* table, const int32_t* idx)
+{
+    const __m512i i =
+        _mm512_cvtepi32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)));
+    return {_mm512_permutex2var_pd(_mm512_loadu_pd(table), i, _mm512_loadu_pd(table + 8))};
+}
 /// Appends the entries q of a block of 8 (points p..p+7) whose bit is set: index and (x, y) part.
 inline int compress8(unsigned bits, int p, D8 xy, int32_t* __restrict idx, double* __restrict xyOut,
                      int n)

@@ -263,6 +263,46 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
     return kept > count - count / 4 ? -1 : kept;
 }
 
+#if defined(__AVX512F__)
+/// The x and y tables of all points (worleyTablesOf's unpruned loop, the same values) where the
+/// cube coordinates of both axes index at most 16 entries: per voxel t the axis's 16 base values
+/// sit in two registers and each block of 8 points takes one permute instead of 8 loads. False
+/// (nothing written) for wider boxes.
+template <bool Square>
+bool registerAxisTables(const WorleyTableInput& in, double* __restrict x, double* __restrict y)
+{
+    constexpr int kEntries = 16;
+    const int count = in.count;
+    int32_t widest = 0;
+    for (int a = 0; a < 2; ++a)
+        for (int p = 0; p < count; ++p) widest = in.cube[a][p] > widest ? in.cube[a][p] : widest;
+    if (widest >= kEntries) return false;
+    const std::size_t stride = std::size_t(in.stride);
+    for (int a = 0; a < 2; ++a) {
+        const int32_t* __restrict c = in.cube[a];
+        const double* __restrict o = in.offset[a];
+        for (int t = 0; t < 8; ++t) {
+            alignas(64) double table[kEntries];
+            for (int u = 0; u < kEntries; ++u) table[u] = u <= widest ? in.base[a][8 * u + t] : 0.0;
+            double* __restrict out = (a == 0 ? x : y) + stride * std::size_t(t);
+            int p = 0;
+            for (; p + 8 <= count; p += 8) {
+                const D8 v = add8(tableLookup8(table, c + p), load8(o + p));
+                store8(out + p, Square ? mul8(v, v) : abs8(v));
+            }
+            for (; p < count; ++p) out[p] = axisKeyOf<Square>(table[c[p]] + o[p]);
+        }
+    }
+    return true;
+}
+#else
+template <bool Square>
+bool registerAxisTables(const WorleyTableInput&, double*, double*)
+{
+    return false;  // indexed loads (worleyTablesOf's loop)
+}
+#endif
+
 template <bool Square>
 int worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __restrict y,
                    double* __restrict z)
@@ -272,7 +312,8 @@ int worleyTablesOf(const WorleyTableInput& in, double* __restrict x, double* __r
     const int count = pruned < 0 ? in.count : pruned;
     const auto point = [&](int p) { return pruned < 0 ? p : index[p]; };
     const std::size_t stride = std::size_t(in.stride);
-    for (int t = 0; t < 8; ++t) {
+    const bool registers = pruned < 0 && registerAxisTables<Square>(in, x, y);
+    for (int t = 0; t < 8 && !registers; ++t) {
         const double* __restrict bx = in.base[0] + t;
         const double* __restrict by = in.base[1] + t;
         const int32_t* __restrict cx = in.cube[0];
