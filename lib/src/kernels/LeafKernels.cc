@@ -323,7 +323,9 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
     constexpr int kVoxels = kLeafVoxels;
     const LeafKernelTable& kernels = leafKernels();
     alignas(64) float sum[kVoxels];
-    std::fill(sum, sum + kVoxels, 0.0f);
+    // A first term that stores (single noise) writes every voxel: no zeros to add to.
+    if (plan.termCount == 0 || !(plan.single || plan.terms[0].op == OctaveOp::Store))
+        std::fill(sum, sum + kVoxels, 0.0f);
     // remaining[i]: an upper bound of what terms after i and the constants can still add.
     double remaining[FractalPlan::kMaxTerms + 1];
     const bool early = threshold > -std::numeric_limits<double>::infinity() && !plan.single;
