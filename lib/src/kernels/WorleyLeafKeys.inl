@@ -222,6 +222,76 @@ inline double axisKeyOf(double v)
 /// keys kept are the same multiset minus values above k others, in any order. Writes the kept
 /// points' indices (in order) and returns their number, or −1 when too few are dropped to pay.
 /// Where many voxels share a cube, a leaf keeps a handful of its 27 to 64 points.
+#if defined(__AVX512F__)
+/// prunePoints' bounds lo and hi of the points of the whole blocks of 8 (the same expressions,
+/// lane by lane; the end voxels' base values from registers, as registerAxisTables); returns the
+/// points done (0 where some cube coordinate indexes 16 entries or more).
+template <bool Square>
+int keyBoundsOfBlocks(const WorleyTableInput& in, double* __restrict lo, double* __restrict hi)
+{
+    constexpr int kEntries = 16;
+    const int blocks = in.count & ~7;
+    int32_t widest = 0;
+    for (int a = 0; a < 3; ++a)
+        for (int p = 0; p < blocks; ++p) widest = in.cube[a][p] > widest ? in.cube[a][p] : widest;
+    if (widest >= kEntries) return 0;
+    alignas(64) double ends[3][2][kEntries];
+    for (int a = 0; a < 3; ++a)
+        for (int u = 0; u < kEntries; ++u) {
+            ends[a][0][u] = u <= widest ? in.base[a][8 * u] : 0.0;
+            ends[a][1][u] = u <= widest ? in.base[a][8 * u + 7] : 0.0;
+        }
+    const auto key = [](__m512d v) { return Square ? _mm512_mul_pd(v, v) : _mm512_abs_pd(v); };
+    const __m512d zero = _mm512_setzero_pd();
+    for (int p = 0; p < blocks; p += 8) {
+        __m512d l = zero, h = zero;
+        for (int a = 0; a < 3; ++a) {
+            const __m512i c = _mm512_cvtepi32_epi64(
+                _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.cube[a] + p)));
+            const __m512d o = _mm512_loadu_pd(in.offset[a] + p);
+            const __m512d v0 = _mm512_add_pd(_mm512_permutex2var_pd(_mm512_load_pd(ends[a][0]), c,
+                                                                    _mm512_load_pd(ends[a][0] + 8)),
+                                             o);
+            const __m512d v7 = _mm512_add_pd(_mm512_permutex2var_pd(_mm512_load_pd(ends[a][1]), c,
+                                                                    _mm512_load_pd(ends[a][1] + 8)),
+                                             o);
+            const __m512d k0 = key(v0), k7 = key(v7);
+            const __mmask8 fall = _mm512_cmp_pd_mask(v7, v0, _CMP_LT_OQ);  // v7 < v0
+            const __m512d vLo = _mm512_mask_blend_pd(fall, v0, v7);
+            const __m512d vHi = _mm512_mask_blend_pd(fall, v7, v0);
+            const __m512d kLo = _mm512_mask_blend_pd(fall, k0, k7);
+            const __m512d kHi = _mm512_mask_blend_pd(fall, k7, k0);
+            // least = vLo >= 0 ? kLo : vHi <= 0 ? kHi : 0
+            const __mmask8 up = _mm512_cmp_pd_mask(vLo, zero, _CMP_GE_OQ);
+            const __mmask8 down = _mm512_cmp_pd_mask(vHi, zero, _CMP_LE_OQ);
+            const __m512d least =
+                _mm512_mask_blend_pd(up, _mm512_mask_blend_pd(down, zero, kHi), kLo);
+            // most = k0 < k7 ? k7 : k0
+            const __m512d most =
+                _mm512_mask_blend_pd(_mm512_cmp_pd_mask(k0, k7, _CMP_LT_OQ), k0, k7);
+            if (a == 0) {
+                l = least, h = most;
+            } else if (in.chebyshev) {
+                // combine: a < b ? b : a
+                l = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(l, least, _CMP_LT_OQ), l, least);
+                h = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(h, most, _CMP_LT_OQ), h, most);
+            } else {
+                l = _mm512_add_pd(l, least), h = _mm512_add_pd(h, most);
+            }
+        }
+        _mm512_storeu_pd(lo + p, l);
+        _mm512_storeu_pd(hi + p, h);
+    }
+    return blocks;
+}
+#else
+template <bool Square>
+int keyBoundsOfBlocks(const WorleyTableInput&, double*, double*)
+{
+    return 0;  // every point by prunePoints' loop
+}
+#endif
+
 template <bool Square>
 int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
 {
@@ -229,7 +299,7 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
     const int count = in.count, k = in.order;
     if (count <= 8 || count > kMaxPoints || k < 1 || k > 4) return -1;
     alignas(64) double lo[kMaxPoints], hi[kMaxPoints];
-    for (int p = 0; p < count; ++p) {
+    for (int p = keyBoundsOfBlocks<Square>(in, lo, hi); p < count; ++p) {
         double l = 0, h = 0;
         for (int a = 0; a < 3; ++a) {
             const double* b = in.base[a] + 8 * in.cube[a][p];
