@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -101,6 +102,18 @@ size_t compareMasked(const double (&q)[3][kLeafDim], int k, WorleyMetric metric,
 {
     size_t compared = 0;
     for (int n = 0; n < kLeafVoxels; ++n) {
+        bool rowWanted = false;
+        for (int t = n & ~7; t < (n & ~7) + 8; ++t) rowWanted = rowWanted || mask.test(t);
+        if (!rowWanted) {
+            // A row of 8 with no voxel in the mask is skipped and left infinite.
+            for (int m = 0; m < k; ++m, ++compared) {
+                if (dist[size_t(m * kLeafVoxels + n)] != std::numeric_limits<double>::infinity()) {
+                    ADD_FAILURE() << "voxel " << n << " of a row not wanted, order " << m;
+                    return compared;
+                }
+            }
+            continue;
+        }
         if (!mask.test(n)) continue;
         const WorleyResult r = worleyNearest(
             glm::dvec3(q[0][n >> 6], q[1][(n >> 3) & 7], q[2][n & 7]), k, metric, process);

@@ -379,7 +379,6 @@ void testCore(const Split& s, int k, const uint64_t* mask, const CoreGather& g, 
     for (int t = 0; t < kLeafDim; ++t)
         for (int p = kept; p < keptStride; ++p)
             xt[size_t(stride) * t + p] = yt[size_t(stride) * t + p] = kInf;
-    std::fill(best, best + size_t(k) * kLeafVoxels, kInf);
     const int first = std::min(kept, 8);
     leafKernels().worleyKeys(WorleyLeafPoints{xt, yt, zt, kept, stride, first, wantedRows(mask)}, k,
                              M == WorleyMetric::Chebyshev, best);

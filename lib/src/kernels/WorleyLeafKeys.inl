@@ -46,6 +46,9 @@ inline void insertPoints(D8 (&b)[K], int from, int to, XY&& xy, Z&& z)
     for (; i < to; ++i) insertPoint<K, Chebyshev>(b, xy(i), z(i));
 }
 
+/// No point: the k smallest keys of a row before any point, and those of rows not wanted.
+constexpr double kNoKey = __builtin_inf();
+
 /// One row (voxels row … row + 7, the x parts xi and the y parts yj): the k smallest keys into
 /// best[m·512 + row …].
 template <int K, bool Chebyshev>
@@ -56,7 +59,7 @@ void keysOfRow(const WorleyLeafPoints& pts, const double* __restrict xi,
     alignas(64) int32_t idx[kMaxSurvivors + 16];
     alignas(64) double xyList[kMaxSurvivors + 16];
     D8 b[K];
-    for (int m = 0; m < K; ++m) b[m] = load8(best + m * 512);
+    for (int m = 0; m < K; ++m) b[m] = splat8(kNoKey);
     // The nearest points against every voxel of the row...
     insertPoints<K, Chebyshev>(
         b, 0, pts.first, [&](int q) { return combine(Chebyshev, xi[q], yj[q]); },
@@ -91,7 +94,7 @@ void keysOfRowPair(const WorleyLeafPoints& pts, const double* __restrict xi,
     alignas(64) double xy0[kMaxSurvivors + 16], xy1[kMaxSurvivors + 16];
     const double* __restrict y1 = y0 + pts.stride;
     D8 b0[K], b1[K];
-    for (int m = 0; m < K; ++m) b0[m] = load8(best + m * 512), b1[m] = load8(best + m * 512 + 8);
+    for (int m = 0; m < K; ++m) b0[m] = b1[m] = splat8(kNoKey);
     const double* __restrict z = pts.z;
     for (int q = 0; q < pts.first; ++q) {
         insertPoint<K, Chebyshev>(b0, combine(Chebyshev, xi[q], y0[q]), z + 8 * q);
@@ -135,8 +138,14 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
                 keysOfRowPair<K, Chebyshev>(pts, xi, yj, best + row);
                 continue;
             }
-            if (want0) keysOfRow<K, Chebyshev>(pts, xi, yj, best + row);
-            if (want1) keysOfRow<K, Chebyshev>(pts, xi, yj + pts.stride, best + row + 8);
+            for (int r = 0; r < 2; ++r) {
+                if (r == 0 ? want0 : want1) {
+                    keysOfRow<K, Chebyshev>(pts, xi, yj + r * pts.stride, best + row + 8 * r);
+                } else {
+                    for (int m = 0; m < K; ++m)
+                        store8(best + m * 512 + row + 8 * r, splat8(kNoKey));
+                }
+            }
         }
     }
 }

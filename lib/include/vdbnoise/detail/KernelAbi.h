@@ -117,8 +117,9 @@ struct LeafKernelTable {
     void (*finishSum)(float* sum, const float* constants, int count, double* out);
     /// The largest of a leaf's 512 values (no NaN).
     float (*maxValue)(const float* values);
-    /// Updates the k smallest keys best[m·512 + n] (ascending in m) with the keys of points;
-    /// chebyshev combines components by max, otherwise by +.
+    /// Writes the k smallest keys of points best[m·512 + n] (ascending in m; +inf past the
+    /// points, and in the rows points.rows does not want); chebyshev combines components by max,
+    /// otherwise by +.
     void (*worleyKeys)(const WorleyLeafPoints& points, int k, bool chebyshev, double* best);
     /// Cube hashes of a gathered box: hash[c] = mix64(key[c]) (key: the column's hash xor the z
     /// index, i.e. worleyHashStep) and u[c] = uniform53(mix64(hash[c])), the uniform that draws
