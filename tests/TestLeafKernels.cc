@@ -645,3 +645,38 @@ TEST(LeafKernels, SumsAndReversedMapsCarryTheThresholdAndKeepEveryActiveVoxel)
         EXPECT_GT(spared, 0) << t;
     }
 }
+
+TEST(LeafKernels, SumsWithNonFiniteOperandsKeepEveryValuePastTheThreshold)
+{
+    // x·∞ is ±∞, and NaN at x = 0: the cheaper operand of this sum is not finite in the leaves
+    // around x = 0, where the sum cannot seek a threshold for the other operand and evaluates it
+    // whole. Every value past the threshold keeps evaluateLeaf's bits, NaN and ∞ included.
+    NoiseSpec fbm;
+    fbm.type = NoiseType::FBm;
+    const double inf = std::numeric_limits<double>::infinity();
+    const FieldPtr wild = mulField(coordinateField(0), constantField(inf));
+    const FieldPtr sum = addField(wild, noiseField(fbm, 3.0));
+    const double h = 1.0 / 64;
+    int nonFinite = 0;
+    for (int l = 0; l < 16; ++l) {
+        const LeafPoints leaf{glm::dvec3(-4 * h * (l % 3), 0.1 * l, 0.05 * l), h};
+        double a[kVoxels], above[kVoxels], below[kVoxels];
+        sum->evaluateLeaf(leaf, a);
+        sum->evaluateLeafAbove(leaf, 0.1, above);
+        sum->evaluateLeafBelow(leaf, -0.1, below);
+        for (int v = 0; v < kVoxels; ++v) {
+            nonFinite += !std::isfinite(a[v]);
+            if (a[v] > 0.1 || std::isnan(a[v])) {
+                ASSERT_TRUE(sameBits(a[v], above[v])) << "leaf " << l << " voxel " << v;
+            } else {
+                ASSERT_FALSE(above[v] > 0.1) << "leaf " << l << " voxel " << v;
+            }
+            if (a[v] < -0.1 || std::isnan(a[v])) {
+                ASSERT_TRUE(sameBits(a[v], below[v])) << "leaf " << l << " voxel " << v;
+            } else {
+                ASSERT_FALSE(below[v] < -0.1) << "leaf " << l << " voxel " << v;
+            }
+        }
+    }
+    EXPECT_GT(nonFinite, 0);
+}

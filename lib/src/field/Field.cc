@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace vdbnoise {
 
@@ -208,6 +209,28 @@ public:
     }
 
 private:
+    /// The largest (Max) or least value of a leaf and whether all are finite, in eight lanes
+    /// without branches (the value only matters when all are: it is the same).
+    template <bool Max>
+    static std::pair<double, bool> extremeOf(const double* xs)
+    {
+        constexpr int kLanes = 8;
+        double lane[kLanes];
+        int bad = 0;
+        for (int j = 0; j < kLanes; ++j) lane[j] = Max ? -kInf : kInf;
+        for (int i = 0; i < kLeafVoxels; i += kLanes) {
+            for (int j = 0; j < kLanes; ++j) {
+                const double v = xs[i + j];
+                bad |= int(!(std::fabs(v) <= std::numeric_limits<double>::max()));
+                lane[j] = Max ? std::max(lane[j], v) : std::min(lane[j], v);
+            }
+        }
+        double edge = lane[0];
+        for (int j = 1; j < kLanes; ++j)
+            edge = Max ? std::max(edge, lane[j]) : std::min(edge, lane[j]);
+        return {edge, bad == 0};
+    }
+
     /// a + b for a caller that keeps only values above (or below) threshold: the cheaper operand
     /// x exactly, the other, y, only beyond threshold − (the largest or least x). Where y is not
     /// exact it lies at or beyond that, so fl(x + y) does not pass threshold either (rounding is
@@ -220,12 +243,9 @@ private:
         const FieldPtr& y = aFirst ? mB : mA;
         double xs[kLeafVoxels];
         x->evaluateLeaf(leaf, xs);
-        double edge = above ? -kInf : kInf;
-        bool finite = true;
-        for (int i = 0; i < kLeafVoxels; ++i) {
-            finite = finite && std::isfinite(xs[i]);
-            edge = above ? std::max(edge, xs[i]) : std::min(edge, xs[i]);
-        }
+        const std::pair<double, bool> extreme = above ? extremeOf<true>(xs) : extremeOf<false>(xs);
+        const double edge = extreme.first;
+        const bool finite = extreme.second;
         const auto sum = [&](double v) { return edge + v; };
         const double t =
             finite ? seekThreshold(
