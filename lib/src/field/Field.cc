@@ -113,7 +113,7 @@ public:
         double b[kLeafVoxels];
         mA->evaluateLeafMasked(leaf, mask, out);
         mB->evaluateLeafMasked(leaf, mask, b);
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], b[i]);
+        applyLeaf(out, b);
     }
 
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
@@ -154,7 +154,7 @@ public:
         }
         const FieldPtr& v = constB ? mA : mB;
         v->evaluateLeafAbove(leaf, t, out);
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = y(out[i]);
+        applyConstantLeaf(out, c, constB);
     }
 
     void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
@@ -167,7 +167,7 @@ public:
                 double other[kLeafVoxels];
                 mA->evaluateLeafBelow(leaf, threshold, out);
                 mB->evaluateLeafBelow(leaf, threshold, other);
-                for (int i = 0; i < kLeafVoxels; ++i) out[i] = apply(out[i], other[i]);
+                applyLeaf(out, other);
                 return;
             }
             default: Field::evaluateLeafBelow(leaf, threshold, out); return;
@@ -274,6 +274,42 @@ private:
             case Op::Max: return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)};
         }
         return unbounded();
+    }
+
+    /// out[i] = apply(out[i], b[i]) for every voxel, the operation chosen once for the leaf (so
+    /// that the loop vectorises).
+    void applyLeaf(double* __restrict out, const double* __restrict b) const
+    {
+        switch (mOp) {
+            case Op::Add: mapLeaf(out, b, [](double x, double y) { return x + y; }); return;
+            case Op::Sub: mapLeaf(out, b, [](double x, double y) { return x - y; }); return;
+            case Op::Mul: mapLeaf(out, b, [](double x, double y) { return x * y; }); return;
+            case Op::Min:
+                mapLeaf(out, b, [](double x, double y) { return std::min(x, y); });
+                return;
+            case Op::Max:
+                mapLeaf(out, b, [](double x, double y) { return std::max(x, y); });
+                return;
+        }
+    }
+
+    /// out[i] = apply(out[i], c) (constB) or apply(c, out[i]), the operation chosen once.
+    void applyConstantLeaf(double* out, double c, bool constB) const
+    {
+        double cs[kLeafVoxels];
+        std::fill(cs, cs + kLeafVoxels, c);
+        if (constB) {
+            applyLeaf(out, cs);
+        } else {
+            applyLeaf(cs, out);
+            std::copy(cs, cs + kLeafVoxels, out);
+        }
+    }
+
+    template <typename F>
+    static void mapLeaf(double* __restrict out, const double* __restrict b, F f)
+    {
+        for (int i = 0; i < kLeafVoxels; ++i) out[i] = f(out[i], b[i]);
     }
 
     double apply(double a, double b) const
