@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -148,6 +149,9 @@ TEST(MaskedLeaves, WorleySearchOverAMaskIsTheExactPointSearch)
                         std::vector<double> dist(size_t(k) * kLeafVoxels);
                         for (detail::KernelIsa isa : test::supportedIsas()) {
                             detail::setKernelIsa(isa);
+                            // What an instruction set leaves unwritten shows (NaN).
+                            std::fill(dist.begin(), dist.end(),
+                                      std::numeric_limits<double>::quiet_NaN());
                             detail::worleyLeafNearest(q[0], q[1], q[2], k, metric, process,
                                                       dist.data(), mask.words);
                             compared += compareMasked(q, k, metric, process, mask, dist);

@@ -221,35 +221,36 @@ inline double axisKeyOf(double v)
     }
 }
 
-/// Leaf-level pruning (WorleyTableInput::prune, which the caller sets only for coordinates
-/// monotone along every axis). Along an axis the displacements fl(base + o) of a point to the
-/// voxels t = 0..7 are then monotone too (rounding is), so its key parts over the leaf lie
-/// between those of voxels 0 and 7, whichever way they run (and 0 where the sign changes between
-/// them); combined in the key's own order they bound every key of the
-/// point over the leaf by lo and hi. A point whose lo is above D, the k-th smallest hi, is beaten
-/// at every voxel by the k points that give D, so it is among no voxel's k smallest keys: the
-/// keys kept are the same multiset minus values above k others, in any order. Writes the kept
-/// points' indices (in order) and returns their number, or −1 when too few are dropped to pay.
-/// Where many voxels share a cube, a leaf keeps a handful of its 27 to 64 points.
 #if defined(__AVX512F__)
+/// Entries of a table held in two AVX-512 registers (tableLookup8). A leaf's gathered box spans at
+/// most kMaxSpan + 3 = 15 cube coordinates (WorleyLeaf.cc), so the wider case below is a guard.
+constexpr int kTableEntries = 16;
+
+/// The largest of n cube coordinates (0 for none).
+inline int32_t widestCube(const int32_t* __restrict cube, int n)
+{
+    int32_t widest = 0;
+    for (int p = 0; p < n; ++p) widest = cube[p] > widest ? cube[p] : widest;
+    return widest;
+}
+
 /// prunePoints' bounds lo and hi of the points of the whole blocks of 8 (the same expressions,
 /// lane by lane; the end voxels' base values from registers, as registerAxisTables); returns the
 /// points done (0 where some cube coordinate indexes 16 entries or more).
 template <bool Square>
 int keyBoundsOfBlocks(const WorleyTableInput& in, double* __restrict lo, double* __restrict hi)
 {
-    constexpr int kEntries = 16;
     const int blocks = in.count & ~7;
-    int32_t widest = 0;
-    for (int a = 0; a < 3; ++a)
-        for (int p = 0; p < blocks; ++p) widest = in.cube[a][p] > widest ? in.cube[a][p] : widest;
-    if (widest >= kEntries) return 0;
-    alignas(64) double ends[3][2][kEntries];
-    for (int a = 0; a < 3; ++a)
-        for (int u = 0; u < kEntries; ++u) {
+    alignas(64) double ends[3][2][kTableEntries];
+    for (int a = 0; a < 3; ++a) {
+        const int32_t widest = widestCube(in.cube[a], blocks);
+        if (widest >= kTableEntries) return 0;
+        // Only the rows the points use (the caller writes those of its box alone).
+        for (int u = 0; u < kTableEntries; ++u) {
             ends[a][0][u] = u <= widest ? in.base[a][8 * u] : 0.0;
             ends[a][1][u] = u <= widest ? in.base[a][8 * u + 7] : 0.0;
         }
+    }
     const auto key = [](__m512d v) { return Square ? _mm512_mul_pd(v, v) : _mm512_abs_pd(v); };
     const __m512d zero = _mm512_setzero_pd();
     for (int p = 0; p < blocks; p += 8) {
@@ -301,6 +302,16 @@ int keyBoundsOfBlocks(const WorleyTableInput&, double*, double*)
 }
 #endif
 
+/// Leaf-level pruning (WorleyTableInput::prune, which the caller sets only for coordinates
+/// monotone along every axis). Along an axis the displacements fl(base + o) of a point to the
+/// voxels t = 0..7 are then monotone too (rounding is), so its key parts over the leaf lie
+/// between those of voxels 0 and 7, whichever way they run (and 0 where the sign changes between
+/// them); combined in the key's own order they bound every key of the
+/// point over the leaf by lo and hi. A point whose lo is above D, the k-th smallest hi, is beaten
+/// at every voxel by the k points that give D, so it is among no voxel's k smallest keys: the
+/// keys kept are the same multiset minus values above k others, in any order. Writes the kept
+/// points' indices (in order) and returns their number, or −1 when too few are dropped to pay.
+/// Where many voxels share a cube, a leaf keeps a handful of its 27 to 64 points.
 template <bool Square>
 int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
 {
@@ -350,19 +361,18 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
 template <bool Square>
 bool registerAxisTables(const WorleyTableInput& in, double* __restrict x, double* __restrict y)
 {
-    constexpr int kEntries = 16;
     const int count = in.count;
-    int32_t widest = 0;
-    for (int a = 0; a < 2; ++a)
-        for (int p = 0; p < count; ++p) widest = in.cube[a][p] > widest ? in.cube[a][p] : widest;
-    if (widest >= kEntries) return false;
+    const int32_t widest[2] = {widestCube(in.cube[0], count), widestCube(in.cube[1], count)};
+    if (widest[0] >= kTableEntries || widest[1] >= kTableEntries) return false;
     const std::size_t stride = std::size_t(in.stride);
     for (int a = 0; a < 2; ++a) {
         const int32_t* __restrict c = in.cube[a];
         const double* __restrict o = in.offset[a];
         for (int t = 0; t < 8; ++t) {
-            alignas(64) double table[kEntries];
-            for (int u = 0; u < kEntries; ++u) table[u] = u <= widest ? in.base[a][8 * u + t] : 0.0;
+            // Only the rows the points use (the caller writes those of its box alone).
+            alignas(64) double table[kTableEntries];
+            for (int u = 0; u < kTableEntries; ++u)
+                table[u] = u <= widest[a] ? in.base[a][8 * u + t] : 0.0;
             double* __restrict out = (a == 0 ? x : y) + stride * std::size_t(t);
             int p = 0;
             for (; p + 8 <= count; p += 8) {

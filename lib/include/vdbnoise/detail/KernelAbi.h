@@ -83,7 +83,7 @@ struct WorleyLeafPoints {
     int count;   ///< points
     int stride;  ///< row length of x and y (count rounded up to 8; padding is +inf)
     int first;   ///< points tested against every voxel before pruning starts
-    uint64_t rows = ~uint64_t(0);  ///< bit r: row r (voxels 8r … 8r + 7) is wanted; others stay
+    uint64_t rows = ~uint64_t(0);  ///< bit r: row r (voxels 8r … 8r + 7) is wanted; others +inf
 };
 
 /// The per-axis inputs of WorleyLeafPoints' tables: for point p and axis a, the table entry of
