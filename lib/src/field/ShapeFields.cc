@@ -144,8 +144,11 @@ public:
             }
         // The same sum, in the same order, as evaluate() at the voxel's centre; the square roots
         // (correctly rounded on every path) in the widest instruction set.
-        for (int n = 0; n < kLeafVoxels; ++n)
-            out[n] = d2[0][n >> 6] + d2[1][(n >> 3) & 7] + d2[2][n & 7];
+        for (int i = 0; i < kLeafDim; ++i)
+            for (int j = 0; j < kLeafDim; ++j) {
+                const double xy = d2[0][i] + d2[1][j];
+                for (int k = 0; k < kLeafDim; ++k) out[64 * i + 8 * j + k] = xy + d2[2][k];
+            }
         detail::leafKernels().sqrtArray(out, kLeafVoxels, out);
         for (int n = 0; n < kLeafVoxels; ++n) out[n] -= mRadius;
     }
