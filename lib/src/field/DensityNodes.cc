@@ -99,14 +99,8 @@ private:
     void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
         LeafMask need;
-        for (int w = 0; w < kLeafVoxels / 64; ++w) {
-            uint64_t bits = 0;
-            for (int b = 0; b < 64; ++b) {
-                const double v = out[64 * w + b];
-                bits |= uint64_t(int(v > 0.0) & int(v < 1.0)) << b;  // partial(v)
-            }
-            need.words[w] = bits & mask.words[w];
-        }
+        detail::leafKernels().partialMask(out, need.words);  // partial(v)
+        for (int w = 0; w < kLeafVoxels / 64; ++w) need.words[w] &= mask.words[w];
         const bool any = !need.none();
         double a[kLeafVoxels];
         if (any) mA->evaluateLeafMasked(leaf, need, a);

@@ -32,6 +32,19 @@ void clampValues(double* __restrict v, double lo, double hi)
     }
 }
 
+void partialMask(const double* __restrict v, uint64_t* __restrict words)
+{
+    const D8 zero = splat8(0.0), one = splat8(1.0);
+    for (int w = 0; w < 8; ++w) {
+        uint64_t bits = 0;
+        for (int b = 0; b < 64; b += 8) {
+            const D8 x = load8(v + 64 * w + b);
+            bits |= uint64_t(less8(zero, x) & less8(x, one)) << b;
+        }
+        words[w] = bits;
+    }
+}
+
 // Packing a leaf's values into its buffer and value mask.
 
 int packLeaf(const double* __restrict values, float cutoff, float* __restrict buffer,

@@ -54,7 +54,7 @@ extern const LeafKernelTable kTable;
 const LeafKernelTable kTable = {octaveLeaf, combineValues,    finishSum,     maxValue,
                                 worleyKeys, worleyCubeHashes, worleyOffsets, worleyTables,
                                 sqrtArray,  remapConstant,    remapArrays,   clampValues,
-                                packLeaf,   worleyFbmOctave,  worleyOpen};
+                                packLeaf,   worleyFbmOctave,  worleyOpen,    partialMask};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

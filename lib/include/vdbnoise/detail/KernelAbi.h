@@ -151,6 +151,8 @@ struct LeafKernelTable {
     /// The voxels a box's boundary gaps do not prove: with g = min(gap[i], gap[8 + j],
     /// gap[16 + t]) and key = g² (square) or g, bit 8j + t of open[i] is key < kth[64i + 8j + t].
     void (*worleyOpen)(const double* gap, const double* kth, bool square, uint64_t* open);
+    /// Bit n of words (8 words) set where 0 < v[n] < 1 (NaN: not set), for 512 values.
+    void (*partialMask)(const double* v, uint64_t* words);
 };
 
 }  // namespace vdbnoise::detail
