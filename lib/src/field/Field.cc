@@ -55,10 +55,12 @@ public:
     double evaluate(const glm::dvec3& p, double) const override { return p[mAxis]; }
     void evaluateLeaf(const LeafPoints& leaf, double* out) const override
     {
-        for (int n = 0; n < kLeafVoxels; ++n) {
-            const int t = mAxis == 0 ? n >> 6 : mAxis == 1 ? (n >> 3) & 7 : n & 7;
-            out[n] = leafCoordinate(leaf, mAxis, t);
-        }
+        double c[kLeafDim];
+        for (int t = 0; t < kLeafDim; ++t) c[t] = leafCoordinate(leaf, mAxis, t);
+        // Voxel n = 64i + 8j + k takes c[i], c[j] or c[k]: whole rows of 8 at a time.
+        for (int r = 0; r < kLeafVoxels / kLeafDim; ++r)
+            for (int k = 0; k < kLeafDim; ++k)
+                out[kLeafDim * r + k] = mAxis == 2 ? c[k] : c[mAxis == 0 ? r >> 3 : r & 7];
     }
     Interval bound(const Box& box, double) const override
     {
