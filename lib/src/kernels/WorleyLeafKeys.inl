@@ -122,6 +122,18 @@ void keysOfRowPair(const WorleyLeafPoints& pts, const double* __restrict xi,
     for (int m = 0; m < K; ++m) store8(best + m * 512, b0[m]), store8(best + m * 512 + 8, b1[m]);
 }
 
+/// Rows go in pairs where the two rows' k lists fit in registers: AVX-512 (32 registers of 8
+/// doubles), AVX2 for k ≤ 2 (16 registers of 4). Elsewhere the pair spills and one row at a time
+/// is faster (scalar 2.6×, bench/ kernels section).
+template <int K>
+#if defined(__AVX512F__)
+constexpr bool kPairRows = true;
+#elif defined(__AVX2__)
+constexpr bool kPairRows = K <= 2;
+#else
+constexpr bool kPairRows = false;
+#endif
+
 /// Masked: rows outside pts.rows are skipped (a separate instance, so that the full search keeps
 /// its loop free of the test). Rows go in pairs where both are wanted.
 template <int K, bool Chebyshev, bool Masked>
@@ -134,7 +146,7 @@ void worleyKeysK(const WorleyLeafPoints& pts, double* __restrict best)
             const int row = 64 * i + 8 * j;
             const bool want0 = !Masked || ((pts.rows >> (8 * i + j)) & 1u);
             const bool want1 = !Masked || ((pts.rows >> (8 * i + j + 1)) & 1u);
-            if (want0 && want1) {
+            if (kPairRows<K> && want0 && want1) {
                 keysOfRowPair<K, Chebyshev>(pts, xi, yj, best + row);
                 continue;
             }
