@@ -322,6 +322,13 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
 {
     constexpr int kVoxels = kLeafVoxels;
     const LeafKernelTable& kernels = leafKernels();
+    // One noise alone: the kernel writes the doubles itself (the same values as the sum below,
+    // widened by finishSum).
+    if (plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0])) {
+        OctaveTerm term = plan.terms[0];
+        term.op = OctaveOp::Store;
+        if (kernels.noiseLeaf(term, qx, qy, qz, out)) return;
+    }
     alignas(64) float sum[kVoxels];
     // A first term that stores (single noise) writes every voxel: no zeros to add to.
     if (plan.termCount == 0 || !(plan.single || plan.terms[0].op == OctaveOp::Store))

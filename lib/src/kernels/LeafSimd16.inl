@@ -15,6 +15,13 @@ inline void store16(float* p, F16 a)
 {
     _mm512_storeu_ps(p, a.v);
 }
+/// Each lane widened to double (exact), into p[0..15].
+inline void storeWide16(double* p, F16 a)
+{
+    _mm512_storeu_pd(p, _mm512_cvtps_pd(_mm512_castps512_ps256(a.v)));
+    _mm512_storeu_pd(
+        p + 8, _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(a.v), 1))));
+}
 inline F16 splat16(float x)
 {
     return {_mm512_set1_ps(x)};
@@ -76,6 +83,13 @@ inline void store16(float* p, F16 a)
 {
     _mm256_storeu_ps(p, a.lo);
     _mm256_storeu_ps(p + 8, a.hi);
+}
+inline void storeWide16(double* p, F16 a)
+{
+    _mm256_storeu_pd(p, _mm256_cvtps_pd(_mm256_castps256_ps128(a.lo)));
+    _mm256_storeu_pd(p + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(a.lo, 1)));
+    _mm256_storeu_pd(p + 8, _mm256_cvtps_pd(_mm256_castps256_ps128(a.hi)));
+    _mm256_storeu_pd(p + 12, _mm256_cvtps_pd(_mm256_extractf128_ps(a.hi, 1)));
 }
 inline F16 splat16(float x)
 {
@@ -149,6 +163,10 @@ inline F16 load16(const float* p)
 inline void store16(float* p, F16 a)
 {
     for (int q = 0; q < 16; ++q) p[q] = a.v[q];
+}
+inline void storeWide16(double* p, F16 a)
+{
+    for (int q = 0; q < 16; ++q) p[q] = double(a.v[q]);
 }
 inline F16 splat16(float x)
 {

@@ -134,9 +134,10 @@ inline void yContract(const PerlinAxisTable& Y, const float (*q)[24], float* __r
 
 /// Stage 3: the x contraction for each x voxel i, combined into the sum. Consecutive voxels of
 /// one x cell share R and S, which stay in registers across them.
+/// With wide (Op Store only), the values go to wide as doubles instead of to sum.
 template <OctaveOp Op>
 inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const float (*s)[64], float w,
-                      float t, float c, float* __restrict sum)
+                      float t, float c, float* __restrict sum, double* __restrict wide = nullptr)
 {
     const F16 wv = splat16(w), tv = splat16(t), cv = splat16(c);
     for (int i0 = 0; i0 < kLeafDim;) {
@@ -153,6 +154,12 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
             const F16 ax1 = splat16(X.a1[i]), wx1 = splat16(X.w1[i]);
             for (int c4 = 0; c4 < 4; ++c4) {
                 const F16 v = (ax0 * r0[c4] + wx0 * s0[c4]) + (ax1 * r1[c4] + wx1 * s1[c4]);
+                if constexpr (Op == OctaveOp::Store) {
+                    if (wide) {
+                        storeWide16(wide + 64 * i + 16 * c4, v);
+                        continue;
+                    }
+                }
                 float* out = sum + 64 * i + 16 * c4;
                 store16(out,
                         combineOctave<Op>(Op == OctaveOp::Store ? v : load16(out), v, wv, tv, cv));
@@ -163,7 +170,8 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
 }
 
 template <OctaveOp Op>
-void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, float* __restrict sum)
+void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, float* __restrict sum,
+                    double* __restrict wide = nullptr)
 {
     const PerlinAxisTable& X = axes[0];
     const PerlinAxisTable& Y = axes[1];
@@ -189,7 +197,7 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
         }
         yContract(Y, q, r[xi], s[xi]);
     }
-    xContract<Op>(X, r, s, w, t, c, sum);
+    xContract<Op>(X, r, s, w, t, c, sum, wide);
 }
 
 void perlinOctave(const PerlinAxisTable* axes, OctaveOp op, float w, float t, float c, float* sum)
@@ -297,16 +305,30 @@ inline bool axisTable(const double* __restrict q, double lambda, int32_t offset,
     return latticeList(cell, T);
 }
 
+/// The three axis tables of a term; false as axisTable.
+inline bool axisTables(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+                       PerlinAxisTable (&axes)[3])
+{
+    return axisTable(qx, term.lambda, term.lattice[0], axes[0]) &&
+           axisTable(qy, term.lambda, term.lattice[1], axes[1]) &&
+           axisTable(qz, term.lambda, term.lattice[2], axes[2]);
+}
+
 bool octaveLeaf(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
                 float* sum)
 {
     PerlinAxisTable axes[3];
-    if (!axisTable(qx, term.lambda, term.lattice[0], axes[0]) ||
-        !axisTable(qy, term.lambda, term.lattice[1], axes[1]) ||
-        !axisTable(qz, term.lambda, term.lattice[2], axes[2])) {
-        return false;
-    }
+    if (!axisTables(term, qx, qy, qz, axes)) return false;
     perlinOctave(axes, term.op, term.weight, term.t, term.c, sum);
+    return true;
+}
+
+bool noiseLeaf(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+               double* out)
+{
+    PerlinAxisTable axes[3];
+    if (!axisTables(term, qx, qy, qz, axes)) return false;
+    perlinOctaveOp<OctaveOp::Store>(axes, term.weight, term.t, term.c, nullptr, out);
     return true;
 }
 

@@ -111,6 +111,11 @@ struct LeafKernelTable {
     /// coordinate is not finite or an axis touches more than kMaxLeafLattice lattice coordinates.
     bool (*octaveLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
                        float* sum);
+    /// One noise alone (a plan of one term and no constants) straight to doubles: out[64i + 8j +
+    /// k] = double(the float noise value), as octaveLeaf's Store followed by finishSum; false
+    /// (out untouched) where octaveLeaf returns false.
+    bool (*noiseLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+                      double* out);
     /// Combines per-voxel noise values (one term computed voxel by voxel) into sum per term.op.
     void (*combineValues)(const OctaveTerm& term, const float* values, float* sum);
     /// Adds the constants in order to every voxel of sum, then out[n] = double(sum[n]).
