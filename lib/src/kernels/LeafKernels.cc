@@ -324,10 +324,9 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
     const LeafKernelTable& kernels = leafKernels();
     // One noise alone: the kernel writes the doubles itself (the same values as the sum below,
     // widened by finishSum).
-    if (plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0])) {
-        OctaveTerm term = plan.terms[0];
-        term.op = OctaveOp::Store;
-        if (kernels.noiseLeaf(term, qx, qy, qz, out)) return;
+    if (plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0]) &&
+        kernels.noiseLeaf(plan.terms[0], qx, qy, qz, out)) {
+        return;
     }
     alignas(64) float sum[kVoxels];
     // A first term that stores (single noise) writes every voxel: no zeros to add to.

@@ -19,8 +19,7 @@ inline void store16(float* p, F16 a)
 inline void storeWide16(double* p, F16 a)
 {
     _mm512_storeu_pd(p, _mm512_cvtps_pd(_mm512_castps512_ps256(a.v)));
-    _mm512_storeu_pd(
-        p + 8, _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(a.v), 1))));
+    _mm512_storeu_pd(p + 8, _mm512_cvtps_pd(_mm512_extractf32x8_ps(a.v, 1)));
 }
 inline F16 splat16(float x)
 {

@@ -359,6 +359,7 @@ void testCore(const Split& s, int k, const uint64_t* mask, const CoreGather& g, 
         in.base[a] = &base[a][0][0];
         in.cube[a] = g.cube[a].data();
         in.offset[a] = g.offset[a].data();
+        in.width[a] = int(s.hi[a] - s.lo[a] + 1 + 2 * m);
     }
     in.count = count;
     in.stride = stride;

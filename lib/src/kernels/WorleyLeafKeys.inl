@@ -238,29 +238,20 @@ inline double axisKeyOf(double v)
 /// most kMaxSpan + 3 = 15 cube coordinates (WorleyLeaf.cc), so the wider case below is a guard.
 constexpr int kTableEntries = 16;
 
-/// The largest of n cube coordinates (0 for none).
-inline int32_t widestCube(const int32_t* __restrict cube, int n)
-{
-    int32_t widest = 0;
-    for (int p = 0; p < n; ++p) widest = cube[p] > widest ? cube[p] : widest;
-    return widest;
-}
-
 /// prunePoints' bounds lo and hi of the points of the whole blocks of 8 (the same expressions,
 /// lane by lane; the end voxels' base values from registers, as registerAxisTables); returns the
-/// points done (0 where some cube coordinate indexes 16 entries or more).
+/// points done (0 where an axis has more than 16 cube coordinates).
 template <bool Square>
 int keyBoundsOfBlocks(const WorleyTableInput& in, double* __restrict lo, double* __restrict hi)
 {
     const int blocks = in.count & ~7;
     alignas(64) double ends[3][2][kTableEntries];
     for (int a = 0; a < 3; ++a) {
-        const int32_t widest = widestCube(in.cube[a], blocks);
-        if (widest >= kTableEntries) return 0;
-        // Only the rows the points use (the caller writes those of its box alone).
+        if (in.width[a] > kTableEntries) return 0;
+        // Only the rows of the box (the caller writes those alone).
         for (int u = 0; u < kTableEntries; ++u) {
-            ends[a][0][u] = u <= widest ? in.base[a][8 * u] : 0.0;
-            ends[a][1][u] = u <= widest ? in.base[a][8 * u + 7] : 0.0;
+            ends[a][0][u] = u < in.width[a] ? in.base[a][8 * u] : 0.0;
+            ends[a][1][u] = u < in.width[a] ? in.base[a][8 * u + 7] : 0.0;
         }
     }
     const auto key = [](__m512d v) { return Square ? _mm512_mul_pd(v, v) : _mm512_abs_pd(v); };
@@ -268,15 +259,9 @@ int keyBoundsOfBlocks(const WorleyTableInput& in, double* __restrict lo, double*
     for (int p = 0; p < blocks; p += 8) {
         __m512d l = zero, h = zero;
         for (int a = 0; a < 3; ++a) {
-            const __m512i c = _mm512_cvtepi32_epi64(
-                _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.cube[a] + p)));
             const __m512d o = _mm512_loadu_pd(in.offset[a] + p);
-            const __m512d v0 = _mm512_add_pd(_mm512_permutex2var_pd(_mm512_load_pd(ends[a][0]), c,
-                                                                    _mm512_load_pd(ends[a][0] + 8)),
-                                             o);
-            const __m512d v7 = _mm512_add_pd(_mm512_permutex2var_pd(_mm512_load_pd(ends[a][1]), c,
-                                                                    _mm512_load_pd(ends[a][1] + 8)),
-                                             o);
+            const __m512d v0 = _mm512_add_pd(tableLookup8(ends[a][0], in.cube[a] + p).v, o);
+            const __m512d v7 = _mm512_add_pd(tableLookup8(ends[a][1], in.cube[a] + p).v, o);
             const __m512d k0 = key(v0), k7 = key(v7);
             const __mmask8 fall = _mm512_cmp_pd_mask(v7, v0, _CMP_LT_OQ);  // v7 < v0
             const __m512d vLo = _mm512_mask_blend_pd(fall, v0, v7);
@@ -366,25 +351,24 @@ int prunePoints(const WorleyTableInput& in, int32_t* __restrict index)
 }
 
 #if defined(__AVX512F__)
-/// The x and y tables of all points (worleyTablesOf's unpruned loop, the same values) where the
-/// cube coordinates of both axes index at most 16 entries: per voxel t the axis's 16 base values
-/// sit in two registers and each block of 8 points takes one permute instead of 8 loads. False
-/// (nothing written) for wider boxes.
+/// The x and y tables of all points (worleyTablesOf's unpruned loop, the same values) where both
+/// axes have at most 16 cube coordinates: per voxel t the axis's base values sit in two
+/// registers and each block of 8 points takes one permute instead of 8 loads. False (nothing
+/// written) for wider boxes.
 template <bool Square>
 bool registerAxisTables(const WorleyTableInput& in, double* __restrict x, double* __restrict y)
 {
     const int count = in.count;
-    const int32_t widest[2] = {widestCube(in.cube[0], count), widestCube(in.cube[1], count)};
-    if (widest[0] >= kTableEntries || widest[1] >= kTableEntries) return false;
+    if (in.width[0] > kTableEntries || in.width[1] > kTableEntries) return false;
     const std::size_t stride = std::size_t(in.stride);
     for (int a = 0; a < 2; ++a) {
         const int32_t* __restrict c = in.cube[a];
         const double* __restrict o = in.offset[a];
         for (int t = 0; t < 8; ++t) {
-            // Only the rows the points use (the caller writes those of its box alone).
+            // Only the rows of the box (the caller writes those alone).
             alignas(64) double table[kTableEntries];
             for (int u = 0; u < kTableEntries; ++u)
-                table[u] = u <= widest[a] ? in.base[a][8 * u + t] : 0.0;
+                table[u] = u < in.width[a] ? in.base[a][8 * u + t] : 0.0;
             double* __restrict out = (a == 0 ? x : y) + stride * std::size_t(t);
             int p = 0;
             for (; p + 8 <= count; p += 8) {

@@ -94,9 +94,11 @@ struct WorleyTableInput {
     const double* base[3];
     const int32_t* cube[3];
     const double* offset[3];
-    int count;    ///< points
-    int stride;   ///< row length of the x and y tables (padding is written by the caller)
-    bool square;  ///< Euclidean: the square; otherwise the absolute value
+    int width[3];  ///< cube coordinates per axis: cube[a][p] < width[a], base[a] holds width[a]
+                   ///< rows
+    int count;     ///< points
+    int stride;    ///< row length of the x and y tables (padding is written by the caller)
+    bool square;   ///< Euclidean: the square; otherwise the absolute value
     /// Keys combine by max (Chebyshev), else by sum; the search's order k.
     bool chebyshev = false;
     int order = 1;
@@ -112,8 +114,8 @@ struct LeafKernelTable {
     bool (*octaveLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
                        float* sum);
     /// One noise alone (a plan of one term and no constants) straight to doubles: out[64i + 8j +
-    /// k] = double(the float noise value), as octaveLeaf's Store followed by finishSum; false
-    /// (out untouched) where octaveLeaf returns false.
+    /// k] = double(the float noise value), as octaveLeaf with Store (whatever term.op) followed by
+    /// finishSum; false (out untouched) where octaveLeaf returns false.
     bool (*noiseLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
                       double* out);
     /// Combines per-voxel noise values (one term computed voxel by voxel) into sum per term.op.
