@@ -43,6 +43,8 @@ target_compile_options(vdbnoise_core INTERFACE -ffp-contract=off)
 target_compile_features(vdbnoise_core PUBLIC cxx_std_17)
 
 add_library(vdbnoise
+  src/vdb/ContentUuid.cc
+  src/vdb/DirectFile.cc
   src/vdb/Io.cc
   src/vdb/ParallelBuffers.cc
   src/vdb/VdbFile.cc

@@ -86,6 +86,9 @@ vdbnoise_add_test(TestScene SOURCES TestScene.cc LIBS nlohmann_json::nlohmann_js
 # .vdb writing: the parallel leaf buffers (lib/src/vdb/ParallelBuffers.h) against OpenVDB's writer.
 vdbnoise_add_test(TestWriteVdb SOURCES TestWriteVdb.cc)
 target_include_directories(TestWriteVdb PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+# Direct writes and the content UUID's pieces (lib/src/vdb/DirectFile.h, ContentUuid.h).
+vdbnoise_add_test(TestDirectFile SOURCES TestDirectFile.cc)
+target_include_directories(TestDirectFile PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 # Bricks and merge (issue 15); the Slurm cluster test is in slurm/.
 vdbnoise_add_test(TestBricks SOURCES TestBricks.cc)
 # NanoVDB output; runs Debian's nanovdb_validate and nanovdb_convert (libnanovdb-tools).

@@ -1,11 +1,9 @@
 // Writing .vdb files: the leaf buffers serialised in parallel (vdb/ParallelBuffers.h) are
 // OpenVDB's own bytes, leaf for leaf and file for file, for every codec, half floats, value type
-// and thread count; the block buffer in front of the file hands over its blocks in order and
-// says when (the writer starts the disk's writeback there).
+// and thread count.
 
 #include "vdb/ParallelBuffers.h"
 
-#include "vdbnoise/detail/BlockStreamBuf.h"
 #include "vdbnoise/vdb/Io.h"
 
 #include <openvdb/io/Compression.h>
@@ -185,24 +183,4 @@ TEST(ParallelBuffers, FilesAreOpenVdbsOwnButForTheirContentUuid)
     std::remove((dir + "/ours.vdb").c_str());
     std::remove((dir + "/theirs.vdb").c_str());
     ::rmdir(dir.c_str());
-}
-
-TEST(BlockStreamBuf, HandsOverWholeBlocksInOrderAndCallsAfterBlockAfterEach)
-{
-    std::stringbuf sink;
-    std::vector<size_t> handedOver;  // the sink's size at each call
-    detail::BlockStreamBuf blocks(&sink, 16, [&] { handedOver.push_back(sink.str().size()); });
-    std::ostream os(&blocks);
-    std::string expected;
-    for (int i = 0; i < 40; ++i) expected += char('a' + i % 26);
-    os.write(expected.data(), 23);  // one block of 16 handed over
-    EXPECT_EQ(handedOver, std::vector<size_t>{16});
-    os.write(expected.data() + 23, 17);  // 40 bytes: a second block
-    EXPECT_EQ(handedOver, (std::vector<size_t>{16, 32}));
-    EXPECT_EQ(long(os.tellp()), 40);  // a seek flushes the rest: a third call
-    EXPECT_EQ(handedOver, (std::vector<size_t>{16, 32, 40}));
-    os.flush();  // nothing left to hand over: no call
-    EXPECT_EQ(handedOver.size(), size_t(3));
-    EXPECT_EQ(sink.str(), expected);
-    EXPECT_FALSE(blocks.failed());
 }

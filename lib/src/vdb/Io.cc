@@ -1,31 +1,23 @@
 #include "vdbnoise/vdb/Io.h"
 
 #include "vdbnoise/Errors.h"
-#include "vdbnoise/detail/BlockStreamBuf.h"
-#include "vdbnoise/detail/Hash.h"
 #include "vdbnoise/version.h"
 
 #include "noise/NameTable.h"
+#include "vdb/ContentUuid.h"
+#include "vdb/DirectFile.h"
 #include "vdb/ParallelBuffers.h"
 #include "vdb/TempFile.h"
 
 #include <openvdb/io/Archive.h>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
-#include <atomic>
-#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <memory>
-#include <vector>
 
 namespace vdbnoise {
 
@@ -98,134 +90,42 @@ public:
     }
 };
 
-/// The header of a VDB file before its UUID: magic number (8 bytes), file format version (4),
-/// library version (4 + 4) and the has-grid-offsets flag (1); then the UUID that io::Archive
-/// draws at random, as 36 ASCII characters (8-4-4-4-12 hexadecimal digits).
-constexpr off_t kUuidOffset = 21;
-constexpr size_t kUuidLength = 36;
-
-bool isUuidText(const char* text)
-{
-    for (size_t i = 0; i < kUuidLength; ++i) {
-        const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
-        if (dash ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i])))
-            return false;
-    }
-    return true;
-}
-
-/// The little-endian 64-bit word at p.
-uint64_t loadLittleEndian(const unsigned char* p)
-{
-    uint64_t w = 0;
-    for (int i = 7; i >= 0; --i) w = (w << 8) | p[i];
-    return w;
-}
-
-/// A 128-bit hash of a byte stream: two SplitMix64 chains over its little-endian 64-bit words.
-class ContentHash {
-public:
-    void update(const unsigned char* data, size_t size)
-    {
-        mLength += size;
-        while (size > 0 && mPending > 0) {
-            mBytes[mPending++] = *data++, --size;
-            if (mPending == 8) word(loadLittleEndian(mBytes)), mPending = 0;
-        }
-        for (; size >= 8; data += 8, size -= 8) word(loadLittleEndian(data));
-        while (size > 0) mBytes[mPending++] = *data++, --size;
-    }
-
-    /// The 128-bit hash, big-endian (the stream's length included); ends the stream.
-    void digest(unsigned char b[16])
-    {
-        for (size_t i = mPending; i < 8; ++i) mBytes[i] = 0;
-        word(loadLittleEndian(mBytes));
-        word(mLength);
-        for (int i = 0; i < 8; ++i)
-            b[i] = uint8_t(mA >> (56 - 8 * i)), b[8 + i] = uint8_t(mB >> (56 - 8 * i));
-    }
-
-    /// The hash as a UUID of version 8 (RFC 9562: custom) with the RFC 4122 variant.
-    std::string uuid()
-    {
-        unsigned char b[16];
-        digest(b);
-        b[6] = uint8_t((b[6] & 0x0F) | 0x80);
-        b[8] = uint8_t((b[8] & 0x3F) | 0x80);
-        char text[kUuidLength + 1];
-        std::snprintf(text, sizeof(text),
-                      "%02x%02x%02x%02x-%02x%02x-%02x%02x-%02x%02x-%02x%02x%02x%02x%02x%02x", b[0],
-                      b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12],
-                      b[13], b[14], b[15]);
-        return text;
-    }
-
-private:
-    void word(uint64_t w)
-    {
-        mA = detail::mix64(mA ^ w);
-        mB = detail::mix64(mB + (w ^ 0xA4093822299F31D0ull));
-    }
-
-    uint64_t mA = 0x243F6A8885A308D3ull, mB = 0x13198A2E03707344ull, mLength = 0;
-    unsigned char mBytes[8] = {};
-    size_t mPending = 0;
-};
-
 /// Writes the grids into tmp; throws IoError naming the cause (a full disk, a file size limit)
 /// when any byte could not be written.
 void writeArchive(const std::string& tmp, const std::string& path,
                   const openvdb::GridCPtrVec& grids, uint32_t codec,
-                  const openvdb::MetaMap& fileMetadata)
+                  const openvdb::MetaMap& fileMetadata, detail::PieceDigests& digests)
 {
-    std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
-    if (!out) {
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
-    // Stop at the first failed write instead of compressing the rest for nothing.
-    out.exceptions(std::ios::badbit);
     int error = 0;
-    errno = 0;
-    // One system call per 4 MiB block instead of one per leaf (detail/BlockStreamBuf.h). A block
-    // that cannot be written fails the write, seek or flush that flushes it, and all after it.
-    // After each block the disk is asked to start writing what the file has so far (advice: no
-    // wait, errors are fsync's to report), so that the fsync at the end waits for the last blocks
-    // only, not for the whole file.
-    const int advice = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-    errno = 0;  // a failed open is only advice lost
-    const std::unique_ptr<const int, void (*)(const int*)> closeAdvice(&advice, [](const int* fd) {
-        if (*fd >= 0) ::close(*fd);
-    });
-    detail::BlockStreamBuf blocks(out.rdbuf(), size_t(4) << 20, [advice] {
-        const int saved = errno;
-        if (advice >= 0) ::sync_file_range(advice, 0, 0, SYNC_FILE_RANGE_WRITE);
-        errno = saved;
-    });
-    // The cause of a failed block: its own errno (it may have been written on another thread,
-    // the leaf buffers are serialised in parallel), else this thread's.
-    const auto cause = [&blocks] {
-        return blocks.error() != 0 ? blocks.error() : errno != 0 ? errno : EIO;
-    };
-    try {
-        std::ostream os(&blocks);
-        os.exceptions(std::ios::badbit | std::ios::failbit);
-        StreamArchive archive;
-        archive.setCompression(codec);
-        archive.writeTo(os, grids, fileMetadata);
-        os.flush();
-        out.flush();
-    } catch (const std::ios_base::failure&) {
-        error = cause();
+    {
+        // One system call per 4 MiB block instead of one per leaf, its whole pages written past
+        // the page cache (vdb/DirectFile.h). A block that cannot be written fails the write,
+        // seek or flush that writes it, and all after it.
+        detail::DirectFileBuf file(fd, tmp.c_str());
+        // The content UUID's pieces are hashed as they go out (vdb/ContentUuid.h).
+        file.observe([&digests](const char* data, size_t size, off_t offset) {
+            digests.written(data, size, offset);
+        });
+        try {
+            std::ostream os(&file);
+            os.exceptions(std::ios::badbit | std::ios::failbit);
+            StreamArchive archive;
+            archive.setCompression(codec);
+            archive.writeTo(os, grids, fileMetadata);
+            os.flush();
+        } catch (const std::ios_base::failure&) {
+            // The cause of a failed block: its own errno (the leaf buffers may have been
+            // serialised on another thread), else this thread's.
+            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
+        }
+        // A failure inside tellp sets no stream state; the buffer remembers it.
+        if (error == 0 && file.failed()) error = file.error();
     }
-    // A failure inside tellp sets no stream state; the buffer remembers it.
-    if (error == 0 && blocks.failed()) error = cause();
-    if (error == 0) {
-        out.exceptions(std::ios::goodbit);
-        errno = 0;
-        out.close();
-        if (out.fail()) error = errno != 0 ? errno : EIO;
-    }
+    if (::close(fd) != 0 && error == 0) error = errno != 0 ? errno : EIO;
     if (error != 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
     }
@@ -245,69 +145,9 @@ ssize_t readAt(int fd, unsigned char* data, size_t size, off_t offset)
     return ssize_t(done);
 }
 
-/// The 128-bit hash of one piece of a file: four independent xxHash64-style lanes over its
-/// 32-byte stripes (a multiply and a rotation per word, so the lanes overlap in the CPU), then a
-/// ContentHash of the lanes, the bytes after the last stripe and the piece's length.
-void pieceDigest(const unsigned char* data, size_t size, unsigned char out[16])
-{
-    constexpr uint64_t kP1 = 0x9E3779B185EBCA87ull, kP2 = 0xC2B2AE3D27D4EB4Full;
-    uint64_t lane[4] = {kP1 + kP2, kP2, 0, 0 - kP1};
-    size_t i = 0;
-    for (; i + 32 <= size; i += 32) {
-        for (int l = 0; l < 4; ++l) {
-            const uint64_t v = lane[l] + loadLittleEndian(data + i + 8 * size_t(l)) * kP2;
-            lane[l] = ((v << 31) | (v >> 33)) * kP1;
-        }
-    }
-    // The lanes, the piece's length and the bytes after the last stripe (fewer than 32).
-    unsigned char tail[32 + 8 + 32];
-    for (int l = 0; l < 4; ++l)
-        for (int b = 0; b < 8; ++b) tail[8 * l + b] = uint8_t(lane[l] >> (8 * b));
-    for (int b = 0; b < 8; ++b) tail[32 + b] = uint8_t(uint64_t(size) >> (8 * b));
-    std::memcpy(tail + 40, data + i, size - i);
-    ContentHash hash;
-    hash.update(tail, 40 + (size - i));
-    hash.digest(out);
-}
-
-/// The UUID of the file open at fd: the hash of its header before the UUID and of the hashes of
-/// the 1 MiB pieces of everything after it (pieceDigest), the pieces hashed in parallel (a fixed
-/// split: the same UUID for any thread count). Sets error to errno when a read fails.
-std::string contentUuid(int fd, const unsigned char* header, int& error)
-{
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) {
-        error = errno;
-        return {};
-    }
-    constexpr size_t kPiece = size_t(1) << 20;
-    const off_t start = off_t(kUuidOffset + kUuidLength);
-    const size_t rest = st.st_size > start ? size_t(st.st_size - start) : 0;
-    const size_t pieces = (rest + kPiece - 1) / kPiece;
-    std::vector<unsigned char> digests(16 * pieces);
-    std::atomic<int> failed{0};
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, pieces), [&](const auto& range) {
-        std::vector<unsigned char> buffer(kPiece);
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-            const size_t size = std::min(kPiece, rest - i * kPiece);
-            const ssize_t n = readAt(fd, buffer.data(), size, start + off_t(i * kPiece));
-            if (n != ssize_t(size)) {
-                failed = n < 0 ? errno : EIO;
-                return;
-            }
-            pieceDigest(buffer.data(), size, digests.data() + 16 * i);
-        }
-    });
-    if (failed != 0) error = failed;
-    ContentHash hash;
-    hash.update(header, size_t(kUuidOffset));
-    hash.update(digests.data(), digests.size());
-    return hash.uuid();
-}
-
 /// Replaces the random UUID of the file at tmp with one hashed from every other byte of the
 /// file, so that the same grids give the same file, byte for byte; then flushes it to disk.
-void finishFile(const std::string& tmp, const std::string& path)
+void finishFile(const std::string& tmp, const std::string& path, detail::PieceDigests& digests)
 {
     const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
     if (fd < 0) {
@@ -315,18 +155,20 @@ void finishFile(const std::string& tmp, const std::string& path)
     }
     int error = 0;
     bool knownLayout = false;
-    unsigned char header[kUuidOffset + kUuidLength];
+    unsigned char header[detail::kUuidOffset + detail::kUuidLength];
     const ssize_t got = readAt(fd, header, sizeof(header), 0);
     if (got < 0) {
         error = errno;
     } else if (size_t(got) == sizeof(header) &&
-               isUuidText(reinterpret_cast<const char*>(header) + kUuidOffset)) {
+               detail::isUuidText(reinterpret_cast<const char*>(header) + detail::kUuidOffset)) {
         knownLayout = true;
         // Hand the bytes to the disk now, while they are hashed (fsync below then waits less).
         ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
-        const std::string uuid = contentUuid(fd, header, error);
-        if (error == 0 &&
-            ::pwrite(fd, uuid.data(), kUuidLength, kUuidOffset) != ssize_t(kUuidLength)) {
+        struct stat st {};
+        if (::fstat(fd, &st) == 0) digests.finish(st.st_size);
+        const std::string uuid = detail::contentUuid(fd, tmp, header, &digests, error);
+        if (error == 0 && ::pwrite(fd, uuid.data(), detail::kUuidLength, detail::kUuidOffset) !=
+                              ssize_t(detail::kUuidLength)) {
             error = errno != 0 ? errno : EIO;
         }
     }
@@ -412,9 +254,10 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
                                    : grid->copyGridReplacingMetadata(metadata));
     }
     detail::writeAtomically(path, [&](const std::string& tmp) {
-        writeArchive(tmp, path, written, codec, fileMetadata);
+        detail::PieceDigests digests;
+        writeArchive(tmp, path, written, codec, fileMetadata, digests);
         // A deterministic UUID, and the data on disk before the rename makes the file visible.
-        finishFile(tmp, path);
+        finishFile(tmp, path, digests);
     });
 }
 
