@@ -37,15 +37,14 @@ LeafSet::~LeafSet() = default;
 
 double LeafSet::fill(const Field& field)
 {
-    const detail::LeafKernelTable& k = detail::leafKernels();
     const double t0 = threadCpu();
-    double values[kLeafVoxels];
     Leaves& set = *mLeaves;
     for (size_t i = 0; i < set.leaves.size(); ++i) {
-        field.evaluateLeaf(LeafPoints{set.origins[i], set.h}, values);
+        // As the sampler stores a leaf inside its domain (every finite value kept).
         uint64_t words[8];
         LeafT& leaf = *set.leaves[i];
-        k.packLeaf(values, -3.0e38f, leaf.buffer().data(), words);
+        field.evaluateLeafPacked(LeafPoints{set.origins[i], set.h}, -3.0e38f, leaf.buffer().data(),
+                                 words);
         for (openvdb::Index w = 0; w < 8; ++w)
             leaf.getValueMask().getWord<openvdb::Index64>(w) = words[w];
     }

@@ -572,6 +572,61 @@ TEST(LeafKernels, FewVoxelsPerCellLeavesEqualPointBitForBitOnEveryPath)
     std::printf("%zu voxels: leaf == point, bit for bit\n", compared);
 }
 
+TEST(LeafKernels, PackedLeavesAreThePointValuesPackedOnEveryPath)
+{
+    // Field::evaluateLeafPacked against the point values packed by hand (buffer, mask, count):
+    // plain Perlin (written straight into the buffer by the kernel), FBm (evaluateLeafAbove,
+    // then packLeaf), a leaf the kernel declines (coordinates beyond 2^53, one voxel at a time)
+    // and cutoffs that keep all, some and none of the voxels, on every instruction set.
+    IsaGuard guard;
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t packed = 0, kept = 0;
+    for (const NoiseType type : {NoiseType::Perlin, NoiseType::FBm}) {
+        NoiseSpec spec;
+        spec.type = type;
+        spec.fractal.maxOctaves = 4;
+        for (const double frequency : {2.0, 128.0, 1e15}) {
+            const FieldPtr field = noiseField(spec, frequency);
+            for (int trial = 0; trial < 20; ++trial) {
+                const double h = 1.0 / 256.0;
+                const glm::dvec3 origin = glm::dvec3(u(rng), u(rng), u(rng)) * 20.0 - 10.0;
+                const LeafPoints leaf{origin, h};
+                for (const float cutoff : {-3.0e38f, 0.0f, 0.25f, 2.0f}) {
+                    float refBuffer[kVoxels];
+                    uint64_t refMask[8] = {};
+                    int refCount = 0;
+                    for (int n = 0; n < kVoxels; ++n) {
+                        const float v = float(field->evaluate(leaf.point(n), h));
+                        const bool on = v > cutoff && std::isfinite(v);
+                        refBuffer[n] = on ? v : 0.0f;
+                        refMask[n >> 6] |= uint64_t(on) << (n & 63);
+                        refCount += on;
+                    }
+                    for (KernelIsa isa : supportedIsas()) {
+                        detail::setKernelIsa(isa);
+                        float buffer[kVoxels];
+                        uint64_t mask[8];
+                        std::fill(buffer, buffer + kVoxels, std::nanf(""));
+                        std::fill(mask, mask + 8, ~uint64_t(0));
+                        const int count = field->evaluateLeafPacked(leaf, cutoff, buffer, mask);
+                        const std::string what = std::string(detail::kernelIsaName(isa)) + " " +
+                                                 noiseTypeName(type) + " frequency " +
+                                                 std::to_string(frequency) + " cutoff " +
+                                                 std::to_string(cutoff);
+                        ASSERT_EQ(count, refCount) << what;
+                        ASSERT_EQ(std::memcmp(mask, refMask, sizeof mask), 0) << what;
+                        ASSERT_EQ(std::memcmp(buffer, refBuffer, sizeof buffer), 0) << what;
+                        ++packed;
+                        kept += size_t(count);
+                    }
+                }
+            }
+        }
+    }
+    std::printf("%zu leaves packed, %zu voxels kept: the point values, packed\n", packed, kept);
+}
+
 TEST(LeafKernels, SumsAndReversedMapsCarryTheThresholdAndKeepEveryActiveVoxel)
 {
     // A threshold on a decreasing map of a sum (a cloud's inside from its displaced distance)

@@ -469,6 +469,14 @@ void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
     for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
 }
 
+int Field::evaluateLeafPacked(const LeafPoints& leaf, float cutoff, float* buffer,
+                              uint64_t* mask) const
+{
+    double values[kLeafVoxels];
+    evaluateLeafAbove(leaf, double(cutoff), values);
+    return detail::leafKernels().packLeaf(values, cutoff, buffer, mask);
+}
+
 void Field::evaluateLeafMasked(const LeafPoints& leaf, const LeafMask&, double* out) const
 {
     evaluateLeaf(leaf, out);

@@ -60,10 +60,7 @@ public:
     {
         if (usesGridKernel()) {
             double q[3][kLeafDim];
-            for (int a = 0; a < 3; ++a)
-                for (int t = 0; t < kLeafDim; ++t)
-                    q[a][t] =
-                        (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+            noiseCoordinates(leaf, q);
             detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out);
             return;
         }
@@ -93,10 +90,22 @@ public:
         // Octaves stop once the partial sums plus every remaining octave's amplitude stay at or
         // below threshold over the whole leaf.
         double q[3][kLeafDim];
-        for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t)
-                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        noiseCoordinates(leaf, q);
         detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out, threshold);
+    }
+
+    int evaluateLeafPacked(const LeafPoints& leaf, float cutoff, float* buffer,
+                           uint64_t* mask) const override
+    {
+        // A single noise writes its floats straight into the buffer.
+        if (usesGridKernel()) {
+            double q[3][kLeafDim];
+            noiseCoordinates(leaf, q);
+            const int kept = detail::evaluateFractalPlanLeafPacked(plan(leaf.voxelSize), q[0], q[1],
+                                                                   q[2], cutoff, buffer, mask);
+            if (kept >= 0) return kept;
+        }
+        return Field::evaluateLeafPacked(leaf, cutoff, buffer, mask);
     }
 
     Interval bound(const Box& box, double voxelSize) const override
@@ -118,6 +127,14 @@ public:
     }
 
 private:
+    /// The noise-space coordinates of a leaf's voxel planes along each axis.
+    void noiseCoordinates(const LeafPoints& leaf, double (&q)[3][kLeafDim]) const
+    {
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+    }
+
     /// Perlin and the dots: one noise, no octaves.
     bool singleNoise() const
     {

@@ -316,6 +316,24 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
     return sum;
 }
 
+namespace {
+
+/// A plan of one noise alone, which noiseLeaf and noisePacked compute.
+bool singleNoisePlan(const FractalPlan& plan)
+{
+    return plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0]);
+}
+
+}  // namespace
+
+int evaluateFractalPlanLeafPacked(const FractalPlan& plan, const double qx[kLeafDim],
+                                  const double qy[kLeafDim], const double qz[kLeafDim],
+                                  float cutoff, float* buffer, uint64_t* mask)
+{
+    if (!singleNoisePlan(plan)) return -1;
+    return leafKernels().noisePacked(plan.terms[0], qx, qy, qz, cutoff, buffer, mask);
+}
+
 void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
                              const double qy[kLeafDim], const double qz[kLeafDim], double* out,
                              double threshold)
@@ -324,8 +342,7 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
     const LeafKernelTable& kernels = leafKernels();
     // One noise alone: the kernel writes the doubles itself (the same values as the sum below,
     // widened by finishSum).
-    if (plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0]) &&
-        kernels.noiseLeaf(plan.terms[0], qx, qy, qz, out)) {
+    if (singleNoisePlan(plan) && kernels.noiseLeaf(plan.terms[0], qx, qy, qz, out)) {
         return;
     }
     alignas(64) float sum[kVoxels];
@@ -334,7 +351,7 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
         std::fill(sum, sum + kVoxels, 0.0f);
     // remaining[i]: an upper bound of what terms after i and the constants can still add.
     double remaining[FractalPlan::kMaxTerms + 1];
-    const bool early = threshold > -std::numeric_limits<double>::infinity() && !plan.single;
+    bool early = threshold > -std::numeric_limits<double>::infinity() && !plan.single;
     if (early) {
         double rest = 0, scale = 1;
         for (int i = 0; i < plan.constantCount; ++i) rest += double(plan.constants[i]);
@@ -357,6 +374,9 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
         // Float rounding of at most 66 sums of values below `scale`, with room to spare.
         for (int i = 0; i < plan.termCount; ++i)
             remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
+        // Every partial sum is at least −(scale − 1): below −scale the test never passes, and is
+        // not made (a caller keeping every value, or a threshold below the field's range).
+        early = threshold >= -scale;
     }
     for (int i = 0; i < plan.termCount; ++i) {
         OctaveTerm term = plan.terms[i];

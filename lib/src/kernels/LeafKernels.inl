@@ -52,9 +52,9 @@ namespace {
 /// This instruction set's kernels.
 extern const LeafKernelTable kTable;
 const LeafKernelTable kTable = {
-    octaveLeaf,       noiseLeaf,     combineValues,   finishSum,  maxValue,      worleyKeys,
-    worleyCubeHashes, worleyOffsets, worleyTables,    sqrtArray,  remapConstant, remapArrays,
-    clampValues,      packLeaf,      worleyFbmOctave, worleyOpen, partialMask};
+    octaveLeaf,  noiseLeaf,        noisePacked,   combineValues,   finishSum,  maxValue,
+    worleyKeys,  worleyCubeHashes, worleyOffsets, worleyTables,    sqrtArray,  remapConstant,
+    remapArrays, clampValues,      packLeaf,      worleyFbmOctave, worleyOpen, partialMask};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

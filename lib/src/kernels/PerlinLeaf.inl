@@ -132,12 +132,22 @@ inline void yContract(const PerlinAxisTable& Y, const float (*q)[24], float* __r
     }
 }
 
+/// Where a single noise goes straight into a leaf's buffer and value mask (noisePacked).
+struct PackedOut {
+    float* buffer;
+    uint64_t* mask;
+    float cutoff;
+    int count;
+};
+
 /// Stage 3: the x contraction for each x voxel i, combined into the sum. Consecutive voxels of
 /// one x cell share R and S, which stay in registers across them.
-/// With wide (Op Store only), the values go to wide as doubles instead of to sum.
+/// With wide (Op Store only), the values go to wide as doubles instead of to sum; with packed
+/// (Op Store only), to its buffer and mask as packLeaf would put them.
 template <OctaveOp Op>
 inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const float (*s)[64], float w,
-                      float t, float c, float* __restrict sum, double* __restrict wide = nullptr)
+                      float t, float c, float* __restrict sum, double* __restrict wide = nullptr,
+                      PackedOut* packed = nullptr)
 {
     const F16 wv = splat16(w), tv = splat16(t), cv = splat16(c);
     for (int i0 = 0; i0 < kLeafDim;) {
@@ -152,9 +162,15 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
         for (int i = i0; i < i1; ++i) {
             const F16 ax0 = splat16(X.a0[i]), wx0 = splat16(X.w0[i]);
             const F16 ax1 = splat16(X.a1[i]), wx1 = splat16(X.w1[i]);
+            uint64_t bits = 0;  // row i's 64 voxels are mask word i
             for (int c4 = 0; c4 < 4; ++c4) {
-                const F16 v = (ax0 * r0[c4] + wx0 * s0[c4]) + (ax1 * r1[c4] + wx1 * s1[c4]);
+                F16 v = (ax0 * r0[c4] + wx0 * s0[c4]) + (ax1 * r1[c4] + wx1 * s1[c4]);
                 if constexpr (Op == OctaveOp::Store) {
+                    if (packed) {
+                        bits |= uint64_t(keepAbove16(v, packed->cutoff)) << (16 * c4);
+                        store16(packed->buffer + 64 * i + 16 * c4, v);
+                        continue;
+                    }
                     if (wide) {
                         storeWide16(wide + 64 * i + 16 * c4, v);
                         continue;
@@ -164,6 +180,10 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
                 store16(out,
                         combineOctave<Op>(Op == OctaveOp::Store ? v : load16(out), v, wv, tv, cv));
             }
+            if (Op == OctaveOp::Store && packed) {
+                packed->mask[i] = bits;
+                packed->count += __builtin_popcountll(bits);
+            }
         }
         i0 = i1;
     }
@@ -171,7 +191,7 @@ inline void xContract(const PerlinAxisTable& X, const float (*r)[64], const floa
 
 template <OctaveOp Op>
 void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, float* __restrict sum,
-                    double* __restrict wide = nullptr)
+                    double* __restrict wide = nullptr, PackedOut* packed = nullptr)
 {
     const PerlinAxisTable& X = axes[0];
     const PerlinAxisTable& Y = axes[1];
@@ -197,7 +217,7 @@ void perlinOctaveOp(const PerlinAxisTable* axes, float w, float t, float c, floa
         }
         yContract(Y, q, r[xi], s[xi]);
     }
-    xContract<Op>(X, r, s, w, t, c, sum, wide);
+    xContract<Op>(X, r, s, w, t, c, sum, wide, packed);
 }
 
 void perlinOctave(const PerlinAxisTable* axes, OctaveOp op, float w, float t, float c, float* sum)
@@ -330,6 +350,16 @@ bool noiseLeaf(const OctaveTerm& term, const double* qx, const double* qy, const
     if (!axisTables(term, qx, qy, qz, axes)) return false;
     perlinOctaveOp<OctaveOp::Store>(axes, term.weight, term.t, term.c, nullptr, out);
     return true;
+}
+
+int noisePacked(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+                float cutoff, float* buffer, uint64_t* mask)
+{
+    PerlinAxisTable axes[3];
+    if (!axisTables(term, qx, qy, qz, axes)) return -1;
+    PackedOut packed{buffer, mask, cutoff, 0};
+    perlinOctaveOp<OctaveOp::Store>(axes, term.weight, term.t, term.c, nullptr, nullptr, &packed);
+    return packed.count;
 }
 
 template <OctaveOp Op>

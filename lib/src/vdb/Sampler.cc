@@ -184,30 +184,28 @@ public:
     /// Evaluates one leaf into a new LeafNode; nullptr when no voxel is active.
     LeafT* evaluateLeaf(const Coord& origin) const
     {
-        double values[kLeafVoxels];
         // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
-        mField.evaluateLeafAbove(LeafPoints{world(origin), mS.voxelSize, &mLattice},
-                                 double(mS.cutoff), values);
+        const LeafPoints points{world(origin), mS.voxelSize, &mLattice};
         const CoordBBox leafBox(origin, origin.offsetBy(LeafT::DIM - 1));
         const bool inside = mS.domain.isInside(leafBox);
         if (inside) {
-            // Buffer and value mask in one vectorised pass (same test as the loop below), which
-            // writes every voxel and mask word. Most leaves evaluated keep no voxel: their node
-            // stays the thread's spare for the next leaf instead of being freed.
+            // Buffer and value mask straight from the field (the same test as the loop below),
+            // which writes every voxel and mask word. Most leaves evaluated keep no voxel: their
+            // node stays the thread's spare for the next leaf instead of being freed.
             thread_local std::unique_ptr<LeafT> spare;
             if (!spare) spare = std::make_unique<LeafT>(origin, 0.0f, false);
             spare->setOrigin(origin);
             uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
-            if (detail::leafKernels().packLeaf(values, mS.cutoff, spare->buffer().data(), words) ==
-                0) {
+            if (mField.evaluateLeafPacked(points, mS.cutoff, spare->buffer().data(), words) == 0)
                 return nullptr;
-            }
             auto& mask = spare->getValueMask();
             for (openvdb::Index w = 0; w < LeafT::NodeMaskType::WORD_COUNT; ++w) {
                 mask.template getWord<openvdb::Index64>(w) = words[w];
             }
             return spare.release();
         }
+        double values[kLeafVoxels];
+        mField.evaluateLeafAbove(points, double(mS.cutoff), values);
         auto leaf = std::make_unique<LeafT>(origin, 0.0f, false);
         float* buffer = leaf->buffer().data();
         bool any = false;

@@ -118,6 +118,12 @@ struct LeafKernelTable {
     /// finishSum; false (out untouched) where octaveLeaf returns false.
     bool (*noiseLeaf)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
                       double* out);
+    /// One noise alone into a leaf's buffer and value mask, as noiseLeaf followed by packLeaf:
+    /// buffer[n] = the float value and mask bit n set where cutoff < value < +inf, else 0 and
+    /// clear; returns the count of bits set, or −1 (nothing written) where octaveLeaf returns
+    /// false.
+    int (*noisePacked)(const OctaveTerm& term, const double* qx, const double* qy, const double* qz,
+                       float cutoff, float* buffer, uint64_t* mask);
     /// Combines per-voxel noise values (one term computed voxel by voxel) into sum per term.op.
     void (*combineValues)(const OctaveTerm& term, const float* values, float* sum);
     /// Adds the constants in order to every voxel of sum, then out[n] = double(sum[n]).

@@ -105,6 +105,14 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
                              const double qy[kLeafDim], const double qz[kLeafDim], double* out,
                              double threshold = -std::numeric_limits<double>::infinity());
 
+/// A plan of one noise alone (no octaves, no constants) straight into a leaf's buffer and value
+/// mask (Field::evaluateLeafPacked): evaluateFractalPlanLeaf's values, kept where cutoff <
+/// float(value) < +inf; returns the count kept, or −1 (nothing written) for any other plan or a
+/// leaf the kernel declines (then evaluateFractalPlanLeaf gives the values).
+int evaluateFractalPlanLeafPacked(const FractalPlan& plan, const double qx[kLeafDim],
+                                  const double qy[kLeafDim], const double qz[kLeafDim],
+                                  float cutoff, float* buffer, uint64_t* mask);
+
 // ---------------------------------------------------------------------------------------------
 // Leaf-coherent exact Worley search
 

@@ -133,6 +133,13 @@ public:
     /// threshold (default: evaluateLeaf).
     virtual void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const;
 
+    /// A leaf as the sampler stores it: buffer[n] = float(value) with bit n of mask (8 words,
+    /// bit n of word n / 64 for voxel n) set where cutoff < float(value) < +inf, else 0 and
+    /// clear; returns the count of bits set. The values are evaluateLeafAbove(leaf, cutoff)'s.
+    /// Default: that, then the packing (a single noise writes its floats straight to the buffer).
+    virtual int evaluateLeafPacked(const LeafPoints& leaf, float cutoff, float* buffer,
+                                   uint64_t* mask) const;
+
     /// The mirror of evaluateLeafAbove for a caller that keeps only values below threshold:
     /// equal to evaluateLeaf wherever its value is below threshold, elsewhere some value not
     /// below it. The default leaves the leaf unevaluated when the bound over it allows no value
