@@ -8,6 +8,7 @@
 #include "vdbnoise/vdb/Io.h"
 
 #include "noise/NameTable.h"
+#include "vdb/DirectFile.h"
 #include "vdb/TempFile.h"
 
 #define NANOVDB_USE_TBB
@@ -79,37 +80,30 @@ Handle toNano(const openvdb::GridBase& base, const NanoOptions& options)
 void writeHandles(const std::string& tmp, const std::string& path,
                   const std::vector<Handle>& handles)
 {
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) {
+        OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
+    }
     int error = 0;
     {
-        std::ofstream out(tmp, std::ios::out | std::ios::binary | std::ios::trunc);
-        if (!out) {
-            OPENVDB_THROW(openvdb::IoError,
-                          "cannot write '" << path << "': " << std::strerror(errno));
-        }
+        // Past the page cache, as .vdb files are (vdb/DirectFile.h).
+        detail::DirectFileBuf file(fd, tmp.c_str());
         errno = 0;
         try {
+            std::ostream out(&file);
             out.exceptions(std::ios::badbit | std::ios::failbit);
             nanovdb::io::writeGrids<nanovdb::HostBuffer, std::vector>(out, handles,
                                                                       nanovdb::io::Codec::NONE);
             out.flush();
-            out.exceptions(std::ios::goodbit);
-            out.close();
-            if (out.fail()) error = errno != 0 ? errno : EIO;
         } catch (const std::ios_base::failure&) {
-            error = errno != 0 ? errno : EIO;
+            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
         } catch (const std::runtime_error&) {
-            error = errno != 0 ? errno : EIO;
+            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
         }
+        if (error == 0 && file.failed()) error = file.error();
     }
-    if (error == 0) {
-        const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
-        if (fd < 0) {
-            error = errno;
-        } else {
-            if (::fsync(fd) != 0) error = errno;
-            if (::close(fd) != 0 && error == 0) error = errno;
-        }
-    }
+    if (error == 0 && ::fsync(fd) != 0) error = errno;
+    if (::close(fd) != 0 && error == 0) error = errno != 0 ? errno : EIO;
     if (error != 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
     }
