@@ -91,10 +91,9 @@ void writePattern(std::ostream& os, FileModel& model, uint32_t seed, size_t byte
             os.seekp(0, std::ios::end);
             pos = model.bytes.size();
         } else if (op == 14 && holes) {
-            os.seekp(std::streamoff(pos + 100));  // past the end: a hole of zeros
-            pos += 100;
-            model.write("", 0, pos);
-            if (model.bytes.size() < pos) model.bytes.resize(pos, '\0');
+            // Past the end: the file grows (a hole of zeros) only when a write follows.
+            pos = model.bytes.size() + 100;
+            os.seekp(std::streamoff(pos));
         } else {
             os.flush();
         }
@@ -170,6 +169,48 @@ TEST(DirectFileBuf, AFailedWriteIsStickyAndKeepsItsErrno)
         os.write("b", 1);
         os.flush();
         EXPECT_TRUE(os.bad());
+    }
+    ::close(fd);
+}
+
+TEST(DirectFileBuf, ASeekPastTheEndAloneDoesNotGrowTheFile)
+{
+    TempFile file;
+    const int fd = ::open(file.path.c_str(), O_CREAT | O_TRUNC | O_WRONLY | O_CLOEXEC, 0644);
+    ASSERT_GE(fd, 0);
+    {
+        detail::DirectFileBuf buffer(fd, file.path.c_str(), 4096);
+        std::ostream os(&buffer);
+        os.write("abc", 3);
+        os.seekp(1000);  // nothing written there
+        os.seekp(0);
+        os.seekp(0, std::ios::end);
+        EXPECT_EQ(long(os.tellp()), 3L);  // as std::ofstream says
+        os.write("d", 1);
+        os.flush();
+        EXPECT_FALSE(buffer.failed());
+    }
+    ::close(fd);
+    EXPECT_EQ(readAll(file.path), "abcd");
+}
+
+TEST(DirectFileBuf, WritesAfterAFailureFailToo)
+{
+    TempFile file;
+    std::ofstream(file.path) << "x";
+    const int fd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    {
+        detail::DirectFileBuf buffer(fd, nullptr, 4096);
+        std::ostream os(&buffer);
+        os.write("abc", 3);
+        os.flush();  // the write fails here
+        EXPECT_TRUE(buffer.failed());
+        os.clear();
+        os.write("b", 1);  // room in the buffer, but the failure is sticky
+        EXPECT_TRUE(os.bad());
+        EXPECT_EQ(buffer.sputn("cd", 2), 0);
+        EXPECT_EQ(buffer.sputc('e'), std::char_traits<char>::eof());
     }
     ::close(fd);
 }

@@ -324,6 +324,50 @@ bool singleNoisePlan(const FractalPlan& plan)
     return plan.single && plan.termCount == 1 && plan.constantCount == 0 && !shifted(plan.terms[0]);
 }
 
+/// For evaluateFractalPlanLeaf's early stop: remaining[i], an upper bound of what the terms
+/// after i and the constants can still add (with a margin for float rounding); false when the
+/// stop can never happen (threshold −inf, or below every partial sum).
+bool earlyStopBounds(const FractalPlan& plan, double threshold, double* remaining)
+{
+    if (!(threshold > -std::numeric_limits<double>::infinity())) return false;
+    double rest = 0, scale = 1, lowest = 0;
+    for (int i = 0; i < plan.constantCount; ++i) rest += double(plan.constants[i]);
+    for (int i = plan.termCount - 1; i >= 0; --i) {
+        remaining[i] = rest;
+        const OctaveTerm& t = plan.terms[i];
+        const double w = t.weight;
+        double up = 0, down = 0;  // the most and the least the term can add
+        switch (t.op) {
+            case OctaveOp::Store:
+            case OctaveOp::Add:
+                up = kPerlinBound * std::fabs(w);
+                down = -up;
+                break;
+            case OctaveOp::AddAbs:
+                up = std::max(0.0, kPerlinBound * w);
+                down = std::min(0.0, kPerlinBound * w);
+                break;
+            case OctaveOp::AddLerpAbs: {
+                const double a = w * double(t.c);
+                const double b = w * (double(t.c) + kPerlinBound * double(t.t));
+                up = std::max(a, b);
+                down = std::min(a, b);
+                break;
+            }
+        }
+        rest += up;
+        scale += std::fabs(up);
+        lowest += std::min(0.0, down);
+    }
+    // Float rounding of at most 66 sums of values below `scale`, with room to spare.
+    for (int i = 0; i < plan.termCount; ++i)
+        remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
+    // Every partial sum is at least `lowest` (the terms' least contributions that are negative),
+    // up to rounding: below that the stop never happens, and is not tested (a caller keeping
+    // every value, or a threshold below the field's range).
+    return threshold >= lowest - 1e-3 * (scale - lowest);
+}
+
 }  // namespace
 
 int evaluateFractalPlanLeafPacked(const FractalPlan& plan, const double qx[kLeafDim],
@@ -351,33 +395,7 @@ void evaluateFractalPlanLeaf(const FractalPlan& plan, const double qx[kLeafDim],
         std::fill(sum, sum + kVoxels, 0.0f);
     // remaining[i]: an upper bound of what terms after i and the constants can still add.
     double remaining[FractalPlan::kMaxTerms + 1];
-    bool early = threshold > -std::numeric_limits<double>::infinity() && !plan.single;
-    if (early) {
-        double rest = 0, scale = 1;
-        for (int i = 0; i < plan.constantCount; ++i) rest += double(plan.constants[i]);
-        for (int i = plan.termCount - 1; i >= 0; --i) {
-            remaining[i] = rest;
-            const OctaveTerm& t = plan.terms[i];
-            const double w = t.weight;
-            double up = 0;
-            switch (t.op) {
-                case OctaveOp::Store:
-                case OctaveOp::Add: up = kPerlinBound * std::fabs(w); break;
-                case OctaveOp::AddAbs: up = std::max(0.0, kPerlinBound * w); break;
-                case OctaveOp::AddLerpAbs:
-                    up = std::max(w * double(t.c), w * (double(t.c) + kPerlinBound * double(t.t)));
-                    break;
-            }
-            rest += up;
-            scale += std::fabs(up);
-        }
-        // Float rounding of at most 66 sums of values below `scale`, with room to spare.
-        for (int i = 0; i < plan.termCount; ++i)
-            remaining[i] = std::max(0.0, remaining[i]) + 1e-5 * scale;
-        // Every partial sum is at least −(scale − 1): below −scale the test never passes, and is
-        // not made (a caller keeping every value, or a threshold below the field's range).
-        early = threshold >= -scale;
-    }
+    const bool early = !plan.single && earlyStopBounds(plan, threshold, remaining);
     for (int i = 0; i < plan.termCount; ++i) {
         OctaveTerm term = plan.terms[i];
         if (plan.single) term.op = OctaveOp::Store;

@@ -30,6 +30,19 @@ int openDirect(const char* path)
 
 }  // namespace
 
+UniqueFd::~UniqueFd()
+{
+    if (mFd >= 0) ::close(mFd);
+}
+
+int UniqueFd::close()
+{
+    const int fd = mFd;
+    mFd = -1;
+    if (fd < 0 || ::close(fd) == 0) return 0;
+    return errno != 0 ? errno : EIO;
+}
+
 void AlignedFree::operator()(char* p) const
 {
     std::free(p);
@@ -151,7 +164,14 @@ DirectFileBuf::DirectFileBuf(int fd, const char* directPath, std::size_t block)
       mSpare(allocateAligned(mBlock))
 {
     const int directFd = openDirect(directPath);
-    if (directFd >= 0) mWriter = std::make_unique<Writer>(directFd, fd);
+    if (directFd >= 0) {
+        try {
+            mWriter = std::make_unique<Writer>(directFd, fd);
+        } catch (...) {
+            ::close(directFd);
+            throw;
+        }
+    }
     restartAt(0);
 }
 
@@ -174,6 +194,7 @@ bool DirectFileBuf::fail(int error)
 {
     mFailed = true;
     mError = error != 0 ? error : EIO;
+    setp(nullptr, nullptr);  // every later write reaches overflow or xsputn, and fails
     return false;
 }
 
@@ -232,7 +253,8 @@ bool DirectFileBuf::flush(bool all)
         setp(mBuffer.get(), mBuffer.get() + mBlock);
         pbump(int(used));
     }
-    mEnd = std::max(mEnd, mStart + off_t(used));
+    // A seek past the end writes nothing: only bytes written move the end.
+    if (used > mSkip) mEnd = std::max(mEnd, mStart + off_t(used));
     if (!all) return true;
     if (used > mSkip &&
         !writeBuffered(mBuffer.get() + mSkip, used - mSkip, mStart + off_t(mSkip))) {
@@ -244,7 +266,7 @@ bool DirectFileBuf::flush(bool all)
 
 DirectFileBuf::int_type DirectFileBuf::overflow(int_type c)
 {
-    if (!flush(false)) return traits_type::eof();
+    if (mFailed || !flush(false)) return traits_type::eof();
     if (!traits_type::eq_int_type(c, traits_type::eof())) {
         *pptr() = traits_type::to_char_type(c);
         pbump(1);
@@ -254,6 +276,7 @@ DirectFileBuf::int_type DirectFileBuf::overflow(int_type c)
 
 std::streamsize DirectFileBuf::xsputn(const char* s, std::streamsize n)
 {
+    if (mFailed) return 0;
     std::streamsize done = 0;
     while (done < n) {
         if (pptr() == epptr() && !flush(false)) return done;
@@ -276,7 +299,8 @@ DirectFileBuf::pos_type DirectFileBuf::seekoff(off_type off, std::ios_base::seek
     if (mFailed || !(which & std::ios_base::out)) return pos_type(off_type(-1));
     const off_t here = mStart + off_t(pptr() - pbase());
     if (dir == std::ios_base::cur && off == 0) return pos_type(off_type(here));
-    const off_t end = std::max(mEnd, here);
+    const std::size_t pending = std::size_t(pptr() - pbase());
+    const off_t end = pending > mSkip ? std::max(mEnd, here) : mEnd;
     const off_t base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? here : end;
     const off_t target = base + off_t(off);
     if (target < 0 || !flush(true)) return pos_type(off_type(-1));

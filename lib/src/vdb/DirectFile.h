@@ -25,6 +25,21 @@ namespace vdbnoise::detail {
 /// multiple of any device's logical block size).
 constexpr std::size_t kDirectAlign = 4096;
 
+/// A file descriptor, closed when it goes out of scope unless close() closed it first.
+class UniqueFd {
+public:
+    explicit UniqueFd(int fd) : mFd(fd) {}
+    ~UniqueFd();
+    UniqueFd(const UniqueFd&) = delete;
+    UniqueFd& operator=(const UniqueFd&) = delete;
+    int get() const { return mFd; }
+    /// Closes it now: 0, or the errno of a close that failed.
+    int close();
+
+private:
+    int mFd;
+};
+
 /// Page-aligned memory of a given size (freed with the pointer).
 struct AlignedFree {
     void operator()(char* p) const;
@@ -96,10 +111,11 @@ private:
     int mError = 0;
 };
 
-/// Reads up to size bytes at offset of the file open at fd (fewer only at its end) into data,
-/// which is page-aligned when directFd ≥ 0: then the file is read past the page cache through
-/// directFd (offset a multiple of kDirectAlign), falling back to fd if that fails. Returns the
-/// bytes read, or -1 with errno set.
+/// Reads up to size bytes at offset of the file open at fd (fewer only at its end) into data.
+/// With directFd ≥ 0 and offset a multiple of kDirectAlign, the file is read past the page cache
+/// through directFd in whole pages: data must then be page-aligned and hold size rounded up to a
+/// multiple of kDirectAlign (allocateAligned); where the file system refuses (EINVAL) it is read
+/// through fd. Returns the bytes read (at most size), or -1 with errno set.
 ssize_t readFile(int fd, int directFd, char* data, std::size_t size, off_t offset);
 
 }  // namespace vdbnoise::detail

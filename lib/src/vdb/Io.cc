@@ -96,8 +96,8 @@ void writeArchive(const std::string& tmp, const std::string& path,
                   const openvdb::GridCPtrVec& grids, uint32_t codec,
                   const openvdb::MetaMap& fileMetadata, detail::PieceDigests& digests)
 {
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-    if (fd < 0) {
+    detail::UniqueFd fd(::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC));
+    if (fd.get() < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
     int error = 0;
@@ -105,7 +105,7 @@ void writeArchive(const std::string& tmp, const std::string& path,
         // One system call per 4 MiB block instead of one per leaf, its whole pages written past
         // the page cache (vdb/DirectFile.h). A block that cannot be written fails the write,
         // seek or flush that writes it, and all after it.
-        detail::DirectFileBuf file(fd, tmp.c_str());
+        detail::DirectFileBuf file(fd.get(), tmp.c_str());
         // The content UUID's pieces are hashed as they go out (vdb/ContentUuid.h).
         file.observe([&digests](const char* data, size_t size, off_t offset) {
             digests.written(data, size, offset);
@@ -125,7 +125,8 @@ void writeArchive(const std::string& tmp, const std::string& path,
         // A failure inside tellp sets no stream state; the buffer remembers it.
         if (error == 0 && file.failed()) error = file.error();
     }
-    if (::close(fd) != 0 && error == 0) error = errno != 0 ? errno : EIO;
+    const int closed = fd.close();
+    if (error == 0) error = closed;
     if (error != 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
     }

@@ -80,14 +80,14 @@ Handle toNano(const openvdb::GridBase& base, const NanoOptions& options)
 void writeHandles(const std::string& tmp, const std::string& path,
                   const std::vector<Handle>& handles)
 {
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-    if (fd < 0) {
+    detail::UniqueFd fd(::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC));
+    if (fd.get() < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
     int error = 0;
     {
         // Past the page cache, as .vdb files are (vdb/DirectFile.h).
-        detail::DirectFileBuf file(fd, tmp.c_str());
+        detail::DirectFileBuf file(fd.get(), tmp.c_str());
         errno = 0;
         try {
             std::ostream out(&file);
@@ -102,8 +102,9 @@ void writeHandles(const std::string& tmp, const std::string& path,
         }
         if (error == 0 && file.failed()) error = file.error();
     }
-    if (error == 0 && ::fsync(fd) != 0) error = errno;
-    if (::close(fd) != 0 && error == 0) error = errno != 0 ? errno : EIO;
+    if (error == 0 && ::fsync(fd.get()) != 0) error = errno;
+    const int closed = fd.close();
+    if (error == 0) error = closed;
     if (error != 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
     }
