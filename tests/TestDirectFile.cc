@@ -286,9 +286,12 @@ TEST(ContentUuid, DigestsMadeWhileWritingGiveTheUuidOfReadingTheWholeFileBack)
         const int rd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
         ASSERT_GE(rd, 0);
         const auto* header = reinterpret_cast<const unsigned char*>(model.bytes.data());
+        const off_t size = off_t(model.bytes.size());
         int error = 0;
-        const std::string streamed = detail::contentUuid(rd, file.path, header, &digests, error);
-        const std::string readBack = detail::contentUuid(rd, file.path, header, nullptr, error);
+        const std::string streamed =
+            detail::contentUuid(rd, file.path, header, size, &digests, error);
+        const std::string readBack =
+            detail::contentUuid(rd, file.path, header, size, nullptr, error);
         ::close(rd);
         EXPECT_EQ(error, 0);
         EXPECT_EQ(streamed.size(), detail::kUuidLength);

@@ -8,7 +8,6 @@
 #include <tbb/parallel_for.h>
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
@@ -150,7 +149,7 @@ PieceDigests::~PieceDigests() = default;
 void PieceDigests::grow(std::size_t pieces)
 {
     if (mState.size() >= pieces) return;
-    mState.resize(pieces, 0);
+    mState.resize(pieces, kPending);
     mDigests.resize(16 * pieces);
 }
 
@@ -159,7 +158,16 @@ void PieceDigests::markRewritten(off_t from, off_t to)
     const std::size_t first = std::size_t(from - kFirst) / kPiece;
     const std::size_t last = std::size_t(to - 1 - kFirst) / kPiece;
     grow(last + 1);
-    for (std::size_t p = first; p <= last; ++p) mState[p] = 2;
+    for (std::size_t p = first; p <= last; ++p) mState[p] = kRewritten;
+}
+
+void PieceDigests::completePiece(std::size_t piece)
+{
+    grow(piece + 1);
+    if (mState[piece] != kRewritten) {
+        mCurrent->digest(mDigests.data() + 16 * piece);
+        mState[piece] = kKnown;
+    }
 }
 
 void PieceDigests::written(const char* data, std::size_t size, off_t offset)
@@ -181,9 +189,7 @@ void PieceDigests::written(const char* data, std::size_t size, off_t offset)
         mCurrent->update(bytes, take);
         bytes += take, left -= take, mFrontier += off_t(take);
         if (mFrontier == pieceEnd) {
-            grow(piece + 1);
-            if (mState[piece] != 2)
-                mCurrent->digest(mDigests.data() + 16 * piece), mState[piece] = 1;
+            completePiece(piece);
             *mCurrent = Hasher();
         }
     }
@@ -192,26 +198,18 @@ void PieceDigests::written(const char* data, std::size_t size, off_t offset)
 void PieceDigests::finish(off_t size)
 {
     if (!mInOrder || mFrontier != size || size <= kFirst) return;
-    const std::size_t piece = std::size_t(mFrontier - kFirst) / kPiece;
-    if (mCurrent->length == 0) return;
-    grow(piece + 1);
-    if (mState[piece] != 2) mCurrent->digest(mDigests.data() + 16 * piece), mState[piece] = 1;
+    if (mCurrent->length > 0) completePiece(std::size_t(mFrontier - kFirst) / kPiece);
 }
 
 bool PieceDigests::known(std::size_t piece) const
 {
-    return piece < mState.size() && mState[piece] == 1;
+    return piece < mState.size() && mState[piece] == kKnown;
 }
 
-std::string contentUuid(int fd, const std::string& path, const unsigned char* header,
+std::string contentUuid(int fd, const std::string& path, const unsigned char* header, off_t size,
                         const PieceDigests* known, int& error)
 {
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) {
-        error = errno;
-        return {};
-    }
-    const std::size_t rest = st.st_size > kFirst ? std::size_t(st.st_size - kFirst) : 0;
+    const std::size_t rest = size > kFirst ? std::size_t(size - kFirst) : 0;
     const std::size_t pieces = (rest + kPiece - 1) / kPiece;
     std::vector<unsigned char> digests(16 * pieces);
     std::vector<std::size_t> unknown;
@@ -225,8 +223,8 @@ std::string contentUuid(int fd, const std::string& path, const unsigned char* he
     // The file was written past the page cache (DirectFileBuf): it is read back the same way,
     // whole pages from the one holding each piece's first byte (buffered where the file system
     // refuses).
-    const int directFd =
-        unknown.empty() ? -1 : ::open(path.c_str(), O_RDONLY | O_DIRECT | O_CLOEXEC);
+    const UniqueFd directFd(
+        unknown.empty() ? -1 : ::open(path.c_str(), O_RDONLY | O_DIRECT | O_CLOEXEC));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, unknown.size()), [&](const auto& range) {
         const AlignedBytes buffer = allocateAligned(kPiece + kDirectAlign);
         for (std::size_t u = range.begin(); u != range.end(); ++u) {
@@ -235,7 +233,7 @@ std::string contentUuid(int fd, const std::string& path, const unsigned char* he
             const off_t first = kFirst + off_t(i * kPiece);
             const off_t page = first / off_t(kDirectAlign) * off_t(kDirectAlign);
             const std::size_t skip = std::size_t(first - page);
-            const ssize_t n = readFile(fd, directFd, buffer.get(), skip + size, page);
+            const ssize_t n = readFile(fd, directFd.get(), buffer.get(), skip + size, page);
             if (n != ssize_t(skip + size)) {
                 failed = n < 0 ? errno : EIO;
                 return;
@@ -245,7 +243,6 @@ std::string contentUuid(int fd, const std::string& path, const unsigned char* he
             hasher.digest(digests.data() + 16 * i);
         }
     });
-    if (directFd >= 0) ::close(directFd);
     if (failed != 0) error = failed;
     ContentHash hash;
     hash.update(header, std::size_t(kUuidOffset));

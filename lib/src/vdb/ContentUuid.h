@@ -50,20 +50,23 @@ public:
 
 private:
     void markRewritten(off_t from, off_t to);
+    /// The current piece's digest becomes piece's (unless a later write rewrote it).
+    void completePiece(std::size_t piece);
     void grow(std::size_t pieces);
 
     std::vector<unsigned char> mDigests;  // 16 bytes per piece
-    std::vector<char> mState;             // per piece: 0 not yet hashed, 1 known, 2 rewritten
-    off_t mFrontier;                      // the end of the bytes hashed in order
+    enum State : char { kPending, kKnown, kRewritten };
+    std::vector<State> mState;  // per piece
+    off_t mFrontier;            // the end of the bytes hashed in order
     bool mInOrder = true;
     std::unique_ptr<Hasher> mCurrent;  // the piece being hashed
 };
 
-/// The UUID of the file open at fd (at path): the hash of header (its first kUuidOffset bytes)
-/// and of the digests of the pieces after the UUID, those not known (known may be null) read
-/// back and hashed in parallel (a fixed split: the same UUID for any thread count). Sets error
-/// to errno when a read fails.
-std::string contentUuid(int fd, const std::string& path, const unsigned char* header,
+/// The UUID of the file of size bytes open at fd (at path): the hash of header (its first
+/// kUuidOffset bytes) and of the digests of the pieces after the UUID, those not known (known
+/// may be null) read back and hashed in parallel (a fixed split: the same UUID for any thread
+/// count). Sets error to errno when a read fails.
+std::string contentUuid(int fd, const std::string& path, const unsigned char* header, off_t size,
                         const PieceDigests* known, int& error);
 
 }  // namespace vdbnoise::detail

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <new>
 #include <thread>
+#include <utility>
 
 namespace vdbnoise::detail {
 
@@ -26,6 +27,28 @@ int openDirect(const char* path)
     const int fd = ::open(path, O_WRONLY | O_DIRECT | O_CLOEXEC);
     errno = saved;  // a refusal only means buffered writes
     return fd;
+}
+
+/// Writes size bytes at offset through fd: 0, or the errno of the failure.
+int writeAll(int fd, const char* data, std::size_t size, off_t offset)
+{
+    while (size > 0) {
+        errno = 0;
+        const ssize_t n = ::pwrite(fd, data, size, offset);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return errno != 0 ? errno : EIO;
+        data += n, size -= std::size_t(n), offset += n;
+    }
+    return 0;
+}
+
+/// writeAll of a block, then the disk asked to start on what the file has so far (no wait;
+/// errors are fsync's to report), so that the fsync at the end waits less.
+int writeBlockBuffered(int fd, const char* data, std::size_t size, off_t offset)
+{
+    const int e = writeAll(fd, data, size, offset);
+    if (e == 0) ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+    return e;
 }
 
 }  // namespace
@@ -54,19 +77,6 @@ AlignedBytes allocateAligned(std::size_t bytes)
     const std::size_t size = (std::max<std::size_t>(bytes, 1) + kAlign - 1) / kAlign * kAlign;
     if (::posix_memalign(&p, kAlign, size) != 0) throw std::bad_alloc();
     return AlignedBytes(static_cast<char*>(p));
-}
-
-/// Writes size bytes at offset through fd: 0, or the errno of the failure.
-int writeAll(int fd, const char* data, std::size_t size, off_t offset)
-{
-    while (size > 0) {
-        errno = 0;
-        const ssize_t n = ::pwrite(fd, data, size, offset);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return errno != 0 ? errno : EIO;
-        data += n, size -= std::size_t(n), offset += n;
-    }
-    return 0;
 }
 
 /// The direct writes' thread: one block in flight at a time.
@@ -136,12 +146,7 @@ struct DirectFileBuf::Writer {
             // A short write leaves the rest unaligned only at the end of what the disk took.
             if (n > 0 && std::size_t(k) % kAlign != 0) break;
         }
-        if (n == 0) return 0;
-        const int e = writeAll(fd, d, n, o);
-        // Buffered, the disk is asked to start on what the file has so far (no wait; errors
-        // are fsync's to report), so that the fsync at the end waits less.
-        if (e == 0) ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
-        return e;
+        return n == 0 ? 0 : writeBlockBuffered(fd, d, n, o);
     }
 
     int directFd;  // written by the thread only
@@ -221,9 +226,8 @@ bool DirectFileBuf::handOff(std::size_t from, std::size_t to)
     if (mWriter) {
         mWriter->start(data, to - from, mStart + off_t(from));
     } else {
-        const int e = writeAll(mFd, data, to - from, mStart + off_t(from));
+        const int e = writeBlockBuffered(mFd, data, to - from, mStart + off_t(from));
         if (e != 0) return fail(e);
-        ::sync_file_range(mFd, 0, 0, SYNC_FILE_RANGE_WRITE);
     }
     std::swap(mBuffer, mSpare);
     return true;
@@ -266,7 +270,7 @@ bool DirectFileBuf::flush(bool all)
 
 DirectFileBuf::int_type DirectFileBuf::overflow(int_type c)
 {
-    if (mFailed || !flush(false)) return traits_type::eof();
+    if (!flush(false)) return traits_type::eof();
     if (!traits_type::eq_int_type(c, traits_type::eof())) {
         *pptr() = traits_type::to_char_type(c);
         pbump(1);
@@ -276,7 +280,6 @@ DirectFileBuf::int_type DirectFileBuf::overflow(int_type c)
 
 std::streamsize DirectFileBuf::xsputn(const char* s, std::streamsize n)
 {
-    if (mFailed) return 0;
     std::streamsize done = 0;
     while (done < n) {
         if (pptr() == epptr() && !flush(false)) return done;
@@ -297,9 +300,9 @@ DirectFileBuf::pos_type DirectFileBuf::seekoff(off_type off, std::ios_base::seek
                                                std::ios_base::openmode which)
 {
     if (mFailed || !(which & std::ios_base::out)) return pos_type(off_type(-1));
-    const off_t here = mStart + off_t(pptr() - pbase());
-    if (dir == std::ios_base::cur && off == 0) return pos_type(off_type(here));
     const std::size_t pending = std::size_t(pptr() - pbase());
+    const off_t here = mStart + off_t(pending);
+    if (dir == std::ios_base::cur && off == 0) return pos_type(off_type(here));
     const off_t end = pending > mSkip ? std::max(mEnd, here) : mEnd;
     const off_t base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? here : end;
     const off_t target = base + off_t(off);
@@ -311,6 +314,24 @@ DirectFileBuf::pos_type DirectFileBuf::seekoff(off_type off, std::ios_base::seek
 DirectFileBuf::pos_type DirectFileBuf::seekpos(pos_type pos, std::ios_base::openmode which)
 {
     return seekoff(off_type(pos), std::ios_base::beg, which);
+}
+
+int writeFileThrough(int fd, const char* path, const std::function<void(std::ostream&)>& write,
+                     DirectFileBuf::Observer observer)
+{
+    DirectFileBuf file(fd, path);
+    file.observe(std::move(observer));
+    errno = 0;
+    try {
+        std::ostream os(&file);
+        os.exceptions(std::ios::badbit | std::ios::failbit);
+        write(os);
+        os.flush();
+    } catch (const std::ios_base::failure&) {
+        return file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
+    }
+    // A failure inside tellp sets no stream state; the buffer remembers it.
+    return file.failed() ? file.error() : 0;
 }
 
 ssize_t readFile(int fd, int directFd, char* data, std::size_t size, off_t offset)

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <streambuf>
 
 namespace vdbnoise::detail {
@@ -110,6 +111,14 @@ private:
     bool mFailed = false;
     int mError = 0;
 };
+
+/// Fills the empty file open at fd (at path) through a DirectFileBuf: write(os) writes a stream
+/// that throws std::ios_base::failure at any failed write, seek or flush, and is flushed after
+/// it; observer, if set, sees the bytes. Returns 0, or the errno of the first failure (the
+/// buffer's own where it failed on the writer thread, else errno, else EIO); exceptions other
+/// than std::ios_base::failure pass through.
+int writeFileThrough(int fd, const char* path, const std::function<void(std::ostream&)>& write,
+                     DirectFileBuf::Observer observer = {});
 
 /// Reads up to size bytes at offset of the file open at fd (fewer only at its end) into data.
 /// With directFd ≥ 0 and offset a multiple of kDirectAlign, the file is read past the page cache

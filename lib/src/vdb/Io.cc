@@ -100,31 +100,20 @@ void writeArchive(const std::string& tmp, const std::string& path,
     if (fd.get() < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
-    int error = 0;
-    {
-        // One system call per 4 MiB block instead of one per leaf, its whole pages written past
-        // the page cache (vdb/DirectFile.h). A block that cannot be written fails the write,
-        // seek or flush that writes it, and all after it.
-        detail::DirectFileBuf file(fd.get(), tmp.c_str());
-        // The content UUID's pieces are hashed as they go out (vdb/ContentUuid.h).
-        file.observe([&digests](const char* data, size_t size, off_t offset) {
-            digests.written(data, size, offset);
-        });
-        try {
-            std::ostream os(&file);
-            os.exceptions(std::ios::badbit | std::ios::failbit);
+    // One system call per 4 MiB block instead of one per leaf, its whole pages written past the
+    // page cache (vdb/DirectFile.h); the content UUID's pieces are hashed as they go out
+    // (vdb/ContentUuid.h). A block that cannot be written fails the write, seek or flush that
+    // writes it, and all after it.
+    int error = detail::writeFileThrough(
+        fd.get(), tmp.c_str(),
+        [&](std::ostream& os) {
             StreamArchive archive;
             archive.setCompression(codec);
             archive.writeTo(os, grids, fileMetadata);
-            os.flush();
-        } catch (const std::ios_base::failure&) {
-            // The cause of a failed block: its own errno (the leaf buffers may have been
-            // serialised on another thread), else this thread's.
-            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
-        }
-        // A failure inside tellp sets no stream state; the buffer remembers it.
-        if (error == 0 && file.failed()) error = file.error();
-    }
+        },
+        [&digests](const char* data, size_t size, off_t offset) {
+            digests.written(data, size, offset);
+        });
     const int closed = fd.close();
     if (error == 0) error = closed;
     if (error != 0) {
@@ -132,49 +121,43 @@ void writeArchive(const std::string& tmp, const std::string& path,
     }
 }
 
-/// Reads up to size bytes at offset (fewer only at the end of the file); -1 on error.
-ssize_t readAt(int fd, unsigned char* data, size_t size, off_t offset)
-{
-    size_t done = 0;
-    while (done < size) {
-        const ssize_t n = ::pread(fd, data + done, size - done, offset + off_t(done));
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) return -1;
-        if (n == 0) break;
-        done += size_t(n);
-    }
-    return ssize_t(done);
-}
-
 /// Replaces the random UUID of the file at tmp with one hashed from every other byte of the
 /// file, so that the same grids give the same file, byte for byte; then flushes it to disk.
 void finishFile(const std::string& tmp, const std::string& path, detail::PieceDigests& digests)
 {
-    const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
-    if (fd < 0) {
+    detail::UniqueFd fd(::open(tmp.c_str(), O_RDWR | O_CLOEXEC));
+    if (fd.get() < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
     int error = 0;
     bool knownLayout = false;
     unsigned char header[detail::kUuidOffset + detail::kUuidLength];
-    const ssize_t got = readAt(fd, header, sizeof(header), 0);
+    const ssize_t got =
+        detail::readFile(fd.get(), -1, reinterpret_cast<char*>(header), sizeof(header), 0);
     if (got < 0) {
         error = errno;
     } else if (size_t(got) == sizeof(header) &&
                detail::isUuidText(reinterpret_cast<const char*>(header) + detail::kUuidOffset)) {
         knownLayout = true;
-        // Hand the bytes to the disk now, while they are hashed (fsync below then waits less).
-        ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+        // Hand the pages written through the page cache (the patches, the ends) to the disk now,
+        // while the UUID is made (fsync below then waits less).
+        ::sync_file_range(fd.get(), 0, 0, SYNC_FILE_RANGE_WRITE);
         struct stat st {};
-        if (::fstat(fd, &st) == 0) digests.finish(st.st_size);
-        const std::string uuid = detail::contentUuid(fd, tmp, header, &digests, error);
-        if (error == 0 && ::pwrite(fd, uuid.data(), detail::kUuidLength, detail::kUuidOffset) !=
-                              ssize_t(detail::kUuidLength)) {
-            error = errno != 0 ? errno : EIO;
+        if (::fstat(fd.get(), &st) != 0) {
+            error = errno;
+        } else {
+            digests.finish(st.st_size);
+            const std::string uuid =
+                detail::contentUuid(fd.get(), tmp, header, st.st_size, &digests, error);
+            if (error == 0 && ::pwrite(fd.get(), uuid.data(), detail::kUuidLength,
+                                       detail::kUuidOffset) != ssize_t(detail::kUuidLength)) {
+                error = errno != 0 ? errno : EIO;
+            }
         }
     }
-    if (error == 0 && ::fsync(fd) != 0) error = errno;
-    if (::close(fd) != 0 && error == 0) error = errno;
+    if (error == 0 && ::fsync(fd.get()) != 0) error = errno;
+    const int closed = fd.close();
+    if (error == 0) error = closed;
     if (error != 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(error));
     }

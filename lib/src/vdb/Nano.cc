@@ -84,24 +84,18 @@ void writeHandles(const std::string& tmp, const std::string& path,
     if (fd.get() < 0) {
         OPENVDB_THROW(openvdb::IoError, "cannot write '" << path << "': " << std::strerror(errno));
     }
-    int error = 0;
-    {
-        // Past the page cache, as .vdb files are (vdb/DirectFile.h).
-        detail::DirectFileBuf file(fd.get(), tmp.c_str());
-        errno = 0;
+    // Past the page cache, as .vdb files are (vdb/DirectFile.h).
+    int error = detail::writeFileThrough(fd.get(), tmp.c_str(), [&](std::ostream& out) {
         try {
-            std::ostream out(&file);
-            out.exceptions(std::ios::badbit | std::ios::failbit);
             nanovdb::io::writeGrids<nanovdb::HostBuffer, std::vector>(out, handles,
                                                                       nanovdb::io::Codec::NONE);
-            out.flush();
         } catch (const std::ios_base::failure&) {
-            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
+            throw;
         } catch (const std::runtime_error&) {
-            error = file.error() != 0 ? file.error() : errno != 0 ? errno : EIO;
+            // NanoVDB's own check of the stream after a write: a failed write, reported as one.
+            throw std::ios_base::failure("NanoVDB could not write the stream");
         }
-        if (error == 0 && file.failed()) error = file.error();
-    }
+    });
     if (error == 0 && ::fsync(fd.get()) != 0) error = errno;
     const int closed = fd.close();
     if (error == 0) error = closed;
