@@ -24,6 +24,7 @@ add_library(vdbnoise_core
   src/kernels/LeafKernels.cc
   src/kernels/WorleyLeaf.cc
   src/field/Field.cc
+  src/field/FieldBase.cc
   src/field/DensityNodes.cc
   src/field/NoiseFields.cc
   src/field/WorleyFields.cc

@@ -99,6 +99,8 @@ vdbnoise_add_test(TestLod SOURCES TestLod.cc LABELS lod)
 target_include_directories(TestLod PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 vdbnoise_add_test(TestLeafKernels SOURCES TestLeafKernels.cc)
 vdbnoise_add_test(TestMaskedLeaves SOURCES TestMaskedLeaves.cc)
+# Per-voxel bands carried down a field (Field::evaluateLeafWithin).
+vdbnoise_add_test(TestFieldBands SOURCES TestFieldBands.cc)
 # Shapes from mesh and .vdb files, and the time-evolving noise (issue 12).
 vdbnoise_add_test(TestShape SOURCES TestShape.cc)
 vdbnoise_add_test(TestAnimation SOURCES TestAnimation.cc)

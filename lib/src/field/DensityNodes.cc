@@ -66,7 +66,7 @@ public:
             return;
         }
         mV->evaluateLeafAbove(leaf, threshold, out);
-        finish(leaf, LeafMask::all(), out);
+        finish(leaf, LeafMask::all(), out, threshold);
     }
 
     double cost() const override { return mV->cost() + mA->cost() + 1.0; }
@@ -94,13 +94,24 @@ public:
 
 private:
     /// out = erode(v, a) for the values v in out at the voxels of mask, a evaluated only at those
-    /// whose v is partial (the others do not read it): erode(v, 0) = max(v, 0) (NaN as 0) over
-    /// the leaf, branch-free, then erode(v, a) at the voxels that read a; erode's bits everywhere.
-    void finish(const LeafPoints& leaf, const LeafMask& mask, double* out) const
+    /// whose v is partial (the others do not read it) and above threshold (a caller keeping only
+    /// values above it: a v at or below it erodes to at most it, as max(v, 0) does): erode(v, 0)
+    /// = max(v, 0) (NaN as 0) over the leaf, branch-free, then erode(v, a) at the voxels that
+    /// read a; erode's bits everywhere else.
+    void finish(const LeafPoints& leaf, const LeafMask& mask, double* out,
+                double threshold = -kInf) const
     {
         LeafMask need;
         detail::leafKernels().partialMask(out, need.words);  // partial(v)
-        for (int w = 0; w < kLeafVoxels / 64; ++w) need.words[w] &= mask.words[w];
+        for (int w = 0; w < kLeafVoxels / 64; ++w) {
+            need.words[w] &= mask.words[w];
+            if (threshold > 0.0) {
+                for (uint64_t bits = need.words[w]; bits != 0; bits &= bits - 1) {
+                    const int b = __builtin_ctzll(bits);
+                    if (!(out[64 * w + b] > threshold)) need.words[w] &= ~(uint64_t(1) << b);
+                }
+            }
+        }
         const bool any = !need.none();
         double a[kLeafVoxels];
         if (any) mA->evaluateLeafMasked(leaf, need, a);
@@ -148,9 +159,9 @@ public:
             std::fill(out, out + kLeafVoxels, mLo);  // no value is above threshold
             return;
         }
-        // Non-decreasing: above threshold exactly where the input is.
-        mV->evaluateLeafAbove(leaf, threshold, out);
-        detail::leafKernels().clampValues(out, mLo, mHi);
+        // Non-decreasing: above threshold exactly where the input is, and every input at or
+        // above hi clamps to hi: the input's band is (threshold, hi).
+        within(leaf, LeafBand::uniform(threshold, mHi), out);
     }
     void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
     {
@@ -163,9 +174,24 @@ public:
             return;
         }
         // Below threshold exactly where the input is; an input at or above it clamps to at least
-        // min(threshold, hi) = threshold.
-        mV->evaluateLeafBelow(leaf, threshold, out);
-        detail::leafKernels().clampValues(out, mLo, mHi);
+        // min(threshold, hi) = threshold, one at or below lo to lo: the input's band is (lo,
+        // threshold).
+        within(leaf, LeafBand::uniform(mLo, threshold), out);
+    }
+    /// The input's band is the node's within [lo, hi]: values past lo or hi clamp to it. Where
+    /// that leaves nothing between (the whole band beyond lo or hi), the clamped value lies
+    /// beyond the band's end whatever the input, and the input is asked for [lo, hi].
+    void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
+                            double* out) const override
+    {
+        LeafBand inner;
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            const double lo = std::max(band.lo[n], mLo), hi = std::min(band.hi[n], mHi);
+            const bool empty = lo >= hi;
+            inner.lo[n] = empty ? mLo : lo;
+            inner.hi[n] = empty ? mHi : hi;
+        }
+        within(leaf, inner, out);
     }
     double cost() const override { return mV->cost() + 1.0; }
     Interval bound(const Box& box, double h) const override { return boundIn(box, h, unbounded()); }
@@ -181,6 +207,12 @@ public:
 
 private:
     double apply(double v) const { return v < mLo ? mLo : v > mHi ? mHi : std::isnan(v) ? mLo : v; }
+
+    void within(const LeafPoints& leaf, const LeafBand& band, double* out) const
+    {
+        mV->evaluateLeafWithin(leaf, band, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
+    }
 
     FieldPtr mV;
     double mLo, mHi;

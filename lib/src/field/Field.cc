@@ -1,5 +1,5 @@
-// The field base class, constants, coordinates and the arithmetic nodes (binary, remap); clamp,
-// erosion and the cache are in DensityNodes.cc.
+// Constants, coordinates and the arithmetic nodes (binary, remap); the base class defaults are in
+// FieldBase.cc, clamp, erosion and the cache in DensityNodes.cc.
 
 #include "vdbnoise/field/Field.h"
 
@@ -82,6 +82,7 @@ public:
     {
         if (!mA || !mB) throw ValueError("field node has a missing input");
         mAFirst = mA->cost() <= mB->cost();
+        mCost = mA->cost() + mB->cost() + 1.0;
         mConstA = constantValue(mA);
         mConstB = constantValue(mB);
     }
@@ -176,7 +177,41 @@ public:
         }
     }
 
-    double cost() const override { return mA->cost() + mB->cost() + 1.0; }
+    /// A sum or a product by a non-negative cheaper operand x gives the dearer one, y, the band
+    /// mapped back through x voxel by voxel (bandOfSum, bandOfProduct: an end at which any y at
+    /// or beyond it gives, rounded, a node value at or beyond the node's end); min and max pass
+    /// the band to both (min and max of values on the same side of an end stay on it).
+    void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
+                            double* out) const override
+    {
+        if (cost() <= kExactCost) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        if (mOp == Op::Min || mOp == Op::Max) {
+            double b2[kLeafVoxels];
+            mA->evaluateLeafWithin(leaf, band, out);
+            mB->evaluateLeafWithin(leaf, band, b2);
+            applyLeaf(out, b2);
+            return;
+        }
+        if (mOp != Op::Add && mOp != Op::Mul) {
+            Field::evaluateLeafWithin(leaf, band, out);
+            return;
+        }
+        const FieldPtr& x = mAFirst ? mA : mB;
+        const FieldPtr& y = mAFirst ? mB : mA;
+        double xs[kLeafVoxels];
+        x->evaluateLeaf(leaf, xs);
+        LeafBand inner;
+        const auto map =
+            mOp == Op::Add ? detail::leafKernels().bandOfSum : detail::leafKernels().bandOfProduct;
+        map(band.lo, band.hi, xs, inner.lo, inner.hi);
+        y->evaluateLeafWithin(leaf, inner, out);
+        applyLeaf(out, xs);  // IEEE + and × commute: evaluateLeaf's bits wherever y is exact
+    }
+
+    double cost() const override { return mCost; }
 
     Interval bound(const Box& box, double h) const override
     {
@@ -329,6 +364,7 @@ private:
     Op mOp;
     FieldPtr mA, mB;
     bool mAFirst = true;      ///< a is the cheaper operand (sumBeyond evaluates it exactly)
+    double mCost;             ///< cost(), of inputs that never change
     double mConstA, mConstB;  ///< the operands' values when constant fields, else NaN
 };
 
@@ -340,6 +376,8 @@ public:
         for (const auto& f : mIn)
             if (!f) throw ValueError("remap has a missing input");
         for (int i = 0; i < 4; ++i) mConst[i] = constantValue(mIn[i + 1]);
+        mCost = 1.0;
+        for (const auto& f : mIn) mCost += f->cost();
         mConstant = !std::isnan(mConst[0]) && !std::isnan(mConst[1]) && !std::isnan(mConst[2]) &&
                     !std::isnan(mConst[3]);
     }
@@ -387,12 +425,27 @@ public:
         evaluateBeyond(leaf, threshold, /*above=*/false, out);
     }
 
-    double cost() const override
+    /// A constant monotone map (affineField) gives its input the band mapped back (bandOfRemap,
+    /// the ends swapped where the map decreases); any other remap the default.
+    void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
+                            double* out) const override
     {
-        double c = 1.0;
-        for (const auto& f : mIn) c += f->cost();
-        return c;
+        if (cost() <= kExactCost) {
+            evaluateLeaf(leaf, out);
+            return;
+        }
+        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
+        if (!mConstant || !((d - c) * (b - a) != 0.0) || !std::isfinite((d - c) * (b - a))) {
+            Field::evaluateLeafWithin(leaf, band, out);
+            return;
+        }
+        LeafBand inner;
+        detail::leafKernels().bandOfRemap(band.lo, band.hi, a, b, c, d, inner.lo, inner.hi);
+        mIn[0]->evaluateLeafWithin(leaf, inner, out);
+        detail::leafKernels().remapConstant(out, a, b, c, d);
     }
+
+    double cost() const override { return mCost; }
 
     /// Constant a, b, c, d (affineField): y(v) = remap(v, a, b, c, d) is monotone in v, so a
     /// threshold on y is one on v: on the same side when y increases, on the other when it
@@ -460,47 +513,10 @@ private:
     FieldPtr mIn[5];
     double mConst[4];  ///< a, b, c, d when constant fields, else NaN
     bool mConstant;    ///< all four constant (affineField)
+    double mCost;      ///< cost(), of inputs that never change
 };
 
 }  // namespace
-
-void Field::evaluateLeaf(const LeafPoints& leaf, double* out) const
-{
-    for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
-}
-
-int Field::evaluateLeafPacked(const LeafPoints& leaf, float cutoff, float* buffer,
-                              uint64_t* mask) const
-{
-    double values[kLeafVoxels];
-    evaluateLeafAbove(leaf, double(cutoff), values);
-    return detail::leafKernels().packLeaf(values, cutoff, buffer, mask);
-}
-
-void Field::evaluateLeafMasked(const LeafPoints& leaf, const LeafMask&, double* out) const
-{
-    evaluateLeaf(leaf, out);
-}
-
-Interval Field::boundIn(const Box& box, double voxelSize, const Interval&) const
-{
-    return bound(box, voxelSize);
-}
-
-void Field::evaluateLeafAbove(const LeafPoints& leaf, double, double* out) const
-{
-    evaluateLeaf(leaf, out);
-}
-
-void Field::evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const
-{
-    if (!boundDropsLeaf(*this, leaf, threshold, /*above=*/false, out)) evaluateLeaf(leaf, out);
-}
-
-void VectorField::evaluateLeaf(const LeafPoints& leaf, glm::dvec3* out) const
-{
-    for (int i = 0; i < kLeafVoxels; ++i) out[i] = evaluate(leaf.point(i), leaf.voxelSize);
-}
 
 FieldPtr constantField(double value)
 {

@@ -13,6 +13,11 @@
 namespace vdbnoise::fieldmath {
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// Nodes this cheap (a few arithmetic nodes over coordinates and constants) are evaluated
+/// exactly for a band (Field::evaluateLeafWithin): mapping it through them would cost more than
+/// they do.
+inline constexpr double kExactCost = 8.0;
+
 // ---------------------------------------------------------------------------------------------
 // Interval arithmetic (conservative; 0·∞ counts as 0, an unknown result is (−∞, ∞)).
 

@@ -103,40 +103,40 @@ public:
                             double* out) const override
     {
         // evaluateAt for all voxels at once, each octave by the leaf-coherent exact search.
-        const double n = octaves(leaf.voxelSize);
-        double q[3][kLeafDim];
-        for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t)
-                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
-        double sum[kLeafVoxels], f1[kLeafVoxels];
+        LeafMask open = mask;
+        double sum[kLeafVoxels];
         std::fill(sum, sum + kLeafVoxels, 0.0);
-        double total = 0;
-        const OctaveSchedule octaves = schedule(n);
-        octaves.forEach(octaves.maxOctaves(), [&](const Octave& o) {
-            if (o.blend > 0) {
-                double s[3][kLeafDim];
-                const glm::dvec3 drift = octaveDrift(o.index);
-                for (int a = 0; a < 3; ++a)
-                    for (int t = 0; t < kLeafDim; ++t)
-                        s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
-                                                       : q[a][t] * o.frequency;
-                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
-                                          mProcesses[size_t(o.index)], f1, mask.words);
-            }
-            // sum += weight·(blend·clamp(1 − F1) + (1 − blend)·mean), as evaluateAt.
-            detail::leafKernels().worleyFbmOctave(o.blend > 0 ? f1 : nullptr, o.weight, o.blend,
-                                                  (1 - o.blend) * mMean, sum);
-            total += o.weight;
-        });
+        const double total = sumOctaves(leaf, open, nullptr, sum);
+        for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
+    }
+
+    /// Octave by octave, voxel by voxel: the bound over the leaf (the classification's,
+    /// remembered) settles the voxels it puts below the band before any search, and after each
+    /// octave those the octaves still to come cannot carry into the band leave the search. The
+    /// others are summed exactly as evaluateLeaf sums them. A settled voxel's sum goes on with the
+    /// least each octave adds (its search leaves F1 infinite, so clamp(1 − F1) = 0), so its value
+    /// ends where it was settled, below lo or above hi.
+    void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
+                            double* out) const override
+    {
+        LeafMask open = LeafMask::all();
+        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+        double sum[kLeafVoxels] = {};
+        detail::leafKernels().bandSettle(sum, -kInf, b.hi, 1.0, band.lo, band.hi, open.words);
+        const double total = sumOctaves(leaf, open, &band, sum);
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
     /// Not evaluated at all where the bound over the leaf keeps every value on the far side of
-    /// the threshold (the billows of a cloud's leaves outside its reach), as Field's
-    /// evaluateLeafBelow does below.
+    /// the threshold, and octave by octave as evaluateLeafWithin.
     void evaluateLeafAbove(const LeafPoints& leaf, double threshold, double* out) const override
     {
-        if (!boundDropsLeaf(*this, leaf, threshold, /*above=*/true, out)) evaluateLeaf(leaf, out);
+        evaluateLeafWithin(leaf, LeafBand::uniform(threshold, kInf), out);
+    }
+
+    void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
+    {
+        evaluateLeafWithin(leaf, LeafBand::uniform(-kInf, threshold), out);
     }
 
     /// The bound over box, remembered per thread for the last box: a leaf is bounded by the
@@ -178,6 +178,63 @@ public:
     double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
 
 private:
+    /// Adds the weighted octaves of the voxels of open to sum (the others get the least each
+    /// octave adds, or any value without a band), in evaluateAt's order; returns the total
+    /// weight. With a band, after each octave the voxels the rest cannot carry into it (each
+    /// octave adds weight·(blend·[0, 1] + (1 − blend)·mean)) leave open; when none is left, the
+    /// least of the rest is added and the search stops.
+    double sumOctaves(const LeafPoints& leaf, LeafMask& open, const LeafBand* band,
+                      double* sum) const
+    {
+        const double n = octaves(leaf.voxelSize);
+        double q[3][kLeafDim];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < kLeafDim; ++t)
+                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        const OctaveSchedule schedule = this->schedule(n);
+        Octave list[kMaxOctaveLimit];
+        int count = 0;
+        double total = 0;
+        schedule.forEach(std::min(schedule.maxOctaves(), kMaxOctaveLimit), [&](const Octave& o) {
+            list[count++] = o;
+            total += o.weight;
+        });
+        // What the octaves after k may still add, at least and at most.
+        double restLo[kMaxOctaveLimit + 1], restHi[kMaxOctaveLimit + 1];
+        restLo[count] = restHi[count] = 0;
+        for (int k = count; k-- > 0;) {
+            const Octave& o = list[k];
+            restLo[k] = restLo[k + 1] + o.weight * ((1 - o.blend) * mMean);
+            restHi[k] = restHi[k + 1] + o.weight * (o.blend + (1 - o.blend) * mMean);
+        }
+        double f1[kLeafVoxels];
+        for (int k = 0; k < count; ++k) {
+            const Octave& o = list[k];
+            if (band && open.none()) {
+                for (int n = 0; n < kLeafVoxels; ++n) sum[n] += restLo[k];
+                break;
+            }
+            if (o.blend > 0) {
+                double s[3][kLeafDim];
+                const glm::dvec3 drift = octaveDrift(o.index);
+                for (int a = 0; a < 3; ++a)
+                    for (int t = 0; t < kLeafDim; ++t)
+                        s[a][t] = mFractal.time != 0.0 ? (q[a][t] + drift[a]) * o.frequency
+                                                       : q[a][t] * o.frequency;
+                detail::worleyLeafNearest(s[0], s[1], s[2], 1, mParams.metric,
+                                          mProcesses[size_t(o.index)], f1, open.words);
+            }
+            // sum += weight·(blend·clamp(1 − F1) + (1 − blend)·mean), as evaluateAt.
+            detail::leafKernels().worleyFbmOctave(o.blend > 0 ? f1 : nullptr, o.weight, o.blend,
+                                                  (1 - o.blend) * mMean, sum);
+            if (band && k + 1 < count && total > 0) {
+                detail::leafKernels().bandSettle(sum, restLo[k + 1], restHi[k + 1], total, band->lo,
+                                                 band->hi, open.words);
+            }
+        }
+        return total;
+    }
+
     /// The box a bound is taken over: box grown by a hair on every side.
     static Box grownBox(const Box& box)
     {

@@ -64,3 +64,77 @@ int packLeaf(const double* __restrict values, float cutoff, float* __restrict bu
     }
     return count;
 }
+
+// Care bands (Field::evaluateLeafWithin): an operand's band from its node's. Each end moves
+// outward by 2^-40 of the magnitudes it came from, plus 1e-300: far beyond the few roundings of
+// the map back and of the node's own arithmetic (≤ 8 units of 2^-53), so an operand at or past
+// the moved end gives, rounded, a node value at or past the node's end (each node's rounding is
+// monotone). Overflow gives ends at ±inf, or NaN, which never settles a value.
+
+constexpr double kBandSlack = 0x1p-40, kBandFloor = 1e-300;
+
+void bandOfSum(const double* __restrict lo, const double* __restrict hi, const double* __restrict x,
+               double* __restrict outLo, double* __restrict outHi)
+{
+    for (int n = 0; n < 512; ++n) {
+        const double ax = __builtin_fabs(x[n]);
+        outLo[n] = (lo[n] - x[n]) - (kBandSlack * (__builtin_fabs(lo[n]) + ax) + kBandFloor);
+        outHi[n] = (hi[n] - x[n]) + (kBandSlack * (__builtin_fabs(hi[n]) + ax) + kBandFloor);
+    }
+}
+
+void bandOfProduct(const double* __restrict lo, const double* __restrict hi,
+                   const double* __restrict x, double* __restrict outLo, double* __restrict outHi)
+{
+    constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    for (int n = 0; n < 512; ++n) {
+        // Only a positive finite x keeps the order (0·y is 0 or NaN whatever y's band).
+        const bool keeps = x[n] > 0.0 && x[n] < kInfinity;
+        const double q = lo[n] / x[n], r = hi[n] / x[n];
+        const double qs = q - (kBandSlack * __builtin_fabs(q) + kBandFloor);
+        const double rs = r + (kBandSlack * __builtin_fabs(r) + kBandFloor);
+        outLo[n] = keeps ? qs : -kInfinity;
+        outHi[n] = keeps ? rs : kInfinity;
+    }
+}
+
+void bandOfRemap(const double* __restrict lo, const double* __restrict hi, double a, double b,
+                 double c, double d, double* __restrict outLo, double* __restrict outHi)
+{
+    // v = a + (y − c)·(b − a)/(d − c), the ends swapped where remap decreases.
+    const double k = (b - a) / (d - c), ak = __builtin_fabs(k);
+    const double aa = __builtin_fabs(a), ac = __builtin_fabs(c);
+    const bool up = k > 0.0;
+    for (int n = 0; n < 512; ++n) {
+        const double u = a + (lo[n] - c) * k, w = a + (hi[n] - c) * k;
+        const double su =
+            kBandSlack * (aa + __builtin_fabs(u) + (__builtin_fabs(lo[n]) + ac) * ak) + kBandFloor;
+        const double sw =
+            kBandSlack * (aa + __builtin_fabs(w) + (__builtin_fabs(hi[n]) + ac) * ak) + kBandFloor;
+        outLo[n] = up ? u - su : w - sw;
+        outHi[n] = up ? w + sw : u + su;
+    }
+}
+
+void bandSettle(const double* __restrict sum, double restLo, double restHi, double total,
+                const double* __restrict lo, const double* __restrict hi,
+                uint64_t* __restrict pending)
+{
+    // The value (sum + rest)/total with rest in [restLo, restHi], every term non-negative: its
+    // bounds move by 2^-40 of themselves, beyond the roundings of the sums still to come (and of
+    // the reciprocal); strictly past an end, so a NaN never settles.
+    const double inverse = 1.0 / total;
+    const D8 up = splat8(inverse * (1.0 + kBandSlack)), down = splat8(inverse * (1.0 - kBandSlack));
+    const D8 most = splat8(restHi), least = splat8(restLo);
+    for (int w = 0; w < 8; ++w) {
+        uint64_t settled = 0;
+        for (int b = 0; b < 64; b += 8) {
+            const int n = 64 * w + b;
+            const D8 s = load8(sum + n);
+            const unsigned low = less8(mul8(add8(s, most), up), load8(lo + n));
+            const unsigned high = less8(load8(hi + n), mul8(add8(s, least), down));
+            settled |= uint64_t(low | high) << b;
+        }
+        pending[w] &= ~settled;
+    }
+}

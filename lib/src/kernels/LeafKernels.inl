@@ -54,7 +54,8 @@ extern const LeafKernelTable kTable;
 const LeafKernelTable kTable = {
     octaveLeaf,  noiseLeaf,        noisePacked,   combineValues,   finishSum,  maxValue,
     worleyKeys,  worleyCubeHashes, worleyOffsets, worleyTables,    sqrtArray,  remapConstant,
-    remapArrays, clampValues,      packLeaf,      worleyFbmOctave, worleyOpen, partialMask};
+    remapArrays, clampValues,      packLeaf,      worleyFbmOctave, worleyOpen, partialMask,
+    bandOfSum,   bandOfProduct,    bandOfRemap,   bandSettle};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

@@ -166,6 +166,24 @@ struct LeafKernelTable {
     void (*worleyOpen)(const double* gap, const double* kth, bool square, uint64_t* open);
     /// Bit n of words (8 words) set where 0 < v[n] < 1 (NaN: not set), for 512 values.
     void (*partialMask)(const double* v, uint64_t* words);
+    /// Care bands (Field::evaluateLeafWithin): the band (outLo, outHi) of y in x + y from the
+    /// sum's band (lo, hi), and of y in x·y (the whole line where x is not positive and
+    /// finite); each end moved outward by 2^-40 of its terms and 1e-300, so a y at or past it
+    /// gives, rounded, a value at or past the node's end.
+    void (*bandOfSum)(const double* lo, const double* hi, const double* x, double* outLo,
+                      double* outHi);
+    void (*bandOfProduct)(const double* lo, const double* hi, const double* x, double* outLo,
+                          double* outHi);
+    /// The band of v in remap(v, a, b, c, d) (constant, monotone: (b − a)(d − c) ≠ 0), ends
+    /// swapped where it decreases, moved outward as bandOfSum's.
+    void (*bandOfRemap)(const double* lo, const double* hi, double a, double b, double c, double d,
+                        double* outLo, double* outHi);
+    /// A fractal's voxels settled by its rest: clears the bits of pending (8 words) whose value
+    /// (sum[n] + rest)/total, for every rest in [restLo, restHi] (all non-negative; restLo may
+    /// be −inf for no lower end), lies below lo[n] (or above hi[n]) with room for the roundings
+    /// to come.
+    void (*bandSettle)(const double* sum, double restLo, double restHi, double total,
+                       const double* lo, const double* hi, uint64_t* pending);
 };
 
 }  // namespace vdbnoise::detail

@@ -83,6 +83,25 @@ struct LeafMask {
     }
 };
 
+/// What a caller of Field::evaluateLeafWithin tells apart at each voxel n of a leaf: a value
+/// strictly between lo[n] and hi[n] it reads exactly; of the others only whether they are at or
+/// below lo[n] or at or above hi[n]. lo[n] < hi[n] where both are numbers; an end that is not a
+/// number (NaN) never settles a value, so that side stays exact.
+struct LeafBand {
+    double lo[kLeafVoxels], hi[kLeafVoxels];
+
+    /// The same band [lo, hi] at every voxel.
+    static LeafBand uniform(double lo, double hi)
+    {
+        LeafBand b;
+        for (int n = 0; n < kLeafVoxels; ++n) {
+            b.lo[n] = lo;
+            b.hi[n] = hi;
+        }
+        return b;
+    }
+};
+
 /// The voxel centres of a grid: voxel ijk at origin + (ijk + 0.5)·voxelSize, per axis in that
 /// order of operations (the sampler's arithmetic).
 struct VoxelLattice {
@@ -145,6 +164,18 @@ public:
     /// below it. The default leaves the leaf unevaluated when the bound over it allows no value
     /// below threshold, and evaluates it otherwise.
     virtual void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const;
+
+    /// evaluateLeafAbove and evaluateLeafBelow with an end on each side and per voxel (band):
+    /// out[n] equals evaluateLeaf's value v wherever band.lo[n] < v < band.hi[n] (and where v
+    /// is NaN); where v ≤ band.lo[n] it is some value ≤ band.lo[n], where v ≥ band.hi[n] some
+    /// value ≥ band.hi[n]. Lets a fractal stop adding octaves voxel by voxel once the rest
+    /// cannot carry a value into the band (the billows of a cloud, away from its thin boundary).
+    /// The default evaluates a cheap field (cost() ≤ 8) exactly, and passes the loosest single
+    /// threshold on to any other: evaluateLeafAbove(the least lo) when every lo is a finite
+    /// number, else evaluateLeafBelow(the greatest hi) likewise, else evaluateLeaf (the
+    /// one-sided calls may return a NaN value as one not kept).
+    virtual void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
+                                    double* out) const;
 
     /// A rough cost of evaluateLeaf, in units of a plain arithmetic node (default 1): a sum of
     /// two fields evaluates the cheaper one first, so that it can spare the dearer one. Never
