@@ -29,7 +29,7 @@ bool sameBits(double a, double b)
 }
 
 /// Masks of every kind: none, one voxel, scattered voxels at several densities, whole rows of 8,
-/// one z slab, and all.
+/// one z slab, a corner block, a diagonal sheet, and all.
 std::vector<LeafMask> masks(uint32_t seed)
 {
     std::mt19937 rng(seed);
@@ -52,6 +52,16 @@ std::vector<LeafMask> masks(uint32_t seed)
         if ((n & 7) == 5) slab.set(n);
     out.push_back(rows);
     out.push_back(slab);
+    // A corner block and a thin diagonal sheet (a boundary's voxels): the search's box spans
+    // only their cubes, smaller than the leaf's on every axis or on none.
+    LeafMask corner, sheet;
+    for (int n = 0; n < kLeafVoxels; ++n) {
+        const int i = n >> 6, j = (n >> 3) & 7, k = n & 7;
+        if (i >= 5 && j < 2 && k >= 6) corner.set(n);
+        if (i + j + k == 10 || i + j + k == 11) sheet.set(n);
+    }
+    out.push_back(corner);
+    out.push_back(sheet);
     out.push_back(LeafMask::all());
     return out;
 }

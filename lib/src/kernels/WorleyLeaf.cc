@@ -58,8 +58,11 @@ struct Split {
     bool monotone = true;  ///< every axis's coordinates non-decreasing or non-increasing in t
 };
 
-/// splitWorleyPoint per axis; false for non-finite coordinates or too wide a leaf.
-bool splitAxes(const double* const q[3], Split& s)
+/// splitWorleyPoint per axis; false for non-finite coordinates or too wide a leaf. The box
+/// (lo, hi) spans the cubes of the coordinates used[a] names (bit t: some voxel searched lies in
+/// plane t of axis a): the search's argument holds for the voxels inside it, and the others of a
+/// row it computes get distances to some of the points (not below their own), which nobody reads.
+bool splitAxes(const double* const q[3], const unsigned used[3], Split& s)
 {
     for (int a = 0; a < 3; ++a) {
         s.lo[a] = std::numeric_limits<int64_t>::max();
@@ -70,6 +73,7 @@ bool splitAxes(const double* const q[3], Split& s)
             const double fl = std::floor(x);
             s.frac[a][t] = x - fl;
             s.cube[a][t] = static_cast<int64_t>(fl);
+            if (!((used[a] >> t) & 1u)) continue;
             s.lo[a] = std::min(s.lo[a], s.cube[a][t]);
             s.hi[a] = std::max(s.hi[a], s.cube[a][t]);
         }
@@ -528,9 +532,27 @@ void worleyLeafNearest(const double qx[kLeafDim], const double qy[kLeafDim],
     // A mask of every voxel is no mask (the full search, without the per-voxel tests).
     if (mask && std::all_of(mask, mask + kLeafVoxels / 64, [](uint64_t w) { return w == ~0ull; }))
         mask = nullptr;
+    // The planes of each axis the mask's voxels lie in (n = 64i + 8j + k: word i, byte j, bit k).
+    unsigned used[3] = {0xFFu, 0xFFu, 0xFFu};
+    if (mask && k >= 1 && k <= kWorleyMaxOrder) {
+        uint64_t any = 0;
+        used[0] = 0;
+        for (int w = 0; w < kLeafVoxels / 64; ++w) {
+            used[0] |= unsigned(mask[w] != 0) << w;
+            any |= mask[w];
+        }
+        if (any == 0) {
+            std::fill(dist, dist + k * kLeafVoxels, kInf);
+            return;
+        }
+        used[1] = 0;
+        for (int b = 0; b < 8; ++b) used[1] |= unsigned(((any >> (8 * b)) & 0xFFu) != 0) << b;
+        for (int b = 0; b < 8; ++b) any |= any >> (8 * b);
+        used[2] = unsigned(any & 0xFFu);
+    }
     const double* q[3] = {qx, qy, qz};
     Split s;
-    if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, s)) {
+    if (k < 1 || k > kWorleyMaxOrder || !splitAxes(q, used, s)) {
         for (int n = 0; n < kLeafVoxels; ++n) {
             if (!wanted(mask, n)) {
                 for (int i = 0; i < k; ++i) dist[i * kLeafVoxels + n] = kInf;
