@@ -2,7 +2,7 @@
 // against level 0 alone, for the default cloud and a dense FBm, and how accurate each directly
 // sampled level is against OpenVDB's vdb_lod run on our level 0.
 //
-// Cost: each level sampled alone, one thread (thread CPU time, best of runs), with the leaves the
+// Cost: each level sampled alone, one thread (thread CPU time, best of rounds), with the leaves the
 // sampler evaluated and the leaves the grid keeps. The kept leaves say what perfect bounds would
 // leave to evaluate: a cloud's interior is tiles, so its leaves lie on its surface and a level
 // holds about a quarter of the leaves of the one below (a dense volume: an eighth).
@@ -45,25 +45,33 @@ SamplerSettings unitCube(int res)
     return s;
 }
 
-/// Levels 0..last of field sampled one at a time on one thread.
+/// Levels 0..last of field sampled one at a time on one thread, round after round (each level
+/// once per round, at least three rounds and minSeconds of level 0 in all), the best time of each:
+/// a machine whose speed drifts slows every level alike, not one level's whole measurement.
 std::vector<LevelCost> levelCosts(const Field& field, const SamplerSettings& level0, int last,
                                   double minSeconds)
 {
-    std::vector<LevelCost> levels;
-    for (int k = 0; k <= last; ++k) {
-        const SamplerSettings s = lodLevelSettings(level0, k);
-        SamplerStats stats;
-        openvdb::FloatGrid::Ptr grid;
-        const double t = bestCpuTime([&] { grid = sampleField(field, s, &stats); }, minSeconds);
-        LevelCost c;
-        c.level = k;
-        c.voxelSize = s.voxelSize;
-        c.octaves = field.octavesUsed(s.voxelSize);
-        c.seconds = t;
-        c.evaluated = stats.leavesEvaluated;
-        c.kept = grid->tree().leafCount();
-        c.active = grid->activeVoxelCount();
-        levels.push_back(c);
+    std::vector<LevelCost> levels(size_t(last + 1));
+    double levelZero = 0;
+    for (int round = 0; round < 3 || levelZero < minSeconds; ++round) {
+        for (int k = 0; k <= last; ++k) {
+            const SamplerSettings s = lodLevelSettings(level0, k);
+            SamplerStats stats;
+            openvdb::FloatGrid::Ptr grid;
+            const double t0 = threadCpu();
+            grid = sampleField(field, s, &stats);
+            const double t = threadCpu() - t0;
+            LevelCost& c = levels[size_t(k)];
+            if (round == 0 || t < c.seconds) c.seconds = t;
+            if (k == 0) levelZero += t;
+            c.level = k;
+            c.voxelSize = s.voxelSize;
+            c.octaves = field.octavesUsed(s.voxelSize);
+            c.evaluated = stats.leavesEvaluated;
+            c.kept = grid->tree().leafCount();
+            c.active = grid->activeVoxelCount();
+        }
+        if (round > 50) break;
     }
     return levels;
 }
