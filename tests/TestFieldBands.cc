@@ -4,6 +4,7 @@
 
 #include "IsaUtil.h"
 
+#include "vdbnoise/Errors.h"
 #include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/noise/Noise.h"
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -195,5 +197,149 @@ TEST(FieldBands, WorleyFbmStopsSearchingWhereTheRestCannotReachTheBand)
                         lo, lo + 0.02, settled, exactInside);
             EXPECT_GT(settled, h < 0.01 ? 100 * kVoxels / 4 : 1000);
         }
+    }
+}
+
+namespace {
+
+/// An input that returns values set by hand, and for a band the extremes its contract allows:
+/// a settled value as exactly its end, as ±inf, or far past its end (mode 0, 1, 2).
+class HandField final : public Field {
+public:
+    explicit HandField(double cost) : mCost(cost) {}
+    double values[kVoxels] = {};
+    int mode = 0;
+    double evaluate(const glm::dvec3&, double) const override { return 0.0; }
+    void evaluateLeaf(const LeafPoints&, double* out) const override
+    {
+        std::memcpy(out, values, sizeof values);
+    }
+    void evaluateLeafWithin(const LeafPoints&, const LeafBand& b, double* out) const override
+    {
+        for (int n = 0; n < kVoxels; ++n) {
+            const double x = values[n], lo = b.lo[n], hi = b.hi[n];
+            if (x <= lo) {
+                out[n] = mode == 1 ? -kInf : mode == 2 ? lo - std::fabs(lo) - 1.0 : lo;
+            } else if (x >= hi) {
+                out[n] = mode == 1 ? kInf : mode == 2 ? hi + std::fabs(hi) + 1.0 : hi;
+            } else {
+                out[n] = x;
+            }
+        }
+    }
+    Interval bound(const Box&, double) const override { return {-kInf, kInf}; }
+    double cost() const override { return mCost; }
+
+private:
+    double mCost;
+};
+
+/// A magnitude from the subnormals to near overflow, of either sign, sometimes ±0.
+double anyMagnitude(std::mt19937_64& rng)
+{
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double k = u(rng);
+    const double e = k < 0.1   ? -1074 + 60 * u(rng)
+                     : k < 0.2 ? 900 + 123 * u(rng)
+                               : -30 + 60 * u(rng);
+    double m = std::ldexp(0.5 + 0.5 * u(rng), int(e));
+    if (u(rng) < 0.5) m = -m;
+    if (u(rng) < 0.03) m = u(rng) < 0.5 ? 0.0 : -0.0;
+    return m;
+}
+
+}  // namespace
+
+TEST(FieldBands, NodesKeepTheContractWhateverTheirInputsReturnPastTheEnds)
+{
+    // Inputs that return the extremes the contract allows, values and constants from the
+    // subnormals to near overflow and ±0, ends a step from the exact values or anywhere: sums,
+    // products, affine maps, other remaps (the default), clamps, max.
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto y = std::make_shared<HandField>(100.0);
+    const auto x = std::make_shared<HandField>(0.5);
+    const LeafPoints leaf{glm::dvec3(0.0), 1.0};
+    for (int iter = 0; iter < 1500; ++iter) {
+        const double a = anyMagnitude(rng), b = anyMagnitude(rng), c = anyMagnitude(rng),
+                     d = anyMagnitude(rng);
+        const std::vector<Named> nodes = {
+            {"add", addField(x, y)},
+            {"add, the dear operand first", addField(y, x)},
+            {"mul", mulField(x, y)},
+            {"affine", affineField(y, a, c)},
+            {"remap",
+             remapField(y, constantField(a), constantField(b), constantField(c), constantField(d))},
+            {"clamp", clampField(y, std::min(a, b), std::max(a, b))},
+            {"clamp at zero", clampField(y, -0.0, u(rng) < 0.5 ? 0.0 : 1.0)},
+            {"max", maxField(y, y)}};
+        y->mode = iter % 3;
+        for (int n = 0; n < kVoxels; ++n) {
+            y->values[n] = anyMagnitude(rng);
+            x->values[n] = anyMagnitude(rng);
+        }
+        for (const Named& node : nodes) {
+            double exact[kVoxels], out[kVoxels];
+            node.field->evaluateLeaf(leaf, exact);
+            LeafBand band;
+            for (int n = 0; n < kVoxels; ++n) {
+                const double e = exact[n];
+                double lo = anyMagnitude(rng), hi = anyMagnitude(rng);
+                if (lo > hi) std::swap(lo, hi);
+                const int kind = int(u(rng) * 3);
+                if (kind == 0) lo = std::nextafter(e, -kInf);
+                if (kind == 1) hi = std::nextafter(e, kInf);
+                if (!(lo < hi)) hi = kInf;
+                if (!std::isfinite(e)) lo = -kInf, hi = kInf;
+                band.lo[n] = lo;
+                band.hi[n] = hi;
+            }
+            node.field->evaluateLeafWithin(leaf, band, out);
+            int settled = 0;
+            const std::string error = checkBand(exact, out, band, settled);
+            ASSERT_TRUE(error.empty())
+                << node.name << ", iteration " << iter << " (a " << a << " b " << b << " c " << c
+                << " d " << d << ", input mode " << y->mode << "): " << error;
+        }
+    }
+}
+
+TEST(FieldBands, WorleyFbmSettlesForEveryWeightBiasAndTimeAndRejectsNegativeWeights)
+{
+    // The settling reads an octave's least and greatest share as weight·0 and weight·1: ω from 0
+    // to 1, biases that add, keep or remove octaves (the mean standing in), a drifting noise,
+    // voxels from fine to a few per leaf's cube. A negative ω is refused.
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (const double omega : {0.0, 0.65, 1.0}) {
+        for (const double bias : {0.0, 0.37, -1.4}) {
+            for (const double time : {0.0, 0.9}) {
+                FractalParams fractal{omega, 5, bias, 0, Compat::Default};
+                fractal.time = time;
+                const FieldPtr w = worleyFbmField(WorleyParams{}, fractal, 3.0);
+                int settled = 0;
+                for (int l = 0; l < 30; ++l) {
+                    const double h = l % 3 == 0 ? 1.0 / 384 : l % 3 == 1 ? 1.0 / 40 : 1.0 / 9;
+                    const LeafPoints leaf{glm::dvec3(u(rng), u(rng), u(rng)), h};
+                    double a[kVoxels], out[kVoxels];
+                    w->evaluateLeaf(leaf, a);
+                    const double t = a[int(u(rng) * kVoxels)] + (u(rng) - 0.5) * 0.01;
+                    const LeafBand band = LeafBand::uniform(t, t + 0.003 * u(rng));
+                    w->evaluateLeafWithin(leaf, band, out);
+                    const std::string error = checkBand(a, out, band, settled);
+                    ASSERT_TRUE(error.empty()) << "omega " << omega << " bias " << bias << " time "
+                                               << time << " leaf " << l << ": " << error;
+                }
+                if (omega > 0) {
+                    EXPECT_GT(settled, 0) << omega << " " << bias << " " << time;
+                }
+            }
+        }
+    }
+    for (const double omega : {-0.3, 1.5, std::nan("")}) {
+        EXPECT_THROW(
+            worleyFbmField(WorleyParams{}, FractalParams{omega, 5, 0.0, 0, Compat::Default}, 3.0),
+            ValueError)
+            << omega;
     }
 }

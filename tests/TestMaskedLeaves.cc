@@ -178,6 +178,26 @@ TEST(MaskedLeaves, WorleySearchOverAMaskIsTheExactPointSearch)
     std::printf("%zu masked distances equal to worleyNearest, bit for bit\n", compared);
 }
 
+TEST(MaskedLeaves, AMaskOverPlanesFarApartIsTheExactPointSearch)
+{
+    // Planes from −9e18 to 9e18 cubes (the search's coordinate limit): the masked voxels' own
+    // planes are near each other, the leaf's are not; whatever the search does with the others
+    // (no integer overflow under UBSan), the masked voxels get the point search's distances.
+    const WorleyPointProcess process(1.0, 5);
+    double q[3][kLeafDim];
+    for (int a = 0; a < 3; ++a)
+        for (int t = 0; t < kLeafDim; ++t) q[a][t] = t < 6 ? 0.3 * t + a : -9e18 + 2.5e18 * t;
+    LeafMask near;
+    for (int n = 0; n < kLeafVoxels; ++n)
+        if ((n >> 6) < 6 && ((n >> 3) & 7) < 6 && (n & 7) < 6 && n % 5 == 0) near.set(n);
+    for (const LeafMask& mask : {near, LeafMask::all()}) {
+        std::vector<double> dist(kLeafVoxels);
+        detail::worleyLeafNearest(q[0], q[1], q[2], 1, WorleyMetric::Euclidean, process,
+                                  dist.data(), mask.words);
+        EXPECT_GT(compareMasked(q, 1, WorleyMetric::Euclidean, process, mask, dist), 0u);
+    }
+}
+
 TEST(MaskedLeaves, FieldsOverAMaskEqualThePointApi)
 {
     WorleyParams f2;

@@ -161,7 +161,7 @@ public:
         }
         // Non-decreasing: above threshold exactly where the input is, and every input at or
         // above hi clamps to hi: the input's band is (threshold, hi).
-        within(leaf, LeafBand::uniform(threshold, mHi), out);
+        within(leaf, LeafBand::uniform(threshold, above(mHi)), out);
     }
     void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
     {
@@ -176,20 +176,23 @@ public:
         // Below threshold exactly where the input is; an input at or above it clamps to at least
         // min(threshold, hi) = threshold, one at or below lo to lo: the input's band is (lo,
         // threshold).
-        within(leaf, LeafBand::uniform(mLo, threshold), out);
+        within(leaf, LeafBand::uniform(below(mLo), threshold), out);
     }
-    /// The input's band is the node's within [lo, hi]: values past lo or hi clamp to it. Where
+    /// The input's band is the node's within [lo, hi]: values past lo or hi clamp to it (the
+    /// ends a step beyond lo and hi, so that an input of −0 at a lo of +0 keeps its sign). Where
     /// that leaves nothing between (the whole band beyond lo or hi), the clamped value lies
     /// beyond the band's end whatever the input, and the input is asked for [lo, hi].
     void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                             double* out) const override
     {
+        const double lo0 = below(mLo), hi0 = above(mHi);
         LeafBand inner;
         for (int n = 0; n < kLeafVoxels; ++n) {
-            const double lo = std::max(band.lo[n], mLo), hi = std::min(band.hi[n], mHi);
+            const double lo = band.lo[n] < lo0 ? lo0 : band.lo[n];
+            const double hi = band.hi[n] > hi0 ? hi0 : band.hi[n];
             const bool empty = lo >= hi;
-            inner.lo[n] = empty ? mLo : lo;
-            inner.hi[n] = empty ? mHi : hi;
+            inner.lo[n] = empty ? lo0 : lo;
+            inner.hi[n] = empty ? hi0 : hi;
         }
         within(leaf, inner, out);
     }
@@ -207,6 +210,10 @@ public:
 
 private:
     double apply(double v) const { return v < mLo ? mLo : v > mHi ? mHi : std::isnan(v) ? mLo : v; }
+
+    /// The next double below and above x (x itself at −inf and +inf).
+    static double below(double x) { return std::nextafter(x, -kInf); }
+    static double above(double x) { return std::nextafter(x, kInf); }
 
     void within(const LeafPoints& leaf, const LeafBand& band, double* out) const
     {

@@ -434,8 +434,12 @@ public:
             evaluateLeaf(leaf, out);
             return;
         }
+        // Only an affine map (a = 0, b = 1: the division by the range is exact) whose scale is
+        // far from the subnormals and from overflow maps a band back within the kernel's slack.
         const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
-        if (!mConstant || !((d - c) * (b - a) != 0.0) || !std::isfinite((d - c) * (b - a))) {
+        const double scale = std::fabs(d - c);
+        if (!mConstant || a != 0.0 || b != 1.0 || !std::isfinite(c) ||
+            !(scale >= 0x1p-500 && scale <= 0x1p500)) {
             Field::evaluateLeafWithin(leaf, band, out);
             return;
         }

@@ -3,6 +3,8 @@
 
 #include "vdbnoise/field/Field.h"
 
+#include "vdbnoise/Errors.h"
+
 #include "vdbnoise/detail/LeafKernels.h"
 #include "vdbnoise/noise/Animation.h"
 
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace vdbnoise {
@@ -73,6 +76,11 @@ public:
         : mParams(params), mFractal(fractal), mFrequency(frequency), mOffset(offset)
     {
         validate(params);
+        // The bounds and the per-voxel settling read each octave's least and greatest share as
+        // its weight times 0 and 1: the weights must not be negative.
+        if (!(fractal.omega >= 0.0 && fractal.omega <= 1.0))
+            throw ValueError("Worley FBm: omega must be in [0, 1], got " +
+                             std::to_string(fractal.omega));
         mParams.feature = WorleyFeature::F1;
         for (int i = 0; i < std::clamp(fractal.maxOctaves, 0, kMaxOctaveLimit); ++i)
             mProcesses.emplace_back(mParams.density, octaveSeed(i));

@@ -101,10 +101,12 @@ void bandOfProduct(const double* __restrict lo, const double* __restrict hi,
 void bandOfRemap(const double* __restrict lo, const double* __restrict hi, double a, double b,
                  double c, double d, double* __restrict outLo, double* __restrict outHi)
 {
-    // v = a + (y − c)·(b − a)/(d − c), the ends swapped where remap decreases.
+    // v = a + (y − c)·(b − a)/(d − c), the ends swapped where remap decreases (the direction
+    // from the signs: the quotient may underflow). RemapField maps bands only through affine
+    // maps (a = 0, b = 1) of a scale within 2^±500, whose rounding the slack covers.
     const double k = (b - a) / (d - c), ak = __builtin_fabs(k);
     const double aa = __builtin_fabs(a), ac = __builtin_fabs(c);
-    const bool up = k > 0.0;
+    const bool up = (b - a > 0.0) == (d - c > 0.0);
     for (int n = 0; n < 512; ++n) {
         const double u = a + (lo[n] - c) * k, w = a + (hi[n] - c) * k;
         const double su =

@@ -67,17 +67,23 @@ bool splitAxes(const double* const q[3], const unsigned used[3], Split& s)
     for (int a = 0; a < 3; ++a) {
         s.lo[a] = std::numeric_limits<int64_t>::max();
         s.hi[a] = std::numeric_limits<int64_t>::min();
+        int64_t all[2] = {s.lo[a], s.hi[a]};
         for (int t = 0; t < kLeafDim; ++t) {
             if (!std::isfinite(q[a][t])) return false;
             const double x = std::clamp(q[a][t], -kWorleyCoordinateLimit, kWorleyCoordinateLimit);
             const double fl = std::floor(x);
             s.frac[a][t] = x - fl;
             s.cube[a][t] = static_cast<int64_t>(fl);
+            all[0] = std::min(all[0], s.cube[a][t]);
+            all[1] = std::max(all[1], s.cube[a][t]);
             if (!((used[a] >> t) & 1u)) continue;
             s.lo[a] = std::min(s.lo[a], s.cube[a][t]);
             s.hi[a] = std::max(s.hi[a], s.cube[a][t]);
         }
-        if (s.hi[a] - s.lo[a] > kMaxSpan) return false;
+        // Spans in unsigned arithmetic (int64 differences of far cubes overflow). Every plane's
+        // cube offsets from the box (the search tabulates them all) stay far inside int64.
+        if (uint64_t(s.hi[a]) - uint64_t(s.lo[a]) > uint64_t(kMaxSpan)) return false;
+        if (uint64_t(all[1]) - uint64_t(all[0]) > (uint64_t(1) << 40)) return false;
         bool up = true, down = true;
         for (int t = 1; t < kLeafDim; ++t) {
             up = up && q[a][t] >= q[a][t - 1];

@@ -174,8 +174,9 @@ struct LeafKernelTable {
                       double* outHi);
     void (*bandOfProduct)(const double* lo, const double* hi, const double* x, double* outLo,
                           double* outHi);
-    /// The band of v in remap(v, a, b, c, d) (constant, monotone: (b − a)(d − c) ≠ 0), ends
-    /// swapped where it decreases, moved outward as bandOfSum's.
+    /// The band of v in remap(v, a, b, c, d) (constant, monotone: (b − a)(d − c) ≠ 0; the slack
+    /// covers affine maps, a = 0 and b = 1, of a scale within 2^±500), ends swapped where it
+    /// decreases, moved outward as bandOfSum's.
     void (*bandOfRemap)(const double* lo, const double* hi, double a, double b, double c, double d,
                         double* outLo, double* outHi);
     /// A fractal's voxels settled by its rest: clears the bits of pending (8 words) whose value

@@ -173,7 +173,8 @@ public:
     /// The default evaluates a cheap field (cost() ≤ 8) exactly, and passes the loosest single
     /// threshold on to any other: evaluateLeafAbove(the least lo) when every lo is a finite
     /// number, else evaluateLeafBelow(the greatest hi) likewise, else evaluateLeaf (the
-    /// one-sided calls may return a NaN value as one not kept).
+    /// one-sided calls may return a NaN value as some value not kept; no call returns NaN for
+    /// a value that is not NaN).
     virtual void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                                     double* out) const;
 
@@ -234,6 +235,7 @@ FieldPtr worleyField(const WorleyParams& params, double frequency, const glm::dv
 
 /// Inverted Worley F1 FBm in [0, 1]: Σ ωⁱ clamp(1 − F1(2ⁱ q), 0, 1) / Σ ωⁱ with q = p·frequency +
 /// offset and octaves clamped by the footprint like FBm (Schneider & Vos 2015, "Worley FBm").
+/// Throws ValueError for invalid params or an ω outside [0, 1].
 FieldPtr worleyFbmField(const WorleyParams& params, const FractalParams& fractal, double frequency,
                         const glm::dvec3& offset = {});
 
