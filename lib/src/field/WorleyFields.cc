@@ -119,16 +119,25 @@ public:
     }
 
     /// Octave by octave, voxel by voxel: the bound over the leaf (the classification's,
-    /// remembered) settles the voxels it puts below the band before any search, and after each
-    /// octave those the octaves still to come cannot carry into the band leave the search. The
-    /// others are summed exactly as evaluateLeaf sums them. A settled voxel's sum goes on with the
-    /// least each octave adds (its search leaves F1 infinite, so clamp(1 − F1) = 0), so its value
-    /// ends where it was settled, below lo or above hi.
+    /// remembered) settles the voxels it puts below the band before any search (or the whole
+    /// leaf, above the band), and after each octave those the octaves still to come cannot carry
+    /// into the band leave the search. The others are summed exactly as evaluateLeaf sums them.
+    /// A settled voxel's sum goes on with the least each octave adds (its search leaves F1
+    /// infinite, so clamp(1 − F1) = 0), so its value ends where it was settled, below lo or
+    /// above hi.
     void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                             double* out) const override
     {
         LeafMask open = LeafMask::all();
         const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+        // A leaf the bound puts wholly above the band is not searched (its sums could not end
+        // there on their own), as one wholly below it.
+        bool allAbove = true;
+        for (int n = 0; n < kLeafVoxels; ++n) allAbove = allAbove && b.lo > band.hi[n];
+        if (allAbove) {
+            std::fill(out, out + kLeafVoxels, b.lo);
+            return;
+        }
         double sum[kLeafVoxels] = {};
         detail::leafKernels().bandSettle(sum, -kInf, b.hi, 1.0, band.lo, band.hi, open.words);
         const double total = sumOctaves(leaf, open, &band, sum);
