@@ -174,9 +174,11 @@ public:
             return;
         }
         // Below threshold exactly where the input is; an input at or above it clamps to at least
-        // min(threshold, hi) = threshold, one at or below lo to lo: the input's band is (lo,
-        // threshold).
-        within(leaf, LeafBand::uniform(below(mLo), threshold), out);
+        // min(threshold, hi) = threshold. (A band (lo, threshold) would also settle inputs below
+        // lo, but an input without bands of its own would read only the band's lower end, which
+        // tells it nothing.)
+        mV->evaluateLeafBelow(leaf, threshold, out);
+        detail::leafKernels().clampValues(out, mLo, mHi);
     }
     /// The input's band is the node's within [lo, hi]: values past lo or hi clamp to it (the
     /// ends a step beyond lo and hi, so that an input of −0 at a lo of +0 keeps its sign). Where
