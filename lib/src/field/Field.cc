@@ -425,8 +425,8 @@ public:
         evaluateBeyond(leaf, threshold, /*above=*/false, out);
     }
 
-    /// A constant monotone map (affineField) gives its input the band mapped back (bandOfRemap,
-    /// the ends swapped where the map decreases); any other remap the default.
+    /// An affine map (affineField) gives its input the band mapped back (bandOfRemap, the ends
+    /// swapped where the map decreases); any other remap the default.
     void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                             double* out) const override
     {
