@@ -129,7 +129,15 @@ public:
                             double* out) const override
     {
         LeafMask open = LeafMask::all();
-        const Interval b = bound(leafBox(leaf), leaf.voxelSize);
+        // The bound over the leaf as bound() takes it (the lattice leaf's grown box), with each
+        // octave's greatest value over it: the most a voxel's later octaves can add.
+        double highs[kMaxOctaveLimit];
+        std::fill(highs, highs + kMaxOctaveLimit, 1.0);
+        const Box box = leafBox(leaf);
+        LatticeLeaf lattice;
+        const bool onLattice = leafAround(box, lattice);
+        const Interval b = boundOver(grownBox(onLattice ? lattice.box() : box), leaf.voxelSize,
+                                     onLattice ? &lattice : nullptr, highs);
         // A leaf the bound puts wholly above the band is not searched (its sums could not end
         // there on their own), as one wholly below it.
         bool allAbove = true;
@@ -140,7 +148,7 @@ public:
         }
         double sum[kLeafVoxels] = {};
         detail::leafKernels().bandSettle(sum, -kInf, b.hi, 1.0, band.lo, band.hi, open.words);
-        const double total = sumOctaves(leaf, open, &band, sum);
+        const double total = sumOctaves(leaf, open, &band, sum, highs);
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
@@ -200,8 +208,8 @@ private:
     /// weight. With a band, after each octave the voxels the rest cannot carry into it (each
     /// octave adds weight·(blend·[0, 1] + (1 − blend)·mean)) leave open; when none is left, the
     /// least of the rest is added and the search stops.
-    double sumOctaves(const LeafPoints& leaf, LeafMask& open, const LeafBand* band,
-                      double* sum) const
+    double sumOctaves(const LeafPoints& leaf, LeafMask& open, const LeafBand* band, double* sum,
+                      const double* highs = nullptr) const
     {
         const double n = octaves(leaf.voxelSize);
         double q[3][kLeafDim];
@@ -222,7 +230,8 @@ private:
         for (int k = count; k-- > 0;) {
             const Octave& o = list[k];
             restLo[k] = restLo[k + 1] + o.weight * ((1 - o.blend) * mMean);
-            restHi[k] = restHi[k + 1] + o.weight * (o.blend + (1 - o.blend) * mMean);
+            const double high = highs ? highs[o.index] : 1.0;
+            restHi[k] = restHi[k + 1] + o.weight * (o.blend * high + (1 - o.blend) * mMean);
         }
         double f1[kLeafVoxels];
         for (int k = 0; k < count; ++k) {
@@ -322,7 +331,8 @@ private:
             });
     }
 
-    Interval boundOver(const Box& box, double voxelSize, const LatticeLeaf* leaf = nullptr) const
+    Interval boundOver(const Box& box, double voxelSize, const LatticeLeaf* leaf = nullptr,
+                       double* highs = nullptr) const
     {
         // F1 is 1-Lipschitz in its metric (Manhattan distances are at most √3 times Euclidean
         // ones), clamp(1 − F1) too, and the time drift does not depend on position: over the box
@@ -348,6 +358,7 @@ private:
             lo += o.weight * (o.blend * a + (1 - o.blend) * mMean);
             hi += o.weight * (o.blend * b + (1 - o.blend) * mMean);
             total += o.weight;
+            if (highs && o.index < kMaxOctaveLimit) highs[o.index] = std::min(1.0, b + 1e-9);
         });
         if (!(total > 0)) return {mMean, mMean};
         const double margin = 1e-9;  // the rounding of the sums and of the distances
