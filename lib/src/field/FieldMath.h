@@ -86,6 +86,16 @@ inline double leafCoordinate(const LeafPoints& leaf, int a, int t)
     return leaf.origin[a] + leaf.voxelSize * double(t);
 }
 
+/// The noise-space coordinates of a leaf's voxel planes along each axis: q[a][t] =
+/// leafCoordinate(leaf, a, t)·frequency + offset[a] (the leaf kernels' separable input).
+inline void leafNoiseCoordinates(const LeafPoints& leaf, double frequency, const glm::dvec3& offset,
+                                 double (&q)[3][kLeafDim])
+{
+    for (int a = 0; a < 3; ++a)
+        for (int t = 0; t < kLeafDim; ++t)
+            q[a][t] = leafCoordinate(leaf, a, t) * frequency + offset[a];
+}
+
 /// For y(v) monotone in v: the first v from guess, stepping towards +∞ (up) or −∞, at which
 /// accept(y(v)) holds, or NaN when none is found quickly. A child may then return anything on
 /// the far side of that v (inverseThreshold and the sums' and remaps' mirror cases).

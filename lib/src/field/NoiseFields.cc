@@ -60,7 +60,7 @@ public:
     {
         if (usesGridKernel()) {
             double q[3][kLeafDim];
-            noiseCoordinates(leaf, q);
+            leafNoiseCoordinates(leaf, mFrequency, mOffset, q);
             detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out);
             return;
         }
@@ -90,7 +90,7 @@ public:
         // Octaves stop once the partial sums plus every remaining octave's amplitude stay at or
         // below threshold over the whole leaf.
         double q[3][kLeafDim];
-        noiseCoordinates(leaf, q);
+        leafNoiseCoordinates(leaf, mFrequency, mOffset, q);
         detail::evaluateFractalPlanLeaf(plan(leaf.voxelSize), q[0], q[1], q[2], out, threshold);
     }
 
@@ -100,7 +100,7 @@ public:
         // A single noise writes its floats straight into the buffer.
         if (usesGridKernel()) {
             double q[3][kLeafDim];
-            noiseCoordinates(leaf, q);
+            leafNoiseCoordinates(leaf, mFrequency, mOffset, q);
             const int kept = detail::evaluateFractalPlanLeafPacked(plan(leaf.voxelSize), q[0], q[1],
                                                                    q[2], cutoff, buffer, mask);
             if (kept >= 0) return kept;
@@ -127,14 +127,6 @@ public:
     }
 
 private:
-    /// The noise-space coordinates of a leaf's voxel planes along each axis.
-    void noiseCoordinates(const LeafPoints& leaf, double (&q)[3][kLeafDim]) const
-    {
-        for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t)
-                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
-    }
-
     /// Perlin and the dots: one noise, no octaves.
     bool singleNoise() const
     {

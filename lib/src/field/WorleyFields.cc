@@ -46,9 +46,7 @@ public:
     {
         // The leaf-coherent exact search: the same distances as worley() at each voxel.
         double q[3][kLeafDim];
-        for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t)
-                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        leafNoiseCoordinates(leaf, mFrequency, mOffset, q);
         const int k = worleyOrder(mParams.feature);
         double dist[kWorleyMaxOrder * kLeafVoxels];
         detail::worleyLeafNearest(q[0], q[1], q[2], k, mParams.metric, mProcess, dist, mask.words);
@@ -118,26 +116,23 @@ public:
         for (int v = 0; v < kLeafVoxels; ++v) out[v] = total > 0 ? sum[v] / total : mMean;
     }
 
-    /// Octave by octave, voxel by voxel: the bound over the leaf (the classification's,
-    /// remembered) settles the voxels it puts below the band before any search (or the whole
-    /// leaf, above the band), and after each octave those the octaves still to come cannot carry
-    /// into the band leave the search. The others are summed exactly as evaluateLeaf sums them.
-    /// A settled voxel's sum goes on with the least each octave adds (its search leaves F1
-    /// infinite, so clamp(1 − F1) = 0), so its value ends where it was settled, below lo or
-    /// above hi.
+    /// Octave by octave, voxel by voxel: the bound over the leaf settles the voxels it puts below
+    /// the band before any search (or the whole leaf, above the band), and after each octave those
+    /// the octaves still to come cannot carry into the band leave the search. The others are summed
+    /// exactly as evaluateLeaf sums them. A settled voxel's sum goes on with the least each octave
+    /// adds (its search leaves F1 infinite, so clamp(1 − F1) = 0), so its value ends where it was
+    /// settled, below lo or above hi.
     void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                             double* out) const override
     {
         LeafMask open = LeafMask::all();
-        // The bound over the leaf as bound() takes it (the lattice leaf's grown box), with each
-        // octave's greatest value over it: the most a voxel's later octaves can add.
+        // The bound over the leaf itself as bound() takes it (not bound()'s remembered one, which
+        // may be a whole block's), with each octave's greatest value over it: the most a voxel's
+        // later octaves can add.
         double highs[kMaxOctaveLimit];
         std::fill(highs, highs + kMaxOctaveLimit, 1.0);
-        const Box box = leafBox(leaf);
-        LatticeLeaf lattice;
-        const bool onLattice = leafAround(box, lattice);
-        const Interval b = boundOver(grownBox(onLattice ? lattice.box() : box), leaf.voxelSize,
-                                     onLattice ? &lattice : nullptr, highs);
+        Box grown;
+        const Interval b = latticeBound(leafBox(leaf), leaf.voxelSize, grown, highs);
         // A leaf the bound puts wholly above the band is not searched (its sums could not end
         // there on their own), as one wholly below it.
         bool allAbove = true;
@@ -187,10 +182,8 @@ public:
         };
         if (last.id == mId && last.voxelSize == voxelSize && inside(box, last.box))
             return last.value;
-        LatticeLeaf leaf;
-        const bool onLattice = leafAround(box, leaf);
-        const Box grown = grownBox(onLattice ? leaf.box() : box);
-        const Interval value = boundOver(grown, voxelSize, onLattice ? &leaf : nullptr);
+        Box grown;
+        const Interval value = latticeBound(box, voxelSize, grown);
         // A sampler block's bound serves the leaves inside it too: looser than theirs, but at
         // 256³–512³ the leaves evaluated are the same, and each saves its own (measured: keeping
         // only leaf-sized boxes made a one-thread 512³ cloud 1.05x slower).
@@ -213,9 +206,7 @@ private:
     {
         const double n = octaves(leaf.voxelSize);
         double q[3][kLeafDim];
-        for (int a = 0; a < 3; ++a)
-            for (int t = 0; t < kLeafDim; ++t)
-                q[a][t] = (leaf.origin[a] + leaf.voxelSize * double(t)) * mFrequency + mOffset[a];
+        leafNoiseCoordinates(leaf, mFrequency, mOffset, q);
         const OctaveSchedule schedule = this->schedule(n);
         Octave list[kMaxOctaveLimit];
         int count = 0;
@@ -288,6 +279,17 @@ private:
             if (!(box.min[a] >= g.min[a] && box.max[a] <= g.max[a])) return false;
         leaf = near;
         return true;
+    }
+
+    /// boundOver the grown box of the lattice leaf around box (or of box itself, off the
+    /// lattice), which it names in grown: the bound of any box inside that, as bound() keeps it.
+    Interval latticeBound(const Box& box, double voxelSize, Box& grown,
+                          double* highs = nullptr) const
+    {
+        LatticeLeaf leaf;
+        const bool onLattice = leafAround(box, leaf);
+        grown = grownBox(onLattice ? leaf.box() : box);
+        return boundOver(grown, voxelSize, onLattice ? &leaf : nullptr, highs);
     }
 
     /// The noise-space point at the centre of a (grown) box.
