@@ -130,8 +130,9 @@ public:
                               (mOp == Op::Add || mOp == Op::Min || mOp == Op::Max ||
                                (mOp == Op::Mul && c > 0) || (mOp == Op::Sub && constB));
         if (!monotone) {
+            // A sum of two fields: the band (threshold, +inf), mapped through the cheaper one.
             if (mOp == Op::Add && !constA && !constB) {
-                sumBeyond(leaf, threshold, /*above=*/true, out);
+                evaluateLeafWithin(leaf, LeafBand::uniform(threshold, kInf), out);
             } else {
                 evaluateLeaf(leaf, out);
             }
@@ -162,19 +163,13 @@ public:
 
     void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
     {
-        switch (mOp) {
-            case Op::Add: sumBeyond(leaf, threshold, /*above=*/false, out); return;
-            case Op::Max: {
-                // max(a, b) < t exactly where both are: each below t. Where either is not, the
-                // maximum is not either.
-                double other[kLeafVoxels];
-                mA->evaluateLeafBelow(leaf, threshold, out);
-                mB->evaluateLeafBelow(leaf, threshold, other);
-                applyLeaf(out, other);
-                return;
-            }
-            default: Field::evaluateLeafBelow(leaf, threshold, out); return;
+        // A sum maps the band (−inf, threshold) through its cheaper operand; max(a, b) < t
+        // exactly where both are, so both get the band.
+        if (mOp == Op::Add || mOp == Op::Max) {
+            evaluateLeafWithin(leaf, LeafBand::uniform(-kInf, threshold), out);
+            return;
         }
+        Field::evaluateLeafBelow(leaf, threshold, out);
     }
 
     /// A sum or a product by a non-negative cheaper operand x gives the dearer one, y, the band
@@ -246,60 +241,6 @@ public:
     }
 
 private:
-    /// The largest (Max) or least value of a leaf and whether all are finite, in eight lanes
-    /// without branches (the value only matters when all are: it is the same).
-    template <bool Max>
-    static std::pair<double, bool> extremeOf(const double* xs)
-    {
-        constexpr int kLanes = 8;
-        double lane[kLanes];
-        int bad = 0;
-        for (int j = 0; j < kLanes; ++j) lane[j] = Max ? -kInf : kInf;
-        for (int i = 0; i < kLeafVoxels; i += kLanes) {
-            for (int j = 0; j < kLanes; ++j) {
-                const double v = xs[i + j];
-                bad |= int(!(std::fabs(v) <= std::numeric_limits<double>::max()));
-                lane[j] = Max ? std::max(lane[j], v) : std::min(lane[j], v);
-            }
-        }
-        double edge = lane[0];
-        for (int j = 1; j < kLanes; ++j)
-            edge = Max ? std::max(edge, lane[j]) : std::min(edge, lane[j]);
-        return {edge, bad == 0};
-    }
-
-    /// a + b for a caller that keeps only values above (or below) threshold: the cheaper operand
-    /// x exactly, the other, y, only beyond threshold − (the largest or least x). Where y is not
-    /// exact it lies at or beyond that, so fl(x + y) does not pass threshold either (rounding is
-    /// monotone); where x + y passes threshold, y is beyond it and so exact. Sums are formed in
-    /// the same order as evaluateLeaf's (a + b), so the kept values are its bits.
-    void sumBeyond(const LeafPoints& leaf, double threshold, bool above, double* out) const
-    {
-        const bool aFirst = mAFirst;
-        const FieldPtr& x = aFirst ? mA : mB;
-        const FieldPtr& y = aFirst ? mB : mA;
-        double xs[kLeafVoxels];
-        x->evaluateLeaf(leaf, xs);
-        const std::pair<double, bool> extreme = above ? extremeOf<true>(xs) : extremeOf<false>(xs);
-        const double edge = extreme.first;
-        const bool finite = extreme.second;
-        const auto sum = [&](double v) { return edge + v; };
-        const double t =
-            finite ? seekThreshold(
-                         sum, threshold - edge,
-                         [&](double s) { return above ? s <= threshold : s >= threshold; },
-                         /*up=*/!above)
-                   : std::numeric_limits<double>::quiet_NaN();
-        if (std::isnan(t)) {
-            y->evaluateLeaf(leaf, out);
-        } else if (above) {
-            y->evaluateLeafAbove(leaf, t, out);
-        } else {
-            y->evaluateLeafBelow(leaf, t, out);
-        }
-        for (int i = 0; i < kLeafVoxels; ++i) out[i] = aFirst ? xs[i] + out[i] : out[i] + xs[i];
-    }
-
     /// The node's bound from its operands' bounds a and b.
     Interval combine(const Interval& a, const Interval& b) const
     {
@@ -363,7 +304,7 @@ private:
 
     Op mOp;
     FieldPtr mA, mB;
-    bool mAFirst = true;      ///< a is the cheaper operand (sumBeyond evaluates it exactly)
+    bool mAFirst = true;      ///< a is the cheaper operand (a band's sum evaluates it exactly)
     double mCost;             ///< cost(), of inputs that never change
     double mConstA, mConstB;  ///< the operands' values when constant fields, else NaN
 };
