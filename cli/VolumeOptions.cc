@@ -53,7 +53,9 @@ void runSceneFromCli(const Scene& scene, const ReportOptions& report, bool fromF
         std::printf("leaves evaluated   %llu\n", (unsigned long long)s.leavesEvaluated);
         std::printf("leaves skipped     %llu (by interval bounds)\n",
                     (unsigned long long)s.leavesSkipped);
-        std::printf("tiles              %llu\n", (unsigned long long)s.tiles);
+        std::printf("leaves uniform     %llu (evaluated to one value: tiles)\n",
+                    (unsigned long long)s.leavesUniform);
+        std::printf("tiles              %llu (by interval bounds)\n", (unsigned long long)s.tiles);
         std::printf("octaves used       %.3f\n", s.octaves);
         std::printf("memory estimate    %.1f MiB\n", double(s.memoryEstimate) / (1 << 20));
         std::printf("sampling seconds   %.3f\n", s.seconds);

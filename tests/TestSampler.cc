@@ -10,6 +10,7 @@
 #include "vdbnoise/vdb/Sampler.h"
 
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Prune.h>
 #include <openvdb/tools/Statistics.h>
 #include <tbb/global_control.h>
 
@@ -290,6 +291,51 @@ TEST_F(SamplerTest, ConstantRegionsBecomeTilesWithoutEvaluation)
     const auto empty = sampleField(*constantField(1e-5), unitCube(256), &stats);
     EXPECT_EQ(empty->activeVoxelCount(), 0u);
     EXPECT_TRUE(empty->tree().empty());
+}
+
+TEST_F(SamplerTest, EvaluatedLeavesOfOneValueAreTheTilesPruneMakes)
+{
+    // The default cloud's saturated interior near its boundary: leaves the bounds cannot prove
+    // constant, evaluated to one value everywhere. The sampler writes them as tiles without
+    // allocating them; the reference evaluates every leaf of the domain whole (evaluateLeaf, no
+    // early stop), keeps the voxels above the cutoff and prunes, as OpenVDB users would.
+    const FieldPtr field = makeCloudField(CloudParams{});
+    const SamplerSettings s = unitCube(128);
+    SamplerStats stats;
+    const auto grid = sampleField(*field, s, &stats);
+    std::printf("default cloud at 128^3: %llu leaves evaluated, %llu of them to one value\n",
+                (unsigned long long)stats.leavesEvaluated, (unsigned long long)stats.leavesUniform);
+    ASSERT_GT(stats.leavesUniform, 100u);
+
+    auto reference = openvdb::FloatGrid::create(0.0f);
+    auto acc = reference->getAccessor();
+    double values[kLeafVoxels];
+    for (int i = 0; i < 128; i += 8)
+        for (int j = 0; j < 128; j += 8)
+            for (int k = 0; k < 128; k += 8) {
+                field->evaluateLeaf(
+                    LeafPoints{voxelCentre(s, openvdb::Coord(i, j, k)), s.voxelSize}, values);
+                for (int n = 0; n < kLeafVoxels; ++n) {
+                    const float v = float(values[n]);
+                    if (v > s.cutoff && std::isfinite(v))
+                        acc.setValueOn(
+                            openvdb::Coord(i + (n >> 6), j + ((n >> 3) & 7), k + (n & 7)), v);
+                }
+            }
+    openvdb::tools::prune(reference->tree());
+
+    EXPECT_EQ(grid->tree().leafCount(), reference->tree().leafCount());
+    EXPECT_EQ(grid->tree().activeTileCount(), reference->tree().activeTileCount());
+    EXPECT_EQ(grid->activeVoxelCount(), reference->activeVoxelCount());
+    // Every active value and tile, in the same place at the same level.
+    auto a = grid->cbeginValueOn();
+    auto b = reference->cbeginValueOn();
+    size_t mismatches = 0;
+    for (; a && b; ++a, ++b) {
+        mismatches += a.getCoord() != b.getCoord() || a.getDepth() != b.getDepth() || !(*a == *b);
+    }
+    EXPECT_FALSE(a || b) << "one grid has more active values";
+    EXPECT_EQ(mismatches, 0u);
 }
 
 TEST_F(SamplerTest, NonFiniteValuesNeverReachTheGrid)

@@ -226,6 +226,7 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
         stats.leavesEvaluated += s.leavesEvaluated;
         stats.leavesSkipped += s.leavesSkipped;
         stats.tiles += s.tiles;
+        stats.leavesUniform += s.leavesUniform;
         stats.memoryEstimate += s.memoryEstimate;
         stats.seconds += s.seconds;
     }

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace vdbnoise {
@@ -181,8 +182,11 @@ public:
         return out;
     }
 
-    /// Evaluates one leaf into a new LeafNode; nullptr when no voxel is active.
-    LeafT* evaluateLeaf(const Coord& origin) const
+    /// Evaluates one leaf into a new LeafNode; nullptr when no voxel is active. A leaf inside the
+    /// domain whose voxels are all active with one value (the saturated interior the bounds could
+    /// not prove) is not allocated: its value goes to uniform, and prune would have made it that
+    /// tile.
+    LeafT* evaluateLeaf(const Coord& origin, std::optional<float>& uniform) const
     {
         // Only values above the cutoff are kept, so fractals may stop early (evaluateLeafAbove).
         const LeafPoints points{world(origin), mS.voxelSize, &mLattice};
@@ -196,8 +200,15 @@ public:
             if (!spare) spare = std::make_unique<LeafT>(origin, 0.0f, false);
             spare->setOrigin(origin);
             uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
-            if (mField.evaluateLeafPacked(points, mS.cutoff, spare->buffer().data(), words) == 0)
+            const float* buffer = spare->buffer().data();
+            const int kept =
+                mField.evaluateLeafPacked(points, mS.cutoff, spare->buffer().data(), words);
+            if (kept == 0) return nullptr;
+            if (kept == kLeafVoxels && std::all_of(buffer, buffer + kLeafVoxels,
+                                                   [&](float v) { return v == buffer[0]; })) {
+                uniform = buffer[0];
                 return nullptr;
+            }
             auto& mask = spare->getValueMask();
             for (openvdb::Index w = 0; w < LeafT::NodeMaskType::WORD_COUNT; ++w) {
                 mask.template getWord<openvdb::Index64>(w) = words[w];
@@ -354,8 +365,9 @@ std::string SamplerStats::toJson() const
     o.precision(17);
     o << "{\"voxels_in_domain\":" << voxelsInDomain << ",\"voxels_evaluated\":" << voxelsEvaluated
       << ",\"voxels_active\":" << voxelsActive << ",\"leaves_evaluated\":" << leavesEvaluated
-      << ",\"leaves_skipped\":" << leavesSkipped << ",\"tiles\":" << tiles
-      << ",\"memory_estimate\":" << memoryEstimate << ",\"octaves\":" << octaves << "}";
+      << ",\"leaves_skipped\":" << leavesSkipped << ",\"leaves_uniform\":" << leavesUniform
+      << ",\"tiles\":" << tiles << ",\"memory_estimate\":" << memoryEstimate
+      << ",\"octaves\":" << octaves << "}";
     return o.str();
 }
 
@@ -414,11 +426,12 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
 
     // Evaluate the leaves in parallel; each result depends only on its origin.
     std::vector<LeafT*> built(leaves.size(), nullptr);
+    std::vector<std::optional<float>> uniform(leaves.size());
     Progress progress(settings.interrupter, leaves.size());
     if (settings.interrupter) settings.interrupter->start("sampling");
     forEachIndex(leaves.size(), settings.threaded, 8, [&](size_t i) {
         if (progress.cancelled()) return;
-        built[i] = walker.evaluateLeaf(leaves[i].origin);
+        built[i] = walker.evaluateLeaf(leaves[i].origin, uniform[i]);
         progress.step();
     });
     if (settings.interrupter) settings.interrupter->end();
@@ -433,8 +446,14 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
     FloatTree& tree = grid->tree();
     // A region of level L is a tile stored in a node of level L + 1 (OpenVDB's tile levels).
     for (const Tile& t : tiles) tree.addTile(t.region.level + 1, t.region.origin, t.value, true);
-    for (LeafT* leaf : built)
-        if (leaf) tree.addLeaf(leaf);
+    for (size_t i = 0; i < leaves.size(); ++i) {
+        if (built[i]) {
+            tree.addLeaf(built[i]);
+        } else if (uniform[i]) {
+            tree.addTile(1, leaves[i].origin, *uniform[i], true);
+            ++stats.leavesUniform;
+        }
+    }
     openvdb::tools::prune(tree);
 
     stats.leavesEvaluated = leaves.size();

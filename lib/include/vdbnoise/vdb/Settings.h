@@ -45,7 +45,8 @@ struct SamplerStats {
     uint64_t voxelsActive = 0;     ///< active voxels in the grid (tiles counted by volume)
     uint64_t leavesEvaluated = 0;  ///< leaves evaluated in batch
     uint64_t leavesSkipped = 0;    ///< leaf-sized regions left empty because of bounds
-    uint64_t tiles = 0;            ///< constant regions written as tiles
+    uint64_t leavesUniform = 0;    ///< leaves evaluated, all active with one value: tiles
+    uint64_t tiles = 0;            ///< constant regions written as tiles by their bounds
     uint64_t memoryEstimate = 0;   ///< bytes estimated before allocation
     double octaves = -1;           ///< largest octave count used (−1: no fractal)
     double seconds = 0;            ///< wall time of sampling
