@@ -502,7 +502,10 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
     v[1] = std::numeric_limits<double>::quiet_NaN();
     v[2] = INFINITY;
     v[3] = -INFINITY;
-    b[4] = a[4];  // zero range: c
+    b[4] = a[4];    // zero range: c
+    v[5] = 1e-310;  // subnormal, huge and signed zero inputs
+    v[6] = 1e308;
+    v[7] = -0.0;
     const auto remap = [](double x, double lo, double hi, double c0, double d0) {
         const double range = hi - lo;
         return range == 0.0 ? c0 : c0 + (x - lo) * (d0 - c0) / range;
@@ -524,6 +527,23 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
             ASSERT_TRUE(sameBits(r2[n], remap(v[n], 0.1, 0.7, -0.3, 1.9)))
                 << detail::kernelIsaName(isa) << n;
             ASSERT_TRUE(sameBits(r3[n], 0.25)) << detail::kernelIsaName(isa) << n;
+        }
+        // Ranges of a power of two (affine maps: 1) multiply by the exact reciprocal: still the
+        // division's bits, including overflow to Inf and the subnormals. A range of 3 (whose
+        // reciprocal would round 188 of these voxels differently) still divides.
+        const double pow2[][4] = {
+            {-1.0, 2.0, 0.5, 2.5},     {0.0, 1.0, -0.3, 1.9},      {0.25, 1.25, 0.0, -166.0},
+            {1.0, -3.0, 0.5, 0.75},    {0.0, 0x1p-1000, 0.0, 1.5}, {0.0, 0x1p1000, -1.0, 1e300},
+            {0.0, 0x1p1023, 0.0, 1.0}, {0.0, 0x1p-1022, 0.0, 1.0}, {0.0, 0x1p-1060, 0.0, 3.0}};
+        for (const auto& m : pow2) {
+            double r5[kVoxels];
+            std::copy(v, v + kVoxels, r5);
+            k.remapConstant(r5, m[0], m[1], m[2], m[3]);
+            for (int n = 0; n < kVoxels; ++n)
+                ASSERT_TRUE(sameBits(r5[n], remap(v[n], m[0], m[1], m[2], m[3])))
+                    << detail::kernelIsaName(isa) << " range " << m[1] - m[0] << " voxel " << n;
+        }
+        for (int n = 0; n < kVoxels; ++n) {
             const double x = v[n];
             ASSERT_TRUE(sameBits(r4[n], x < -0.5        ? -0.5
                                         : x > 0.75      ? 0.75

@@ -3,6 +3,17 @@
 
 // RemapField, ClampField in field/Field.cc: the same expressions.
 
+/// Whether |x| is a power of two (normal or subnormal): one bit set in its significand.
+inline bool isPowerOfTwo(double x)
+{
+    uint64_t bits;
+    __builtin_memcpy(&bits, &x, sizeof bits);
+    const uint64_t exponent = (bits >> 52) & 0x7ff, mantissa = bits & ((uint64_t(1) << 52) - 1);
+    if (exponent == 0x7ff) return false;                       // Inf, NaN
+    if (exponent != 0) return mantissa == 0;                   // normal: 1.0 × 2^e
+    return mantissa != 0 && (mantissa & (mantissa - 1)) == 0;  // subnormal: one bit
+}
+
 void remapConstant(double* __restrict v, double a, double b, double c, double d)
 {
     const double range = b - a;
@@ -11,6 +22,13 @@ void remapConstant(double* __restrict v, double a, double b, double c, double d)
         return;
     }
     const double scale = d - c;
+    // A range of a power of two (affine maps: 1) has an exact reciprocal, and t/range and
+    // t·(1/range) are then the same real number rounded once: the same bits, without a division.
+    const double inverse = 1.0 / range;
+    if (inverse * range == 1.0 && __builtin_isfinite(inverse) && isPowerOfTwo(range)) {
+        for (int n = 0; n < 512; ++n) v[n] = c + (v[n] - a) * scale * inverse;
+        return;
+    }
     for (int n = 0; n < 512; ++n) v[n] = c + (v[n] - a) * scale / range;
 }
 
