@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <utility>
@@ -271,6 +272,76 @@ TEST(CloudNodes, UnionsAndCutsEvaluateOnlyTheOperandThatDecidesYetEqualPoints)
         expectLeafEqualsPoints(*u, leaf);
         expectLeafEqualsPoints(*cut, leaf);
     }
+}
+
+namespace {
+
+/// An operand that counts its leaf evaluations and bounds (a chain's operands are its own).
+class CountingField final : public Field {
+public:
+    explicit CountingField(FieldPtr f) : mF(std::move(f)) {}
+    double evaluate(const glm::dvec3& p, double h) const override { return mF->evaluate(p, h); }
+    void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
+                            double* out) const override
+    {
+        ++leaves;
+        mF->evaluateLeafMasked(leaf, mask, out);
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        evaluateLeafMasked(leaf, LeafMask::all(), out);
+    }
+    Interval bound(const Box& box, double h) const override
+    {
+        ++bounds;
+        return mF->bound(box, h);
+    }
+    mutable long leaves = 0, bounds = 0;
+
+private:
+    FieldPtr mF;
+};
+
+}  // namespace
+
+TEST(CloudNodes, ChainsOfMinAndMaxBoundEachOperandOnceAndEvaluateOnlyThoseThatCanDecide)
+{
+    // Twelve spheres in a min chain, with two equal constants among them (ties, and operands
+    // whose bounds touch the least high exactly), and the same operands negated in a max chain:
+    // every leaf equals the point evaluation bit for bit, each operand is bounded once per leaf
+    // (not once per nested node) and most operands are not evaluated.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> c(0.2, 0.8), r(0.05, 0.15);
+    std::vector<std::shared_ptr<CountingField>> ops;
+    for (int i = 0; i < 14; ++i) {
+        const FieldPtr f = i == 4 || i == 9
+                               ? constantField(0.02)
+                               : sphereDistanceField(glm::dvec3(c(rng), c(rng), c(rng)), r(rng));
+        ops.push_back(std::make_shared<CountingField>(f));
+    }
+    FieldPtr lowest, highest;
+    for (const auto& f : ops) {
+        lowest = lowest ? minField(lowest, f) : FieldPtr(f);
+        const FieldPtr negated = affineField(f, -1.0, 0.0);
+        highest = highest ? maxField(highest, negated) : negated;
+    }
+    std::uniform_real_distribution<double> o(0.0, 0.95);
+    const int count = 200;
+    long evaluated = 0;
+    for (int i = 0; i < count; ++i) {
+        const LeafPoints leaf{glm::dvec3(o(rng), o(rng), o(rng)), i % 2 ? 1.0 / 64 : 1.0 / 512};
+        for (const auto& f : ops) f->leaves = f->bounds = 0;
+        double out[kLeafVoxels];
+        lowest->evaluateLeaf(leaf, out);
+        for (const auto& f : ops) {
+            ASSERT_EQ(f->bounds, 1) << "leaf " << i;
+            evaluated += f->leaves;
+        }
+        expectLeafEqualsPoints(*lowest, leaf);
+        expectLeafEqualsPoints(*highest, leaf);
+    }
+    std::printf("min chain of 14: %.2f operands evaluated per leaf\n", double(evaluated) / count);
+    EXPECT_LT(evaluated, 4 * count);
 }
 
 TEST(CloudNodes, BoundsForACareIntervalHoldEveryValueAndSkipWorkOutsideIt)

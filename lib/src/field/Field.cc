@@ -85,6 +85,13 @@ public:
         mCost = mA->cost() + mB->cost() + 1.0;
         mConstA = constantValue(mA);
         mConstB = constantValue(mB);
+        // A left-deep chain of one min or max (a union of spheres) keeps its operands in order.
+        const auto* left = dynamic_cast<const BinaryField*>(mA.get());
+        if ((mOp == Op::Min || mOp == Op::Max) && left && left->mOp == mOp) {
+            mChain =
+                left->mChain.empty() ? std::vector<FieldPtr>{left->mA, left->mB} : left->mChain;
+            mChain.push_back(mB);
+        }
     }
 
     double evaluate(const glm::dvec3& p, double h) const override
@@ -103,6 +110,10 @@ public:
         // min and max of operands whose bounds over the leaf do not overlap are the one operand
         // (strictly below or above the other at every voxel, so std::min and std::max pick it at
         // each point too): the other is not evaluated (a union of spheres evaluates the nearest).
+        if (!mChain.empty()) {
+            evaluateChainMasked(leaf, mask, out);
+            return;
+        }
         if (mOp == Op::Min || mOp == Op::Max) {
             const Box box = leafBox(leaf);
             const Interval a = mA->bound(box, leaf.voxelSize), b = mB->bound(box, leaf.voxelSize);
@@ -254,6 +265,33 @@ private:
         return unbounded();
     }
 
+    /// A chain's min (max) over the leaf: an operand whose bound lies strictly above the least
+    /// high (below the greatest low) is above (below) that operand at every voxel, so never the
+    /// result, and is not evaluated; the others fold in the chain's order, as the nested nodes
+    /// do (std::min and std::max keep the first of equal values, and a dropped operand equals
+    /// none of them). Each bound is taken once, not once per nested node.
+    void evaluateChainMasked(const LeafPoints& leaf, const LeafMask& mask, double* out) const
+    {
+        const Box box = leafBox(leaf);
+        const bool isMin = mOp == Op::Min;
+        Interval few[32];
+        std::vector<Interval> many(mChain.size() > 32 ? mChain.size() : 0);
+        Interval* bounds = many.empty() ? few : many.data();
+        double edge = isMin ? kInf : -kInf;
+        for (size_t i = 0; i < mChain.size(); ++i) {
+            bounds[i] = mChain[i]->bound(box, leaf.voxelSize);
+            edge = isMin ? std::min(edge, bounds[i].hi) : std::max(edge, bounds[i].lo);
+        }
+        bool first = true;
+        double b[kLeafVoxels];
+        for (size_t i = 0; i < mChain.size(); ++i) {
+            if (isMin ? bounds[i].lo > edge : bounds[i].hi < edge) continue;
+            mChain[i]->evaluateLeafMasked(leaf, mask, first ? out : b);
+            if (!first) applyLeaf(out, b);
+            first = false;
+        }
+    }
+
     /// out[i] = apply(out[i], b[i]) for every voxel, the operation chosen once for the leaf (so
     /// that the loop vectorises).
     void applyLeaf(double* __restrict out, const double* __restrict b) const
@@ -304,9 +342,10 @@ private:
 
     Op mOp;
     FieldPtr mA, mB;
-    bool mAFirst = true;      ///< a is the cheaper operand (a band's sum evaluates it exactly)
-    double mCost;             ///< cost(), of inputs that never change
-    double mConstA, mConstB;  ///< the operands' values when constant fields, else NaN
+    std::vector<FieldPtr> mChain;  ///< min/max: the operands of a left-deep chain of this op
+    bool mAFirst = true;           ///< a is the cheaper operand (a band's sum evaluates it exactly)
+    double mCost;                  ///< cost(), of inputs that never change
+    double mConstA, mConstB;       ///< the operands' values when constant fields, else NaN
 };
 
 class RemapField final : public Field {
