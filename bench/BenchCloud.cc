@@ -157,17 +157,22 @@ void runCloudPerVoxel(const Options& o)
     const int res = o.quick ? 48 : 384;
     const std::string out = o.out + "/per-voxel-tmp.vdb";
     std::string text;
-    double wall = 1e300;
-    for (int run = 0; run < (o.quick ? 1 : 3); ++run)
+    // Round by round, the cloud and then both baselines, each keeping its best: a host whose
+    // speed drifts during the section moves all three alike (measured apart, the ratio moved
+    // by up to 0.05 between runs).
+    double wall = 1e300, many = 1e300, few = 1e300;
+    const Naive naive = naiveFbm6();
+    const double minTime = o.quick ? 0.01 : 0.1;
+    const int side = o.quick ? 16 : 64;
+    for (int round = 0; round < (o.quick ? 1 : 5); ++round) {
         wall = std::min(
             wall,
             runCloudCli(o, "--threads 1 --res " + std::to_string(res) + " -o '" + out + "'", text));
+        many = std::min(many, naiveNsPerVoxel(naive, side, 1.0 / 256, 2.0, minTime));
+        few = std::min(few, naiveNsPerVoxel(naive, side, 1.0 / 256, 8.0, minTime));
+    }
     std::remove(out.c_str());
     const double active = std::max(statValue(text, "voxels active"), 1.0);
-    const Naive naive = naiveFbm6();
-    const double minTime = o.quick ? 0.01 : 0.3;
-    const double many = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 2.0, minTime);
-    const double few = naiveNsPerVoxel(naive, o.quick ? 16 : 64, 1.0 / 256, 8.0, minTime);
     const double ns = 1e9 * wall / active;
     const double worst = ns / std::min(many, few);
     std::printf(
