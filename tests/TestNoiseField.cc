@@ -10,12 +10,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <typeinfo>
+#include <vector>
 
 using namespace vdbnoise;
 
@@ -218,6 +220,44 @@ TEST(NoiseField, SlopeBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
     EXPECT_EQ(tightCases, 8);  // all but FBm and turbulence at frequency 40, constants there
 }
 
+TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
+{
+    // Thin boxes along the axis of the steepest slopes found at 10⁵ points (above 2.4): the
+    // values at their ends move by up to about 2.7 times the half width, within the bound
+    // (kPerlinAxisSlope·‖Δq‖₁ around the centre); a reach of half that would not hold.
+    NoiseSpec spec;
+    spec.type = NoiseType::Perlin;
+    const FieldPtr f = noiseField(spec, 1.0, glm::dvec3(0.0));
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 64.0);
+    int steep = 0;
+    double widest = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const glm::dvec3 c(u(rng), u(rng), u(rng));
+        const auto vg = perlinWithGradient<double>(c);
+        for (int a = 0; a < 3; ++a) {
+            if (std::fabs(vg.gradient[a]) < 2.4) continue;
+            ++steep;
+            glm::dvec3 half(1e-7);
+            half[a] = 0.004;
+            const Box box{c - half, c + half};
+            const Interval b = f->bound(box, 1.0 / 1024);
+            for (const double s : {-1.0, 1.0}) {
+                glm::dvec3 end = c;
+                end[a] += s * half[a];
+                const double v = f->evaluate(end, 1.0 / 1024);
+                ASSERT_GE(v, b.lo) << i << " axis " << a;
+                ASSERT_LE(v, b.hi) << i << " axis " << a;
+                widest = std::max(widest, std::fabs(v - f->evaluate(c, 1.0 / 1024)) / half[a]);
+            }
+        }
+    }
+    std::printf("%d steep points: the ends of their boxes moved up to %.3f times the half width\n",
+                steep, widest);
+    EXPECT_GT(steep, 20);
+    EXPECT_GT(widest, 0.5 * kPerlinAxisSlope);
+}
+
 TEST(NoiseField, PerlinSlopeStaysBelowTheProvenAxisBound)
 {
     // kPerlinAxisSlope against the analytic gradient at 10⁶ points: the proof's constant holds,
@@ -233,4 +273,136 @@ TEST(NoiseField, PerlinSlopeStaysBelowTheProvenAxisBound)
                 kPerlinAxisSlope);
     EXPECT_LE(steepest, kPerlinAxisSlope);
     EXPECT_GT(steepest, kPerlinAxisSlope / 2.5);
+}
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// A closed interval, for the proof below (round-to-nearest ends: each operation errs by far
+/// less than the margin the proof keeps).
+struct Span {
+    double lo, hi;
+};
+Span operator+(Span a, Span b)
+{
+    return {a.lo + b.lo, a.hi + b.hi};
+}
+Span operator-(Span a)
+{
+    return {-a.hi, -a.lo};
+}
+Span operator*(Span a, Span b)
+{
+    const double p = a.lo * b.lo, q = a.lo * b.hi, r = a.hi * b.lo, s = a.hi * b.hi;
+    return {std::min(std::min(p, q), std::min(r, s)), std::max(std::max(p, q), std::max(r, s))};
+}
+
+/// An upper bound of |∂N/∂x_axis| over the sub-cube [lo, lo + side]³ of a lattice cell, for any
+/// gradients at its eight corners. In a cell N = Σ_c W_c·(g_c·d_c), W_c = w_x·w_y·w_z with
+/// w = 1 − fade(u) or fade(u), d_c = p − c, so ∂N/∂x = Σ_c T_c(g_c) with T_c(g) = ∂W_c/∂x·(g·d_c)
+/// + W_c·g_x. The corners' gradients are hashed independently, so the steepest sum takes each
+/// corner's extreme T_c: Σ_c max_g T_c(g) and −Σ_c min_g T_c(g), enclosed here by interval
+/// arithmetic over the sub-cube (fade rises on [0, 1]; fade′ = 30t²(1 − t)² rises to 15/8 at 1/2
+/// and falls).
+double slopeOverCube(const double lo[3], double side, int axis,
+                     const std::vector<glm::ivec3>& gradients)
+{
+    const auto fade = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
+    const auto fadeSlope = [](double t) { return 30 * t * t * (1 - t) * (1 - t); };
+    Span w[3][2], slope[2];
+    for (int a = 0; a < 3; ++a) {
+        const Span f{fade(lo[a]), fade(lo[a] + side)};
+        w[a][1] = f;
+        w[a][0] = {1 - f.hi, 1 - f.lo};
+    }
+    const double s0 = lo[axis], s1 = lo[axis] + side;
+    const Span df = s1 <= 0.5   ? Span{fadeSlope(s0), fadeSlope(s1)}
+                    : s0 >= 0.5 ? Span{fadeSlope(s1), fadeSlope(s0)}
+                                : Span{std::min(fadeSlope(s0), fadeSlope(s1)), 15.0 / 8};
+    slope[1] = df;
+    slope[0] = -df;
+    double most = 0, least = 0;
+    for (int c = 0; c < 8; ++c) {
+        const int corner[3] = {c & 1, (c >> 1) & 1, (c >> 2) & 1};
+        Span d[3], others{1, 1};
+        for (int a = 0; a < 3; ++a) {
+            d[a] = {lo[a] - corner[a], lo[a] + side - corner[a]};
+            if (a != axis) others = others * w[a][corner[a]];
+        }
+        const Span dw = slope[corner[axis]] * others, wc = w[axis][corner[axis]] * others;
+        double hi = -kInfinity, low = kInfinity;
+        for (const glm::ivec3& g : gradients) {
+            Span dot{0, 0};
+            for (int a = 0; a < 3; ++a)
+                if (g[a] != 0) dot = dot + (g[a] > 0 ? d[a] : -d[a]);
+            Span t = dw * dot;
+            if (g[axis] != 0) t = t + (g[axis] > 0 ? wc : -wc);
+            hi = std::max(hi, t.hi);
+            low = std::min(low, t.lo);
+        }
+        most += hi;
+        least += low;
+    }
+    return std::max(most, -least);
+}
+
+}  // namespace
+
+TEST(NoiseField, PerlinAxisSlopeBoundIsProvedByIntervalsOverTheCell)
+{
+    // The proof of kPerlinAxisSlope: pbrt's sixteen gradient cases (twelve edge directions, two
+    // components ±1), then branch and bound over the cell [0, 1]³ for each axis: a sub-cube whose
+    // enclosure of the steepest slope stays below the constant (with 1e-9 to spare for the
+    // enclosure's own rounding) is done, any other is split in eight, down to 1/2^12.
+    std::vector<glm::ivec3> gradients;
+    for (int h = 0; h < 16; ++h) {
+        glm::ivec3 g(0);
+        const int u = h < 8 || h == 12 || h == 13 ? 0 : 1;
+        const int v = h < 4 || h == 12 || h == 13 ? 1 : 2;
+        g[u] += (h & 1) ? -1 : 1;
+        g[v] += (h & 2) ? -1 : 1;
+        ASSERT_EQ(std::abs(g.x) + std::abs(g.y) + std::abs(g.z), 2) << h;
+        ASSERT_NE(u, v) << h;
+        gradients.push_back(g);
+    }
+    // Every one of the twelve edge directions occurs (the four repeated cases add none).
+    std::vector<glm::ivec3> distinct;
+    for (const glm::ivec3& g : gradients)
+        if (std::find(distinct.begin(), distinct.end(), g) == distinct.end()) distinct.push_back(g);
+    ASSERT_EQ(distinct.size(), 12u);
+    for (int axis = 0; axis < 3; ++axis) {
+        struct Cube {
+            double lo[3];
+            double side;
+        };
+        std::vector<Cube> todo;
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j)
+                for (int k = 0; k < 8; ++k) todo.push_back({{i / 8.0, j / 8.0, k / 8.0}, 1 / 8.0});
+        size_t cubes = 0;
+        double steepestCentre = 0;
+        while (!todo.empty()) {
+            const Cube q = todo.back();
+            todo.pop_back();
+            ++cubes;
+            const double bound = slopeOverCube(q.lo, q.side, axis, gradients);
+            if (bound + 1e-9 <= kPerlinAxisSlope) continue;
+            ASSERT_GT(q.side, 0x1p-12) << "axis " << axis << ": the slope bound " << bound
+                                       << " is not below " << kPerlinAxisSlope << " at (" << q.lo[0]
+                                       << ", " << q.lo[1] << ", " << q.lo[2] << ")";
+            const double centre[3] = {q.lo[0] + q.side / 2, q.lo[1] + q.side / 2,
+                                      q.lo[2] + q.side / 2};
+            steepestCentre = std::max(steepestCentre, slopeOverCube(centre, 0.0, axis, gradients));
+            const double h = q.side / 2;
+            for (int c = 0; c < 8; ++c)
+                todo.push_back(
+                    {{q.lo[0] + (c & 1) * h, q.lo[1] + ((c >> 1) & 1) * h, q.lo[2] + (c >> 2) * h},
+                     h});
+        }
+        std::printf(
+            "axis %d: |dN/dx| <= %.3f proved over %zu sub-cubes (steepest at a split "
+            "cube's centre %.4f)\n",
+            axis, kPerlinAxisSlope, cubes, steepestCentre);
+    }
 }

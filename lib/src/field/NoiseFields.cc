@@ -163,30 +163,61 @@ private:
         return unbounded();
     }
 
-    /// Over a small box the grid kernel's sum stays near its value at the centre: term i's noise
-    /// N(λ_i·(q + shift_i)), q = p·frequency + offset, moves by at most kPerlinAxisSlope·λ_i·‖Δq‖₁
-    /// and by at most its range 2·kPerlinBound (|N| too), so the sum moves by at most reach =
-    /// Σ |w_i|·(t_i)·min(2·kPerlinBound, kPerlinAxisSlope·λ_i·‖Δq‖₁); the constants do not move.
-    /// Both values are the float kernel's, each within 1e-5·|w_i| per term (the stress tests)
-    /// and the float sum's rounding of the exact sum: the margin covers that. Worth a centre
-    /// evaluation only when the reach is well inside the range (the coarse octaves of a leaf).
+    /// Over a small box the grid kernel's coarse terms stay near their values at the centre:
+    /// term i's noise N(λ_i·(q + shift_i)), q = p·frequency + offset, moves by at most
+    /// kPerlinAxisSlope·λ_i·‖Δq‖₁. The leading terms for which that is less than kPerlinBound
+    /// (half their range) are bounded around their partial sum at the centre, reach =
+    /// Σ |w_i|·(t_i)·kPerlinAxisSlope·λ_i·‖Δq‖₁; every later term by its own range (|N| ≤
+    /// kPerlinBound, whatever its value at the centre), the constants exactly. The centre's
+    /// partial sum is the float kernel's, each term within 1e-5·|w_i| of the exact one (the
+    /// stress tests), and the float sums round: the margin covers that. The centre is evaluated
+    /// only when some term is coarse for the box.
     Interval slopeBound(const Box& box, double voxelSize, const Interval& range) const
     {
         const detail::FractalPlan& p = plan(voxelSize);
         const glm::dvec3 half = 0.5 * (box.max - box.min) * mFrequency;
         const double l1 = half.x + half.y + half.z;
         if (!std::isfinite(l1)) return range;
+        int coarse = 0;
         double reach = 0;
-        for (int i = 0; i < p.termCount; ++i) {
-            const detail::OctaveTerm& t = p.terms[i];
-            double w = t.op == detail::OctaveOp::Store ? 1.0 : std::fabs(double(t.weight));
+        while (coarse < p.termCount &&
+               kPerlinAxisSlope * p.terms[coarse].lambda * l1 < kPerlinBound) {
+            const detail::OctaveTerm& t = p.terms[coarse];
+            double w =
+                p.single || t.op == detail::OctaveOp::Store ? 1.0 : std::fabs(double(t.weight));
             if (t.op == detail::OctaveOp::AddLerpAbs) w *= std::fabs(double(t.t));
-            reach += w * std::min(2 * kPerlinBound, kPerlinAxisSlope * t.lambda * l1);
+            reach += w * kPerlinAxisSlope * t.lambda * l1;
+            ++coarse;
         }
-        if (!(reach < 0.5 * (range.hi - range.lo))) return range;
-        const double v = evaluate(0.5 * (box.min + box.max), voxelSize);
+        // The fine terms' ranges and the constants, added to the coarse terms' interval.
+        double fineLo = 0, fineHi = 0;
+        for (int i = coarse; i < p.termCount; ++i) {
+            const detail::OctaveTerm& t = p.terms[i];
+            const double w = t.weight;
+            double lo = -kPerlinBound * std::fabs(w), hi = kPerlinBound * std::fabs(w);
+            if (t.op == detail::OctaveOp::AddAbs) {
+                lo = std::min(0.0, kPerlinBound * w), hi = std::max(0.0, kPerlinBound * w);
+            } else if (t.op == detail::OctaveOp::AddLerpAbs) {
+                const double a = w * double(t.c),
+                             b = w * (double(t.c) + kPerlinBound * double(t.t));
+                lo = std::min(a, b), hi = std::max(a, b);
+            }
+            fineLo += lo;
+            fineHi += hi;
+        }
+        for (int i = 0; i < p.constantCount; ++i) {
+            fineLo += double(p.constants[i]);
+            fineHi += double(p.constants[i]);
+        }
+        double v = 0;
+        if (coarse > 0) {
+            detail::FractalPlan head = p;
+            head.termCount = coarse;
+            head.constantCount = 0;
+            v = detail::evaluateFractalPlan(head, 0.5 * (box.min + box.max) * mFrequency + mOffset);
+        }
         const double margin = reach + 1e-4 * (p.amplitude + 1.0);
-        return {std::max(range.lo, v - margin), std::min(range.hi, v + margin)};
+        return {std::max(range.lo, v - margin + fineLo), std::min(range.hi, v + margin + fineHi)};
     }
 
     glm::dvec3 footprint(double voxelSize) const

@@ -36,17 +36,17 @@ inline constexpr int kPerlinPeriod = 256;
 inline constexpr double kPerlinBound = 1.04;
 
 /// A proven bound of |∂N/∂x_a| for Perlin noise N on every axis a, so |N(p) − N(c)| ≤
-/// kPerlinAxisSlope·‖p − c‖₁ (the largest measured is 3.22; docs/NOISE.md, Clouds, "Bounds of
-/// Perlin"). In a cell, N = Σ_c W_c·(g_c·d_c) over its 8 corners, W_c = w_x·w_y·w_z with
-/// w = 1 − fade(u) or fade(u), d_c = p − c, and every gradient g_c has two components ±1 and one
-/// 0. Along x,
-///   ∂N/∂x = fade′(u)·Σ_yz w_y·w_z·(g_1·d_1 − g_0·d_0) + Σ_c W_c·g_cx,
-/// pairing the corners c_0 at x = 0 and c_1 at x = 1. The second sum is at most Σ W_c = 1. In the
-/// first, |g·d| ≤ |d_x| + |d_y| + |d_z|, and over a corner pair's y side the weighted offsets
-/// give (1 − fade(v))·v + fade(v)·(1 − v) ≤ 1/2 (the same for z), so the sum over the four
-/// (y, z) pairs is at most fade′(u)·((u + 1) + ((1 − u) + 1)) = 3·fade′(u) ≤ 3·15/8, fade′ =
-/// 30u²(1 − u)² peaking at 15/8. Hence |∂N/∂x| ≤ 45/8 + 1 = 6.625, and the same for y and z.
-inline constexpr double kPerlinAxisSlope = 6.625;
+/// kPerlinAxisSlope·‖p − c‖₁ (the largest measured is 3.22, and gradients chosen corner by
+/// corner reach 3.75 at a cell's centre; docs/NOISE.md, Clouds, "Bounds of Perlin"). In a cell,
+/// N = Σ_c W_c·(g_c·d_c) over its 8 corners, W_c = w_x·w_y·w_z with w = 1 − fade(u) or fade(u),
+/// d_c = p − c, and every gradient g_c has two components ±1 and one 0, so
+///   ∂N/∂x = Σ_c T_c(g_c),  T_c(g) = ∂W_c/∂x·(g·d_c) + W_c·g_x,
+/// each corner's term depending on its own gradient alone. The steepest slope over any hashing
+/// is therefore at most max(Σ_c max_g T_c(g), −Σ_c min_g T_c(g)), which interval arithmetic
+/// over sub-cubes of the cell, split where needed, keeps below 3.8 on every axis: the test
+/// NoiseField.PerlinAxisSlopeBoundIsProvedByIntervalsOverTheCell is that proof. (A first,
+/// hand-made bound, fade′ ≤ 15/8 times 3 plus 1, gave 6.625.)
+inline constexpr double kPerlinAxisSlope = 3.8;
 
 namespace detail {
 
