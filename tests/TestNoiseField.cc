@@ -258,6 +258,57 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
     EXPECT_GT(widest, 0.5 * kPerlinAxisSlope);
 }
 
+TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseCurvesMost)
+{
+    // Second derivatives by central differences of the analytic gradient at 10⁵ points stay
+    // within the proven curvatures; and thin boxes along an axis where the slope is nearly 0 and
+    // the curvature large (there Taylor's remainder is the whole bound) hold their ends, which
+    // move by more than a quarter of the remainder would allow.
+    NoiseSpec spec;
+    spec.type = NoiseType::Perlin;
+    const FieldPtr f = noiseField(spec, 1.0, glm::dvec3(0.0));
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> u(0.0, 64.0);
+    constexpr double e = 1e-5, half = 0.05;
+    double most[2] = {0, 0}, deepest = 0;
+    int flat = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const glm::dvec3 c(u(rng), u(rng), u(rng));
+        const auto vg = perlinWithGradient<double>(c);
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 step(0.0);
+            step[a] = e;
+            const glm::dvec3 d = (perlinWithGradient<double>(c + step).gradient -
+                                  perlinWithGradient<double>(c - step).gradient) /
+                                 (2 * e);
+            for (int b = 0; b < 3; ++b)
+                most[a == b ? 0 : 1] = std::max(most[a == b ? 0 : 1], std::fabs(d[b]));
+            if (!(std::fabs(vg.gradient[a]) < 0.05 && std::fabs(d[a]) > 6.0)) continue;
+            ++flat;
+            glm::dvec3 extent(1e-7);
+            extent[a] = half;
+            const Interval b = f->bound(Box{c - extent, c + extent}, 1.0 / 1024);
+            for (const double s : {-1.0, 1.0}) {
+                glm::dvec3 end = c;
+                end[a] += s * half;
+                const double v = f->evaluate(end, 1.0 / 1024);
+                ASSERT_GE(v, b.lo) << i << " axis " << a;
+                ASSERT_LE(v, b.hi) << i << " axis " << a;
+                deepest =
+                    std::max(deepest, std::fabs(v - f->evaluate(c, 1.0 / 1024)) / (half * half));
+            }
+        }
+    }
+    std::printf(
+        "largest |d2N/dxa2| %.3f, |d2N/dxadxb| %.3f (proven %.1f, %.1f); %d flat, curved "
+        "points: their ends moved up to %.3f times the half width squared\n",
+        most[0], most[1], kPerlinAxisCurvature, kPerlinCrossCurvature, flat, deepest);
+    EXPECT_LE(most[0], kPerlinAxisCurvature);
+    EXPECT_LE(most[1], kPerlinCrossCurvature);
+    EXPECT_GT(flat, 20);
+    EXPECT_GT(deepest, 0.25 * 0.5 * kPerlinAxisCurvature);
+}
+
 TEST(NoiseField, PerlinSlopeStaysBelowTheProvenAxisBound)
 {
     // kPerlinAxisSlope against the analytic gradient at 10⁶ points: the proof's constant holds,
@@ -298,46 +349,57 @@ Span operator*(Span a, Span b)
     return {std::min(std::min(p, q), std::min(r, s)), std::max(std::max(p, q), std::max(r, s))};
 }
 
-/// An upper bound of |∂N/∂x_axis| over the sub-cube [lo, lo + side]³ of a lattice cell, for any
-/// gradients at its eight corners. In a cell N = Σ_c W_c·(g_c·d_c), W_c = w_x·w_y·w_z with
-/// w = 1 − fade(u) or fade(u), d_c = p − c, so ∂N/∂x = Σ_c T_c(g_c) with T_c(g) = ∂W_c/∂x·(g·d_c)
-/// + W_c·g_x. The corners' gradients are hashed independently, so the steepest sum takes each
-/// corner's extreme T_c: Σ_c max_g T_c(g) and −Σ_c min_g T_c(g), enclosed here by interval
-/// arithmetic over the sub-cube (fade rises on [0, 1]; fade′ = 30t²(1 − t)² rises to 15/8 at 1/2
-/// and falls).
-double slopeOverCube(const double lo[3], double side, int axis,
-                     const std::vector<glm::ivec3>& gradients)
+/// An upper bound of |∂^k N| (k[a] derivatives along axis a, at most two in all) over the
+/// sub-cube [lo, lo + side]³ of a lattice cell, for any gradients at its eight corners. In a
+/// cell N = Σ_c W_c·(g_c·d_c), W_c = w_x·w_y·w_z with w = 1 − fade(u) or fade(u), d_c = p − c,
+/// so ∂^k N = Σ_c T_c(g_c): T_c(g) = Π_a w_a^(k_a)·(g·d_c) + Σ_a k_a·w_a^(k_a − 1)·Π_{b≠a}
+/// w_b^(k_b)·g_a (g·d is linear). The corners' gradients are hashed independently, so the
+/// steepest sum takes each corner's extreme T_c: Σ_c max_g T_c(g) and −Σ_c min_g T_c(g),
+/// enclosed here by interval arithmetic over the sub-cube (fade rises on [0, 1]; fade′ =
+/// 30t²(1 − t)² rises to 15/8 at 1/2 and falls; fade″ = 60t(1 − t)(1 − 2t) has its extremes at
+/// (3 ± √3)/6).
+double derivativeOverCube(const double lo[3], double side, const int k[3],
+                          const std::vector<glm::ivec3>& gradients)
 {
-    const auto fade = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
-    const auto fadeSlope = [](double t) { return 30 * t * t * (1 - t) * (1 - t); };
-    Span w[3][2], slope[2];
+    const auto f0 = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
+    const auto f1 = [](double t) { return 30 * t * t * (1 - t) * (1 - t); };
+    const auto f2 = [](double t) { return 60 * t * (1 - t) * (1 - 2 * t); };
+    // w[a][side][m]: the m-th derivative of axis a's weight for the corner on that side.
+    Span w[3][2][3];
     for (int a = 0; a < 3; ++a) {
-        const Span f{fade(lo[a]), fade(lo[a] + side)};
-        w[a][1] = f;
-        w[a][0] = {1 - f.hi, 1 - f.lo};
+        const double s0 = lo[a], s1 = lo[a] + side;
+        const Span d0{f0(s0), f0(s1)};
+        const Span d1 = s1 <= 0.5   ? Span{f1(s0), f1(s1)}
+                        : s0 >= 0.5 ? Span{f1(s1), f1(s0)}
+                                    : Span{std::min(f1(s0), f1(s1)), 15.0 / 8};
+        Span d2{std::min(f2(s0), f2(s1)), std::max(f2(s0), f2(s1))};
+        for (const double e : {(3 - std::sqrt(3.0)) / 6, (3 + std::sqrt(3.0)) / 6})
+            if (e > s0 && e < s1) d2 = {std::min(d2.lo, f2(e)), std::max(d2.hi, f2(e))};
+        w[a][1][0] = d0, w[a][1][1] = d1, w[a][1][2] = d2;
+        w[a][0][0] = {1 - d0.hi, 1 - d0.lo}, w[a][0][1] = -d1, w[a][0][2] = -d2;
     }
-    const double s0 = lo[axis], s1 = lo[axis] + side;
-    const Span df = s1 <= 0.5   ? Span{fadeSlope(s0), fadeSlope(s1)}
-                    : s0 >= 0.5 ? Span{fadeSlope(s1), fadeSlope(s0)}
-                                : Span{std::min(fadeSlope(s0), fadeSlope(s1)), 15.0 / 8};
-    slope[1] = df;
-    slope[0] = -df;
     double most = 0, least = 0;
     for (int c = 0; c < 8; ++c) {
         const int corner[3] = {c & 1, (c >> 1) & 1, (c >> 2) & 1};
-        Span d[3], others{1, 1};
+        Span d[3], all{1, 1}, lowered[3] = {{1, 1}, {1, 1}, {1, 1}};
         for (int a = 0; a < 3; ++a) {
             d[a] = {lo[a] - corner[a], lo[a] + side - corner[a]};
-            if (a != axis) others = others * w[a][corner[a]];
+            all = all * w[a][corner[a]][k[a]];
+            // Π with axis a's derivative one lower (only where k[a] ≥ 1).
+            for (int b = 0; b < 3; ++b)
+                lowered[b] = lowered[b] * w[a][corner[a]][a == b ? std::max(k[a] - 1, 0) : k[a]];
         }
-        const Span dw = slope[corner[axis]] * others, wc = w[axis][corner[axis]] * others;
         double hi = -kInfinity, low = kInfinity;
         for (const glm::ivec3& g : gradients) {
             Span dot{0, 0};
             for (int a = 0; a < 3; ++a)
                 if (g[a] != 0) dot = dot + (g[a] > 0 ? d[a] : -d[a]);
-            Span t = dw * dot;
-            if (g[axis] != 0) t = t + (g[axis] > 0 ? wc : -wc);
+            Span t = all * dot;
+            for (int a = 0; a < 3; ++a)
+                if (k[a] > 0 && g[a] != 0) {
+                    const Span term = Span{double(k[a]), double(k[a])} * lowered[a];
+                    t = t + (g[a] > 0 ? term : -term);
+                }
             hi = std::max(hi, t.hi);
             low = std::min(low, t.lo);
         }
@@ -349,12 +411,13 @@ double slopeOverCube(const double lo[3], double side, int axis,
 
 }  // namespace
 
-TEST(NoiseField, PerlinAxisSlopeBoundIsProvedByIntervalsOverTheCell)
+TEST(NoiseField, PerlinDerivativeBoundsAreProvedByIntervalsOverTheCell)
 {
-    // The proof of kPerlinAxisSlope: pbrt's sixteen gradient cases (twelve edge directions, two
-    // components ±1), then branch and bound over the cell [0, 1]³ for each axis: a sub-cube whose
-    // enclosure of the steepest slope stays below the constant (with 1e-9 to spare for the
-    // enclosure's own rounding) is done, any other is split in eight, down to 1/2^12.
+    // The proof of kPerlinAxisSlope, kPerlinAxisCurvature and kPerlinCrossCurvature: pbrt's
+    // sixteen gradient cases (twelve edge directions, two components ±1), then branch and bound
+    // over the cell [0, 1]³ for each derivative: a sub-cube whose enclosure stays below the
+    // constant (with 1e-9 to spare for the enclosure's own rounding) is done, any other is split
+    // in eight, down to 1/2^12.
     std::vector<glm::ivec3> gradients;
     for (int h = 0; h < 16; ++h) {
         glm::ivec3 g(0);
@@ -371,7 +434,21 @@ TEST(NoiseField, PerlinAxisSlopeBoundIsProvedByIntervalsOverTheCell)
     for (const glm::ivec3& g : gradients)
         if (std::find(distinct.begin(), distinct.end(), g) == distinct.end()) distinct.push_back(g);
     ASSERT_EQ(distinct.size(), 12u);
-    for (int axis = 0; axis < 3; ++axis) {
+    struct Case {
+        int k[3];
+        double bound;
+        const char* name;
+    };
+    const Case cases[] = {{{1, 0, 0}, kPerlinAxisSlope, "dN/dx"},
+                          {{0, 1, 0}, kPerlinAxisSlope, "dN/dy"},
+                          {{0, 0, 1}, kPerlinAxisSlope, "dN/dz"},
+                          {{2, 0, 0}, kPerlinAxisCurvature, "d2N/dx2"},
+                          {{0, 2, 0}, kPerlinAxisCurvature, "d2N/dy2"},
+                          {{0, 0, 2}, kPerlinAxisCurvature, "d2N/dz2"},
+                          {{1, 1, 0}, kPerlinCrossCurvature, "d2N/dxdy"},
+                          {{1, 0, 1}, kPerlinCrossCurvature, "d2N/dxdz"},
+                          {{0, 1, 1}, kPerlinCrossCurvature, "d2N/dydz"}};
+    for (const Case& c : cases) {
         struct Cube {
             double lo[3];
             double side;
@@ -386,23 +463,24 @@ TEST(NoiseField, PerlinAxisSlopeBoundIsProvedByIntervalsOverTheCell)
             const Cube q = todo.back();
             todo.pop_back();
             ++cubes;
-            const double bound = slopeOverCube(q.lo, q.side, axis, gradients);
-            if (bound + 1e-9 <= kPerlinAxisSlope) continue;
-            ASSERT_GT(q.side, 0x1p-12) << "axis " << axis << ": the slope bound " << bound
-                                       << " is not below " << kPerlinAxisSlope << " at (" << q.lo[0]
-                                       << ", " << q.lo[1] << ", " << q.lo[2] << ")";
+            const double bound = derivativeOverCube(q.lo, q.side, c.k, gradients);
+            if (bound + 1e-9 <= c.bound) continue;
+            ASSERT_GT(q.side, 0x1p-12)
+                << c.name << ": the bound " << bound << " is not below " << c.bound << " at ("
+                << q.lo[0] << ", " << q.lo[1] << ", " << q.lo[2] << ")";
             const double centre[3] = {q.lo[0] + q.side / 2, q.lo[1] + q.side / 2,
                                       q.lo[2] + q.side / 2};
-            steepestCentre = std::max(steepestCentre, slopeOverCube(centre, 0.0, axis, gradients));
+            steepestCentre =
+                std::max(steepestCentre, derivativeOverCube(centre, 0.0, c.k, gradients));
             const double h = q.side / 2;
-            for (int c = 0; c < 8; ++c)
+            for (int n = 0; n < 8; ++n)
                 todo.push_back(
-                    {{q.lo[0] + (c & 1) * h, q.lo[1] + ((c >> 1) & 1) * h, q.lo[2] + (c >> 2) * h},
+                    {{q.lo[0] + (n & 1) * h, q.lo[1] + ((n >> 1) & 1) * h, q.lo[2] + (n >> 2) * h},
                      h});
         }
         std::printf(
-            "axis %d: |dN/dx| <= %.3f proved over %zu sub-cubes (steepest at a split "
-            "cube's centre %.4f)\n",
-            axis, kPerlinAxisSlope, cubes, steepestCentre);
+            "|%s| <= %.3f proved over %zu sub-cubes (the most at a split cube's centre "
+            "%.4f)\n",
+            c.name, c.bound, cubes, steepestCentre);
     }
 }

@@ -270,7 +270,7 @@ TEST_F(SamplerTest, DefaultCloudEvaluatesFarLessThanItsBoundingBox)
     if (!(ratio < 0.35)) {
         // Known failing check, reported rather than loosened: the cumulus recipe displaces the
         // shape's distance by billows and a warp FBm. Both bounds are Lipschitz (the warp's with
-        // the proven kPerlinAxisSlope), tight on small boxes: at 1024³ 203 557 leaves are
+        // the proven kPerlinAxisSlope), tight on small boxes: at 1024³ 155 328 leaves are
         // evaluated instead of 468 958. But at 128³ a leaf spans several of the billows' finest
         // cells and most of the warp's octaves move by their whole range over it, so the boxes
         // within their reach around the shape are still evaluated.

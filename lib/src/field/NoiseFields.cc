@@ -5,6 +5,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/detail/LeafKernels.h"
+#include "vdbnoise/noise/Gradient.h"
 
 #include "field/FieldMath.h"
 
@@ -163,37 +164,61 @@ private:
         return unbounded();
     }
 
-    /// Over a small box the grid kernel's coarse terms stay near their values at the centre:
-    /// term i's noise N(λ_i·(q + shift_i)), q = p·frequency + offset, moves by at most
-    /// kPerlinAxisSlope·λ_i·‖Δq‖₁. The leading terms for which that is less than kPerlinBound
-    /// (half their range) are bounded around their partial sum at the centre, reach =
-    /// Σ |w_i|·(t_i)·kPerlinAxisSlope·λ_i·‖Δq‖₁; every later term by its own range (|N| ≤
-    /// kPerlinBound, whatever its value at the centre), the constants exactly. The centre's
-    /// partial sum is the float kernel's, each term within 1e-5·|w_i| of the exact one (the
-    /// stress tests), and the float sums round: the margin covers that. The centre is evaluated
-    /// only when some term is coarse for the box.
+    /// Over a small box the grid kernel's coarse terms stay near their values at the centre c:
+    /// term i's noise N(λ_i·(q + shift_i)), q = p·frequency + offset, moves from its value at c
+    /// by at most λ_i·min(kPerlinAxisSlope·‖h‖₁, Σ_a |∂_a N|·h_a + R·λ_i), h the box's half
+    /// extents in q, ∂N at c, and R = (kPerlinAxisCurvature·Σ h_a² + kPerlinCrossCurvature·
+    /// Σ_{a≠b} h_a·h_b)/2 Taylor's remainder (and |N| by no more than N). The leading terms
+    /// that moves by less than kPerlinBound (half their range) are bounded around their values
+    /// at the centre, weighted as the sum weights them; every later term by its own range (|N| ≤
+    /// kPerlinBound, whatever its value at the centre), the constants exactly. The centre values
+    /// are double Perlin's, each within 1e-5 of the float kernel's (the stress tests), and the
+    /// float sums round: the margin covers that. The centre is evaluated only when some term is
+    /// coarse for the box.
     Interval slopeBound(const Box& box, double voxelSize, const Interval& range) const
     {
         const detail::FractalPlan& p = plan(voxelSize);
         const glm::dvec3 half = 0.5 * (box.max - box.min) * mFrequency;
         const double l1 = half.x + half.y + half.z;
         if (!std::isfinite(l1)) return range;
+        const double squares = half.x * half.x + half.y * half.y + half.z * half.z;
+        const double remainder =
+            0.5 * (kPerlinAxisCurvature * squares + kPerlinCrossCurvature * (l1 * l1 - squares));
+        const glm::dvec3 q = 0.5 * (box.min + box.max) * mFrequency + mOffset;
+        double v = 0, reach = 0;
         int coarse = 0;
-        double reach = 0;
-        while (coarse < p.termCount &&
-               kPerlinAxisSlope * p.terms[coarse].lambda * l1 < kPerlinBound) {
+        for (; coarse < p.termCount; ++coarse) {
             const detail::OctaveTerm& t = p.terms[coarse];
-            double w =
-                p.single || t.op == detail::OctaveOp::Store ? 1.0 : std::fabs(double(t.weight));
-            if (t.op == detail::OctaveOp::AddLerpAbs) w *= std::fabs(double(t.t));
-            reach += w * kPerlinAxisSlope * t.lambda * l1;
-            ++coarse;
+            const double lipschitz = kPerlinAxisSlope * t.lambda * l1;
+            if (!(lipschitz < kPerlinBound) && !(t.lambda * t.lambda * remainder < kPerlinBound))
+                break;  // fine whatever its slope at the centre
+            const glm::dvec3 at = t.lambda * (q + glm::dvec3(t.shift[0], t.shift[1], t.shift[2]));
+            const auto n = perlinWithGradient<double>(
+                at, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
+            const glm::dvec3 g = glm::abs(n.gradient);
+            const double taylor = t.lambda * (g.x * half.x + g.y * half.y + g.z * half.z) +
+                                  t.lambda * t.lambda * remainder;
+            const double moves = std::min(lipschitz, taylor);
+            if (!(moves < kPerlinBound)) break;
+            const bool store = p.single || t.op == detail::OctaveOp::Store;
+            const double w = store ? 1.0 : double(t.weight);
+            switch (store ? detail::OctaveOp::Store : t.op) {
+                case detail::OctaveOp::Store:
+                case detail::OctaveOp::Add: v += w * n.value; break;
+                case detail::OctaveOp::AddAbs: v += w * std::fabs(n.value); break;
+                case detail::OctaveOp::AddLerpAbs:
+                    v += w * (double(t.c) + double(t.t) * std::fabs(n.value));
+                    break;
+            }
+            const double scale =
+                t.op == detail::OctaveOp::AddLerpAbs ? std::fabs(double(t.t)) : 1.0;
+            reach += std::fabs(w) * scale * moves;
         }
         // The fine terms' ranges and the constants, added to the coarse terms' interval.
         double fineLo = 0, fineHi = 0;
         for (int i = coarse; i < p.termCount; ++i) {
             const detail::OctaveTerm& t = p.terms[i];
-            const double w = t.weight;
+            const double w = p.single || t.op == detail::OctaveOp::Store ? 1.0 : double(t.weight);
             double lo = -kPerlinBound * std::fabs(w), hi = kPerlinBound * std::fabs(w);
             if (t.op == detail::OctaveOp::AddAbs) {
                 lo = std::min(0.0, kPerlinBound * w), hi = std::max(0.0, kPerlinBound * w);
@@ -208,13 +233,6 @@ private:
         for (int i = 0; i < p.constantCount; ++i) {
             fineLo += double(p.constants[i]);
             fineHi += double(p.constants[i]);
-        }
-        double v = 0;
-        if (coarse > 0) {
-            detail::FractalPlan head = p;
-            head.termCount = coarse;
-            head.constantCount = 0;
-            v = detail::evaluateFractalPlan(head, 0.5 * (box.min + box.max) * mFrequency + mOffset);
         }
         const double margin = reach + 1e-4 * (p.amplitude + 1.0);
         return {std::max(range.lo, v - margin + fineLo), std::min(range.hi, v + margin + fineHi)};

@@ -48,6 +48,13 @@ inline constexpr double kPerlinBound = 1.04;
 /// hand-made bound, fade′ ≤ 15/8 times 3 plus 1, gave 6.625.)
 inline constexpr double kPerlinAxisSlope = 3.8;
 
+/// Proven bounds of Perlin's second derivatives, |∂²N/∂x_a²| and |∂²N/∂x_a∂x_b| (a ≠ b), by the
+/// same argument and the same test as kPerlinAxisSlope: each derivative is a sum of one term
+/// per corner, each depending on that corner's gradient alone. N is C² (the quintic fade), so
+/// Taylor's remainder over a box is at most half their sum over the box's half extents.
+inline constexpr double kPerlinAxisCurvature = 13.0;
+inline constexpr double kPerlinCrossCurvature = 12.0;
+
 namespace detail {
 
 static_assert(kPerlinPermSize == 2 * kPerlinPeriod, "the permutation is the period, twice");
