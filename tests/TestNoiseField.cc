@@ -220,6 +220,29 @@ TEST(NoiseField, SlopeBoundsHoldDenseSamplesAndAreTightOnSmallBoxes)
     EXPECT_EQ(tightCases, 8);  // all but FBm and turbulence at frequency 40, constants there
 }
 
+namespace {
+
+/// f's bound over the box of half width `half` along axis (1e-7 across) around c must hold the
+/// values at the box's two ends; returns how far they lie from the value at c.
+double endsAgainstBound(const Field& f, const glm::dvec3& c, int axis, double half)
+{
+    glm::dvec3 extent(1e-7);
+    extent[axis] = half;
+    const Interval b = f.bound(Box{c - extent, c + extent}, 1.0 / 1024);
+    double moved = 0;
+    for (const double s : {-1.0, 1.0}) {
+        glm::dvec3 end = c;
+        end[axis] += s * half;
+        const double v = f.evaluate(end, 1.0 / 1024);
+        EXPECT_GE(v, b.lo) << "axis " << axis << " at " << c.x << ", " << c.y << ", " << c.z;
+        EXPECT_LE(v, b.hi) << "axis " << axis << " at " << c.x << ", " << c.y << ", " << c.z;
+        moved = std::max(moved, std::fabs(v - f.evaluate(c, 1.0 / 1024)));
+    }
+    return moved;
+}
+
+}  // namespace
+
 TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
 {
     // Thin boxes along the axis of the steepest slopes found at 10⁵ points (above 2.4): the
@@ -238,18 +261,7 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
         for (int a = 0; a < 3; ++a) {
             if (std::fabs(vg.gradient[a]) < 2.4) continue;
             ++steep;
-            glm::dvec3 half(1e-7);
-            half[a] = 0.004;
-            const Box box{c - half, c + half};
-            const Interval b = f->bound(box, 1.0 / 1024);
-            for (const double s : {-1.0, 1.0}) {
-                glm::dvec3 end = c;
-                end[a] += s * half[a];
-                const double v = f->evaluate(end, 1.0 / 1024);
-                ASSERT_GE(v, b.lo) << i << " axis " << a;
-                ASSERT_LE(v, b.hi) << i << " axis " << a;
-                widest = std::max(widest, std::fabs(v - f->evaluate(c, 1.0 / 1024)) / half[a]);
-            }
+            widest = std::max(widest, endsAgainstBound(*f, c, a, 0.004) / 0.004);
         }
     }
     std::printf("%d steep points: the ends of their boxes moved up to %.3f times the half width\n",
@@ -285,18 +297,7 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseCurvesMost)
                 most[a == b ? 0 : 1] = std::max(most[a == b ? 0 : 1], std::fabs(d[b]));
             if (!(std::fabs(vg.gradient[a]) < 0.05 && std::fabs(d[a]) > 6.0)) continue;
             ++flat;
-            glm::dvec3 extent(1e-7);
-            extent[a] = half;
-            const Interval b = f->bound(Box{c - extent, c + extent}, 1.0 / 1024);
-            for (const double s : {-1.0, 1.0}) {
-                glm::dvec3 end = c;
-                end[a] += s * half;
-                const double v = f->evaluate(end, 1.0 / 1024);
-                ASSERT_GE(v, b.lo) << i << " axis " << a;
-                ASSERT_LE(v, b.hi) << i << " axis " << a;
-                deepest =
-                    std::max(deepest, std::fabs(v - f->evaluate(c, 1.0 / 1024)) / (half * half));
-            }
+            deepest = std::max(deepest, endsAgainstBound(*f, c, a, half) / (half * half));
         }
     }
     std::printf(
