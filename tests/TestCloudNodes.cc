@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -339,6 +340,18 @@ TEST(CloudNodes, ChainsOfMinAndMaxBoundEachOperandOnceAndEvaluateOnlyThoseThatCa
         }
         expectLeafEqualsPoints(*lowest, leaf);
         expectLeafEqualsPoints(*highest, leaf);
+    }
+    // An operand that may be NaN keeps the others (std::min(NaN, x) is NaN, std::min(x, NaN) x):
+    // a review's case, where dropping the 5 made the NaN the fold's first operand.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (const bool isMin : {true, false}) {
+        const auto op = [&](FieldPtr a, FieldPtr b) {
+            return isMin ? minField(std::move(a), std::move(b))
+                         : maxField(std::move(a), std::move(b));
+        };
+        const FieldPtr withNan = op(op(constantField(isMin ? 5.0 : -5.0), constantField(nan)),
+                                    constantField(isMin ? -1.0 : 1.0));
+        expectLeafEqualsPoints(*withNan, LeafPoints{glm::dvec3(0.25), 1.0 / 64});
     }
     std::printf("min chain of 14: %.2f operands evaluated per leaf\n", double(evaluated) / count);
     EXPECT_LT(evaluated, 4 * count);

@@ -310,6 +310,63 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseCurvesMost)
     EXPECT_GT(deepest, 0.25 * 0.5 * kPerlinAxisCurvature);
 }
 
+TEST(NoiseField, LeafBoundsHoldAtHugeCoordinates)
+{
+    // Far from the origin the kernel's coordinates are rounded (p·frequency + offset, then
+    // shift and λ) by more than a leaf's voxel spacing: the bound's extents grow by that. Two
+    // leaves a review found outside the tight bounds, then leaves at offsets 1e6 to 1e12 for
+    // each fractal, still and animated, against evaluateLeaf.
+    const auto leafHolds = [](const NoiseSpec& spec, double frequency, const glm::dvec3& offset,
+                              double h, const glm::dvec3& origin) {
+        const FieldPtr f = noiseField(spec, frequency, offset);
+        const Interval b = f->bound(Box{origin, origin + 7.0 * h}, h);
+        double out[kLeafVoxels];
+        f->evaluateLeaf(LeafPoints{origin, h, nullptr}, out);
+        int outside = 0;
+        for (const double v : out) outside += v < b.lo || v > b.hi;
+        return outside;
+    };
+    NoiseSpec perlin;
+    perlin.type = NoiseType::Perlin;
+    perlin.fractal.seed = 737285352;
+    EXPECT_EQ(leafHolds(perlin, 1.0258961730169198,
+                        {1000000000000.074, 1000000000000.6147, 1000000000000.0187}, 1.0 / 4096,
+                        {0.1282958984375, 0.1798095703125, 0.1903076171875}),
+              0);
+    NoiseSpec turbulence;
+    turbulence.type = NoiseType::Turbulence;
+    turbulence.fractal.omega = 0.91921542215178098;
+    turbulence.fractal.maxOctaves = 22;
+    turbulence.fractal.seed = 1135413540;
+    EXPECT_EQ(leafHolds(turbulence, 1.5449571717193231e-05,
+                        {1000000000.0035605, 1000000000.6422212, 1000000000.4125187}, 1.0 / 4096,
+                        {-0.1007080078125, 0.0823974609375, -0.0201416015625}),
+              0);
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    int leaves = 0, outside = 0;
+    for (NoiseType type : {NoiseType::Perlin, NoiseType::FBm, NoiseType::Turbulence})
+        for (const double far : {1e6, 1e9, 1e12})
+            for (int i = 0; i < 60; ++i) {
+                NoiseSpec spec;
+                spec.type = type;
+                spec.fractal.omega = 0.3 + 0.65 * unit(rng);
+                spec.fractal.maxOctaves = 1 + int(30 * unit(rng));
+                spec.fractal.seed = uint32_t(rng());
+                spec.fractal.time = i % 3 == 0 ? 10 * unit(rng) : 0.0;
+                const double frequency = std::pow(10.0, -5 + 6 * unit(rng));
+                const glm::dvec3 offset =
+                    far * glm::dvec3(1 + unit(rng), 1 + unit(rng), 1 + unit(rng));
+                const double h = std::pow(2.0, -4 - int(9 * unit(rng)));
+                outside += leafHolds(spec, frequency, offset, h,
+                                     glm::dvec3(unit(rng), unit(rng), unit(rng)) - 0.5);
+                ++leaves;
+            }
+    std::printf("%d leaves at offsets 1e6 to 1e12: %d voxels outside their bounds\n", leaves,
+                outside);
+    EXPECT_EQ(outside, 0);
+}
+
 TEST(NoiseField, PerlinSlopeStaysBelowTheProvenAxisBound)
 {
     // kPerlinAxisSlope against the analytic gradient at 10⁶ points: the proof's constant holds,

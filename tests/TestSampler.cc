@@ -6,6 +6,7 @@
 
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/noise/Curl.h"
+#include "vdbnoise/noise/Noise.h"
 #include "vdbnoise/scene/Scene.h"
 #include "vdbnoise/vdb/Sampler.h"
 
@@ -20,6 +21,7 @@
 #include <unistd.h>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 using namespace vdbnoise;
@@ -293,28 +295,24 @@ TEST_F(SamplerTest, ConstantRegionsBecomeTilesWithoutEvaluation)
     EXPECT_TRUE(empty->tree().empty());
 }
 
-TEST_F(SamplerTest, EvaluatedLeavesOfOneValueAreTheTilesPruneMakes)
-{
-    // The default cloud's saturated interior near its boundary: leaves the bounds cannot prove
-    // constant, evaluated to one value everywhere. The sampler writes them as tiles without
-    // allocating them; the reference evaluates every leaf of the domain whole (evaluateLeaf, no
-    // early stop), keeps the voxels above the cutoff and prunes, as OpenVDB users would.
-    const FieldPtr field = makeCloudField(CloudParams{});
-    const SamplerSettings s = unitCube(128);
-    SamplerStats stats;
-    const auto grid = sampleField(*field, s, &stats);
-    std::printf("default cloud at 128^3: %llu leaves evaluated, %llu of them to one value\n",
-                (unsigned long long)stats.leavesEvaluated, (unsigned long long)stats.leavesUniform);
-    ASSERT_GT(stats.leavesUniform, 100u);
+namespace {
 
+/// The grid of s's domain (whole leaves from the origin) as an OpenVDB user would make it:
+/// every leaf evaluated whole (evaluateLeaf, no early stop), the voxels above the cutoff kept,
+/// then pruned; and the number of the sampler's active values (tiles and voxels, in order) that
+/// differ from it in place, level or bits.
+size_t mismatchesAgainstPrunedLeaves(const Field& field, const SamplerSettings& s,
+                                     const openvdb::FloatGrid& grid)
+{
     auto reference = openvdb::FloatGrid::create(0.0f);
     auto acc = reference->getAccessor();
     double values[kLeafVoxels];
-    for (int i = 0; i < 128; i += 8)
-        for (int j = 0; j < 128; j += 8)
-            for (int k = 0; k < 128; k += 8) {
-                field->evaluateLeaf(
-                    LeafPoints{voxelCentre(s, openvdb::Coord(i, j, k)), s.voxelSize}, values);
+    const openvdb::Coord hi = s.domain.max();
+    for (int i = 0; i <= hi.x(); i += 8)
+        for (int j = 0; j <= hi.y(); j += 8)
+            for (int k = 0; k <= hi.z(); k += 8) {
+                field.evaluateLeaf(LeafPoints{voxelCentre(s, openvdb::Coord(i, j, k)), s.voxelSize},
+                                   values);
                 for (int n = 0; n < kLeafVoxels; ++n) {
                     const float v = float(values[n]);
                     if (v > s.cutoff && std::isfinite(v))
@@ -323,19 +321,51 @@ TEST_F(SamplerTest, EvaluatedLeavesOfOneValueAreTheTilesPruneMakes)
                 }
             }
     openvdb::tools::prune(reference->tree());
-
-    EXPECT_EQ(grid->tree().leafCount(), reference->tree().leafCount());
-    EXPECT_EQ(grid->tree().activeTileCount(), reference->tree().activeTileCount());
-    EXPECT_EQ(grid->activeVoxelCount(), reference->activeVoxelCount());
-    // Every active value and tile, in the same place at the same level.
-    auto a = grid->cbeginValueOn();
+    EXPECT_EQ(grid.tree().leafCount(), reference->tree().leafCount());
+    EXPECT_EQ(grid.tree().activeTileCount(), reference->tree().activeTileCount());
+    EXPECT_EQ(grid.activeVoxelCount(), reference->activeVoxelCount());
+    auto a = grid.cbeginValueOn();
     auto b = reference->cbeginValueOn();
     size_t mismatches = 0;
     for (; a && b; ++a, ++b) {
-        mismatches += a.getCoord() != b.getCoord() || a.getDepth() != b.getDepth() || !(*a == *b);
+        const float x = *a, y = *b;
+        mismatches += a.getCoord() != b.getCoord() || a.getDepth() != b.getDepth() ||
+                      std::memcmp(&x, &y, sizeof x) != 0;
     }
     EXPECT_FALSE(a || b) << "one grid has more active values";
-    EXPECT_EQ(mismatches, 0u);
+    return mismatches;
+}
+
+}  // namespace
+
+TEST_F(SamplerTest, EvaluatedLeavesOfOneValueAreTheTilesPruneMakes)
+{
+    // The default cloud's saturated interior near its boundary: leaves the bounds cannot prove
+    // constant, evaluated to one value everywhere. The sampler writes them as tiles without
+    // allocating them; the same grid as every leaf evaluated, thresholded and pruned.
+    const FieldPtr field = makeCloudField(CloudParams{});
+    const SamplerSettings s = unitCube(128);
+    SamplerStats stats;
+    const auto grid = sampleField(*field, s, &stats);
+    std::printf("default cloud at 128^3: %llu leaves evaluated, %llu of them to one value\n",
+                (unsigned long long)stats.leavesEvaluated, (unsigned long long)stats.leavesUniform);
+    ASSERT_GT(stats.leavesUniform, 100u);
+    EXPECT_EQ(mismatchesAgainstPrunedLeaves(*field, s, *grid), 0u);
+
+    // A cutoff below zero keeps zeros: leaves that mix +0 and −0 are not one value (prune takes
+    // their median), leaves of a single zero are (a review's case: Perlin times x − 12.3).
+    NoiseSpec perlin;
+    perlin.type = NoiseType::Perlin;
+    const FieldPtr zeros = mulField(noiseField(perlin, 1.0, glm::dvec3(0.0)),
+                                    subField(coordinateField(0), constantField(12.3)));
+    SamplerSettings z;
+    z.voxelSize = 1.0;
+    z.origin = glm::dvec3(-0.5);
+    z.cutoff = -1.0f;
+    z.domain = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31));
+    const auto zeroGrid = sampleField(*zeros, z, &stats);
+    EXPECT_GT(stats.leavesUniform, 0u);
+    EXPECT_EQ(mismatchesAgainstPrunedLeaves(*zeros, z, *zeroGrid), 0u);
 }
 
 TEST_F(SamplerTest, NonFiniteValuesNeverReachTheGrid)

@@ -278,10 +278,15 @@ private:
         std::vector<Interval> many(mChain.size() > 32 ? mChain.size() : 0);
         Interval* bounds = many.empty() ? few : many.data();
         double edge = isMin ? kInf : -kInf;
+        bool bounded = true;
         for (size_t i = 0; i < mChain.size(); ++i) {
             bounds[i] = mChain[i]->bound(box, leaf.voxelSize);
             edge = isMin ? std::min(edge, bounds[i].hi) : std::max(edge, bounds[i].lo);
+            bounded = bounded && !std::isnan(bounds[i].lo) && !std::isnan(bounds[i].hi);
         }
+        // An operand that may be NaN keeps every operand: std::min(NaN, x) is NaN but
+        // std::min(x, NaN) is x, so the fold needs the operands before it.
+        if (!bounded) edge = isMin ? kInf : -kInf;
         bool first = true;
         double b[kLeafVoxels];
         for (size_t i = 0; i < mChain.size(); ++i) {

@@ -179,25 +179,32 @@ private:
     {
         const detail::FractalPlan& p = plan(voxelSize);
         const glm::dvec3 half = 0.5 * (box.max - box.min) * mFrequency;
-        const double l1 = half.x + half.y + half.z;
-        if (!std::isfinite(l1)) return range;
-        const double squares = half.x * half.x + half.y * half.y + half.z * half.z;
-        const double remainder =
-            0.5 * (kPerlinAxisCurvature * squares + kPerlinCrossCurvature * (l1 * l1 - squares));
+        if (!std::isfinite(half.x + half.y + half.z)) return range;
         const glm::dvec3 q = 0.5 * (box.min + box.max) * mFrequency + mOffset;
+        // The kernel's coordinates are rounded (p·frequency + offset, then + shift and × λ, and
+        // the centre's alike): each lies within a few units of 2^-53 of the magnitudes of the
+        // box's point, offset and shift, in q, of where exact arithmetic puts it. The extents
+        // grow by that (2^-48 of them) for each term.
+        const glm::dvec3 magnitude =
+            glm::max(glm::abs(box.min), glm::abs(box.max)) * mFrequency + glm::abs(mOffset);
         double v = 0, reach = 0;
         int coarse = 0;
         for (; coarse < p.termCount; ++coarse) {
             const detail::OctaveTerm& t = p.terms[coarse];
+            const glm::dvec3 shift(t.shift[0], t.shift[1], t.shift[2]);
+            const glm::dvec3 h = half + 0x1p-48 * (magnitude + glm::abs(shift));
+            const double l1 = h.x + h.y + h.z, squares = h.x * h.x + h.y * h.y + h.z * h.z;
+            const double remainder = 0.5 * (kPerlinAxisCurvature * squares +
+                                            kPerlinCrossCurvature * (l1 * l1 - squares));
             const double lipschitz = kPerlinAxisSlope * t.lambda * l1;
             if (!(lipschitz < kPerlinBound) && !(t.lambda * t.lambda * remainder < kPerlinBound))
                 break;  // fine whatever its slope at the centre
-            const glm::dvec3 at = t.lambda * (q + glm::dvec3(t.shift[0], t.shift[1], t.shift[2]));
+            const glm::dvec3 at = t.lambda * (q + shift);
             const auto n = perlinWithGradient<double>(
                 at, glm::ivec3(t.lattice[0], t.lattice[1], t.lattice[2]));
             const glm::dvec3 g = glm::abs(n.gradient);
-            const double taylor = t.lambda * (g.x * half.x + g.y * half.y + g.z * half.z) +
-                                  t.lambda * t.lambda * remainder;
+            const double taylor =
+                t.lambda * (g.x * h.x + g.y * h.y + g.z * h.z) + t.lambda * t.lambda * remainder;
             const double moves = std::min(lipschitz, taylor);
             if (!(moves < kPerlinBound)) break;
             const bool store = p.single || t.op == detail::OctaveOp::Store;

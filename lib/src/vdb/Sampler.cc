@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -204,8 +205,10 @@ public:
             const int kept =
                 mField.evaluateLeafPacked(points, mS.cutoff, spare->buffer().data(), words);
             if (kept == 0) return nullptr;
-            if (kept == kLeafVoxels && std::all_of(buffer, buffer + kLeafVoxels,
-                                                   [&](float v) { return v == buffer[0]; })) {
+            // The same bits (prune takes a median: of +0 and −0 mixed, either).
+            if (kept == kLeafVoxels && std::all_of(buffer, buffer + kLeafVoxels, [&](float v) {
+                    return std::memcmp(&v, buffer, sizeof v) == 0;
+                })) {
                 uniform = buffer[0];
                 return nullptr;
             }
