@@ -248,11 +248,12 @@ TEST_F(CliVolume, BadInputFailsCleanlyWithoutAFile)
 TEST_F(CliVolume, InterruptedRunExits130AndLeavesNoFile)
 {
     const std::string out = path("big.vdb");
-    // SIGINT a run that takes a few seconds (res 512: ~3 s with the leaf kernels); the sampler
-    // checks the interrupter per 64 leaves. The signal is sent once the CLI catches SIGINT (bit 2
+    // SIGINT a run that takes over a second (res 1024: 1.3–1.7 s on 2 threads, where 512 now
+    // takes 0.4 s and could end before the signal); the sampler checks the interrupter per 64
+    // leaves. The signal is sent once the CLI catches SIGINT (bit 2
     // of SigCgt in /proc/PID/status), so a slow start on a loaded machine cannot race it.
     const auto r = runShell(
-        "'" + std::string(VDBNOISE_CLI) + "' cloud --res 512 --quiet -o '" + out +
+        "'" + std::string(VDBNOISE_CLI) + "' cloud --res 1024 --quiet -o '" + out +
         "' & pid=$!; for i in $(seq 1 400); do m=$(awk '/^SigCgt/{print $2}' /proc/$pid/status "
         "2>/dev/null); if [ -n \"$m\" ] && [ $(( 0x$m & 2 )) -ne 0 ]; then break; fi; sleep 0.05; "
         "done; sleep 0.3; kill -INT $pid; wait $pid");

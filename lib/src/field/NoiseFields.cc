@@ -169,7 +169,7 @@ private:
     /// by at most λ_i·min(kPerlinAxisSlope·‖h‖₁, Σ_a |∂_a N|·h_a + R·λ_i), h the box's half
     /// extents in q, ∂N at c, and R = (kPerlinAxisCurvature·Σ h_a² + kPerlinCrossCurvature·
     /// Σ_{a≠b} h_a·h_b)/2 Taylor's remainder (and |N| by no more than N). The leading terms
-    /// that moves by less than kPerlinBound (half their range) are bounded around their values
+    /// that move by less than kPerlinBound (half their range) are bounded around their values
     /// at the centre, weighted as the sum weights them; every later term by its own range (|N| ≤
     /// kPerlinBound, whatever its value at the centre), the constants exactly. The centre values
     /// are double Perlin's, each within 1e-5 of the float kernel's (the stress tests), and the
