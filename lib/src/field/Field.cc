@@ -85,11 +85,11 @@ public:
         mCost = mA->cost() + mB->cost() + 1.0;
         mConstA = constantValue(mA);
         mConstB = constantValue(mB);
-        // A left-deep chain of one min or max (a union of spheres) keeps its operands in order.
-        const auto* left = dynamic_cast<const BinaryField*>(mA.get());
-        if ((mOp == Op::Min || mOp == Op::Max) && left && left->mOp == mOp) {
-            mChain =
-                left->mChain.empty() ? std::vector<FieldPtr>{left->mA, left->mB} : left->mChain;
+        // A min or max keeps its operands in order, those of a left-deep chain of the same op
+        // (a union of spheres) all at once.
+        if (mOp == Op::Min || mOp == Op::Max) {
+            const auto* left = dynamic_cast<const BinaryField*>(mA.get());
+            mChain = left && left->mOp == mOp ? left->mChain : std::vector<FieldPtr>{mA};
             mChain.push_back(mB);
         }
     }
@@ -107,22 +107,10 @@ public:
     void evaluateLeafMasked(const LeafPoints& leaf, const LeafMask& mask,
                             double* out) const override
     {
-        // min and max of operands whose bounds over the leaf do not overlap are the one operand
-        // (strictly below or above the other at every voxel, so std::min and std::max pick it at
-        // each point too): the other is not evaluated (a union of spheres evaluates the nearest).
+        // min and max evaluate only the operands that can be the result (evaluateChainMasked).
         if (!mChain.empty()) {
             evaluateChainMasked(leaf, mask, out);
             return;
-        }
-        if (mOp == Op::Min || mOp == Op::Max) {
-            const Box box = leafBox(leaf);
-            const Interval a = mA->bound(box, leaf.voxelSize), b = mB->bound(box, leaf.voxelSize);
-            const bool aBelow = a.hi < b.lo, bBelow = b.hi < a.lo;
-            if (aBelow || bBelow) {
-                const bool useA = mOp == Op::Min ? aBelow : bBelow;
-                (useA ? mA : mB)->evaluateLeafMasked(leaf, mask, out);
-                return;
-            }
         }
         double b[kLeafVoxels];
         mA->evaluateLeafMasked(leaf, mask, out);
@@ -265,11 +253,12 @@ private:
         return unbounded();
     }
 
-    /// A chain's min (max) over the leaf: an operand whose bound lies strictly above the least
-    /// high (below the greatest low) is above (below) that operand at every voxel, so never the
-    /// result, and is not evaluated; the others fold in the chain's order, as the nested nodes
-    /// do (std::min and std::max keep the first of equal values, and a dropped operand equals
-    /// none of them). Each bound is taken once, not once per nested node.
+    /// The min (max) of the chain's operands over the leaf: an operand whose bound lies strictly
+    /// above the least high (below the greatest low) is above (below) that operand at every
+    /// voxel, so never the result, and is not evaluated (a union of spheres evaluates the
+    /// nearest); the others fold in the chain's order, as the nested nodes do (std::min and
+    /// std::max keep the first of equal values, and a dropped operand equals none of them).
+    /// Each bound is taken once, not once per nested node.
     void evaluateChainMasked(const LeafPoints& leaf, const LeafMask& mask, double* out) const
     {
         const Box box = leafBox(leaf);
@@ -347,7 +336,7 @@ private:
 
     Op mOp;
     FieldPtr mA, mB;
-    std::vector<FieldPtr> mChain;  ///< min/max: the operands of a left-deep chain of this op
+    std::vector<FieldPtr> mChain;  ///< min/max: its operands, a left-deep chain's all, in order
     bool mAFirst = true;           ///< a is the cheaper operand (a band's sum evaluates it exactly)
     double mCost;                  ///< cost(), of inputs that never change
     double mConstA, mConstB;       ///< the operands' values when constant fields, else NaN
