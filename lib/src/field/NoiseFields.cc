@@ -207,9 +207,8 @@ private:
                 t.lambda * (g.x * h.x + g.y * h.y + g.z * h.z) + t.lambda * t.lambda * remainder;
             const double moves = std::min(lipschitz, taylor);
             if (!(moves < kPerlinBound)) break;
-            const bool store = p.single || t.op == detail::OctaveOp::Store;
-            const double w = store ? 1.0 : double(t.weight);
-            switch (store ? detail::OctaveOp::Store : t.op) {
+            const double w = t.weight;  // 1 for a Store (Perlin alone)
+            switch (t.op) {
                 case detail::OctaveOp::Store:
                 case detail::OctaveOp::Add: v += w * n.value; break;
                 case detail::OctaveOp::AddAbs: v += w * std::fabs(n.value); break;
@@ -224,16 +223,8 @@ private:
         // The fine terms' ranges and the constants, added to the coarse terms' interval.
         double fineLo = 0, fineHi = 0;
         for (int i = coarse; i < p.termCount; ++i) {
-            const detail::OctaveTerm& t = p.terms[i];
-            const double w = p.single || t.op == detail::OctaveOp::Store ? 1.0 : double(t.weight);
-            double lo = -kPerlinBound * std::fabs(w), hi = kPerlinBound * std::fabs(w);
-            if (t.op == detail::OctaveOp::AddAbs) {
-                lo = std::min(0.0, kPerlinBound * w), hi = std::max(0.0, kPerlinBound * w);
-            } else if (t.op == detail::OctaveOp::AddLerpAbs) {
-                const double a = w * double(t.c),
-                             b = w * (double(t.c) + kPerlinBound * double(t.t));
-                lo = std::min(a, b), hi = std::max(a, b);
-            }
+            double lo = 0, hi = 0;
+            detail::termRange(p.terms[i], lo, hi);
             fineLo += lo;
             fineHi += hi;
         }

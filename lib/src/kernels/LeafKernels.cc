@@ -294,6 +294,29 @@ FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& param
     return plan;
 }
 
+void termRange(const OctaveTerm& t, double& least, double& most)
+{
+    const double w = t.weight;
+    switch (t.op) {
+        case OctaveOp::Store:
+        case OctaveOp::Add:
+            most = kPerlinBound * std::fabs(w);
+            least = -most;
+            return;
+        case OctaveOp::AddAbs:
+            most = std::max(0.0, kPerlinBound * w);
+            least = std::min(0.0, kPerlinBound * w);
+            return;
+        case OctaveOp::AddLerpAbs: {
+            const double a = w * double(t.c);
+            const double b = w * (double(t.c) + kPerlinBound * double(t.t));
+            most = std::max(a, b);
+            least = std::min(a, b);
+            return;
+        }
+    }
+}
+
 float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q)
 {
     if (plan.single) {
@@ -334,27 +357,8 @@ bool earlyStopBounds(const FractalPlan& plan, double threshold, double* remainin
     for (int i = 0; i < plan.constantCount; ++i) rest += double(plan.constants[i]);
     for (int i = plan.termCount - 1; i >= 0; --i) {
         remaining[i] = rest;
-        const OctaveTerm& t = plan.terms[i];
-        const double w = t.weight;
         double up = 0, down = 0;  // the most and the least the term can add
-        switch (t.op) {
-            case OctaveOp::Store:
-            case OctaveOp::Add:
-                up = kPerlinBound * std::fabs(w);
-                down = -up;
-                break;
-            case OctaveOp::AddAbs:
-                up = std::max(0.0, kPerlinBound * w);
-                down = std::min(0.0, kPerlinBound * w);
-                break;
-            case OctaveOp::AddLerpAbs: {
-                const double a = w * double(t.c);
-                const double b = w * (double(t.c) + kPerlinBound * double(t.t));
-                up = std::max(a, b);
-                down = std::min(a, b);
-                break;
-            }
-        }
+        termRange(plan.terms[i], down, up);
         rest += up;
         scale += std::fabs(up);
         lowest += std::min(0.0, down);

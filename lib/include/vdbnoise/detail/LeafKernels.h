@@ -95,6 +95,11 @@ float gridPerlin(const glm::dvec3& q, const glm::ivec3& lattice);
 /// A plan at one point q.
 float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q);
 
+/// The least and the most a plan's term adds to its sum whatever its noise (|N| ≤ 1.04,
+/// kPerlinBound): ±1.04·|w| for Store and Add (a Store's weight is 1), the range of w·|N| and of
+/// w·(c + t·|N|) for AddAbs and AddLerpAbs.
+void termRange(const OctaveTerm& term, double& least, double& most);
+
 /// A plan over a leaf whose voxels have noise-space coordinates (qx[i], qy[j], qz[k]), writing
 /// out[64i + 8j + k]; equal, bit for bit, to evaluateFractalPlan at each voxel. With a finite
 /// threshold the octaves stop once the partial sums plus a bound of everything still to come
