@@ -98,6 +98,13 @@ void printCost(const std::string& name, int res, const std::vector<LevelCost>& l
         "leaves are %.3fx level 0's (the cost with perfect bounds)\n",
         seconds, ratio, kLodCostTarget, ratio <= kLodCostTarget ? "met" : "missed",
         kept / double(levels[0].kept));
+    if (levels.size() > 1 && levels[1].seconds > 0) {
+        // Level K at --res R is level 0 at --res R/2^K (its voxel size and octaves), so the
+        // levels cost about 1 + 1/g + 1/g² + … level 0 for a cost that grows g× per halving of
+        // the voxel: at most 1.2× needs g ≥ 6 (a surface's cost grows 4×, a volume's 8×).
+        std::printf("  the cost grows %.2fx from level 1 to level 0 (1.2x needs >= 6x)\n",
+                    levels[0].seconds / levels[1].seconds);
+    }
 }
 
 /// The accuracy table of the README: alias error per level, sampled directly against vdb_lod's
