@@ -554,6 +554,52 @@ TEST(LeafKernels, ArithmeticKernelsAreTheSameOnEveryPath)
     }
 }
 
+/// Field::evaluateLeafWithin reads a band by its least lo and greatest hi where each side is
+/// finite throughout: the kernel against the plain scan, with the ends at every lane of the
+/// first and last vectors and one NaN or infinity anywhere.
+TEST(LeafKernels, BandEndsAreTheScanOnEveryPath)
+{
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    std::uniform_int_distribution<int> at(0, kVoxels - 1);
+    const double specials[] = {std::numeric_limits<double>::quiet_NaN(), INFINITY, -INFINITY};
+    int cases = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        double lo[kVoxels], hi[kVoxels];
+        for (int n = 0; n < kVoxels; ++n) lo[n] = u(rng), hi[n] = u(rng);
+        // The extremes at a lane of the first or the last vector, or anywhere.
+        const int where = trial < 16 ? (trial < 8 ? trial : kVoxels - 16 + trial) : at(rng);
+        lo[where] = -7.0 - trial;
+        hi[trial % 3 == 0 ? where : at(rng)] = 7.0 + trial;
+        if (trial % 4 == 1) lo[at(rng)] = specials[trial % 3];
+        if (trial % 4 == 2) hi[at(rng)] = specials[trial % 3];
+        if (trial % 4 == 3) lo[at(rng)] = specials[trial % 3], hi[at(rng)] = specials[0];
+        double least = INFINITY, greatest = -INFINITY;
+        bool finiteLo = true, finiteHi = true;
+        for (int n = 0; n < kVoxels; ++n) {
+            finiteLo = finiteLo && std::isfinite(lo[n]);
+            finiteHi = finiteHi && std::isfinite(hi[n]);
+            least = std::min(least, lo[n]);
+            greatest = std::max(greatest, hi[n]);
+        }
+        for (KernelIsa isa : supportedIsas()) {
+            double ends[2];
+            bool finite[2];
+            detail::leafKernels(isa).bandEnds(lo, hi, ends, finite);
+            ASSERT_EQ(finite[0], finiteLo) << detail::kernelIsaName(isa) << " trial " << trial;
+            ASSERT_EQ(finite[1], finiteHi) << detail::kernelIsaName(isa) << " trial " << trial;
+            if (finiteLo) {
+                ASSERT_EQ(ends[0], least) << detail::kernelIsaName(isa) << " trial " << trial;
+            }
+            if (finiteHi) {
+                ASSERT_EQ(ends[1], greatest) << detail::kernelIsaName(isa) << " trial " << trial;
+            }
+            ++cases;
+        }
+    }
+    EXPECT_GE(cases, 400);
+}
+
 TEST(LeafKernels, FewVoxelsPerCellLeavesEqualPointBitForBitOnEveryPath)
 {
     // One or two voxels per lattice cell (consecutive lattice coordinates along each axis, the

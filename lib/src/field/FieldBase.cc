@@ -54,18 +54,13 @@ void Field::evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band, dou
         return;
     }
     // Any value at or below the least lo is at or below every lo; values above it are exact.
-    double least = kInf, greatest = -kInf;
-    bool finiteLo = true, finiteHi = true;
-    for (int n = 0; n < kLeafVoxels; ++n) {
-        finiteLo = finiteLo && std::isfinite(band.lo[n]);
-        finiteHi = finiteHi && std::isfinite(band.hi[n]);
-        least = std::min(least, band.lo[n]);
-        greatest = std::max(greatest, band.hi[n]);
-    }
-    if (finiteLo) {
-        evaluateLeafAbove(leaf, least, out);
-    } else if (finiteHi) {
-        evaluateLeafBelow(leaf, greatest, out);
+    double ends[2];
+    bool finite[2];
+    detail::leafKernels().bandEnds(band.lo, band.hi, ends, finite);
+    if (finite[0]) {
+        evaluateLeafAbove(leaf, ends[0], out);
+    } else if (finite[1]) {
+        evaluateLeafBelow(leaf, ends[1], out);
     } else {
         evaluateLeaf(leaf, out);
     }

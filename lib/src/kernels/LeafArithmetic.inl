@@ -158,3 +158,26 @@ void bandSettle(const double* __restrict sum, double restLo, double restHi, doub
         pending[w] &= ~settled;
     }
 }
+
+void bandEnds(const double* __restrict lo, const double* __restrict hi, double* __restrict ends,
+              bool* __restrict finite)
+{
+    // x − x is 0 for a finite x and NaN otherwise; a sum of them stays NaN once one is.
+    D8 least = load8(lo), most = load8(hi);
+    D8 badLo = sub8(least, least), badHi = sub8(most, most);
+    for (int n = 8; n < 512; n += 8) {
+        const D8 l = load8(lo + n), h = load8(hi + n);
+        least = min8(least, l);
+        most = max8(most, h);
+        badLo = add8(badLo, sub8(l, l));
+        badHi = add8(badHi, sub8(h, h));
+    }
+    alignas(64) double lanes[8];
+    store8(lanes, least);
+    double m = lanes[0];
+    for (int q = 1; q < 8; ++q) m = lanes[q] < m ? lanes[q] : m;
+    ends[0] = m;
+    ends[1] = hmax8(most);
+    finite[0] = allFinite8(badLo);
+    finite[1] = allFinite8(badHi);
+}

@@ -55,7 +55,7 @@ const LeafKernelTable kTable = {
     octaveLeaf,  noiseLeaf,        noisePacked,   combineValues,   finishSum,  maxValue,
     worleyKeys,  worleyCubeHashes, worleyOffsets, worleyTables,    sqrtArray,  remapConstant,
     remapArrays, clampValues,      packLeaf,      worleyFbmOctave, worleyOpen, partialMask,
-    bandOfSum,   bandOfProduct,    bandOfRemap,   bandSettle};
+    bandOfSum,   bandOfProduct,    bandOfRemap,   bandSettle,      bandEnds};
 
 }  // namespace VDBNOISE_KERNEL_NS
 }  // namespace vdbnoise::detail

@@ -185,6 +185,10 @@ struct LeafKernelTable {
     /// to come.
     void (*bandSettle)(const double* sum, double restLo, double restHi, double total,
                        const double* lo, const double* hi, uint64_t* pending);
+    /// The ends of a band as Field::evaluateLeafWithin reads them: ends[0] the least lo[n] and
+    /// ends[1] the greatest hi[n], each meaningful only where finite[0] (every lo[n] finite),
+    /// finite[1] (every hi[n] finite) says so (a zero end may come out as either zero).
+    void (*bandEnds)(const double* lo, const double* hi, double* ends, bool* finite);
 };
 
 }  // namespace vdbnoise::detail
