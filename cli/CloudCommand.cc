@@ -99,9 +99,9 @@ void addFrameOptions(CLI::App& cmd, FrameOptions& o)
 {
     o.frameOption =
         cmd.add_option("--frame", o.frame, "write frame F of the animation (time F/fps)");
-    o.framesOption = cmd.add_option(
-        "--frames", o.frames,
-        "write frames A..B, one file each: the run of '#' in -o is the frame number");
+    o.framesOption = cmd.add_option("--frames", o.frames,
+                                    "write frames A:B (A to B inclusive), one file each: the run "
+                                    "of '#' in -o is the frame number");
     cmd.add_option("--fps", o.fps, "frames per second of the animation")->capture_default_str();
 }
 
