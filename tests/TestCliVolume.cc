@@ -11,7 +11,9 @@
 #include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 using vdbnoise::test::runCli;
@@ -147,7 +149,42 @@ TEST_F(CliVolume, MarbleWritesDensityAndColor)
         for (int c = 0; c < 3; ++c) bad += !((*it)[c] >= 0.29f && (*it)[c] <= 0.91f);
     }
     EXPECT_EQ(bad, 0u) << "marble colours lie in [0.30, 0.90]";
+    // Dense where the colour is dark: the density at each voxel from the colour grid's value
+    // there, from the rock's grey (pbrt's control colour (.58, .58, .6), × 1.5) at a quarter of
+    // --density to the veins' (.2, .2, .33) at all of it, by the mean of the channels.
+    const double rock = 1.5 * (0.58 + 0.58 + 0.6) / 3, vein = 1.5 * (0.2 + 0.2 + 0.33) / 3;
+    double worst = 0, sum = 0, veins = 0;
+    auto dacc = density->getConstAccessor();
+    for (auto it = color->cbeginValueOn(); it; ++it) {
+        const double mean = (double((*it)[0]) + (*it)[1] + (*it)[2]) / 3;
+        const double dark = std::clamp((rock - mean) / (rock - vein), 0.0, 1.0);
+        const double d = dacc.getValue(it.getCoord());
+        worst = std::max(worst, std::fabs(d - 8.0 * (0.25 + 0.75 * dark)));
+        sum += d;
+        veins += dark > 0.5;
+    }
+    EXPECT_LT(worst, 1e-4) << "the density follows the colour's darkness";
+    std::printf("marble: mean density %.3f, %.1f%% of the voxels darker than halfway\n",
+                sum / double(color->activeVoxelCount()),
+                100 * veins / double(color->activeVoxelCount()));
+    EXPECT_GT(veins, 0.0) << "some veins";
     expectVdbPrintReads(out);
+}
+
+/// A scalar marble is pbrt's spline parameter t (docs/NOISE.md), which covers [0, 1], not one
+/// of its colour's channels (each within [0.30, 0.90]).
+TEST_F(CliVolume, FieldMarbleIsItsSplineParameter)
+{
+    const std::string out = path("marble_t.vdb");
+    const auto r = runCli("field --noise marble --res 48 --quiet -o '" + out + "'");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    auto grids = readAll(out);
+    auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(findGrid(grids, "density"));
+    ASSERT_TRUE(grid);
+    float lo = 1, hi = 0;
+    for (auto it = grid->cbeginValueOn(); it; ++it) lo = std::min(lo, *it), hi = std::max(hi, *it);
+    EXPECT_LT(lo, 0.25f);  // below every channel's least, 0.30
+    EXPECT_GT(hi, 0.95f);  // above every channel's most, 0.90
 }
 
 TEST_F(CliVolume, FieldForEveryNoise)

@@ -51,9 +51,16 @@ public:
             // The float grid kernel for one voxel (detail/LeafKernels.h): evaluateLeaf's bits.
             return detail::evaluateFractalPlan(plan(voxelSize), p * mFrequency + mOffset);
         }
+        const glm::dvec3 q = p * mFrequency + mOffset;
+        if (mSpec.type == NoiseType::Marble) {
+            // A scalar marble is its spline parameter t (the colour is marbleColorField's).
+            const MarbleParams m{mSpec.scale, mSpec.variation, mSpec.fractal};
+            return mPrecision == Precision::Double
+                       ? marbleParameter<double>(q, footprint(voxelSize), glm::dvec3(0.0), m)
+                       : marbleParameter<float>(q, footprint(voxelSize), glm::dvec3(0.0), m);
+        }
         double out[3];
-        vdbnoise::evaluate(mSpec, p * mFrequency + mOffset, footprint(voxelSize), glm::dvec3(0.0),
-                           mPrecision, out);
+        vdbnoise::evaluate(mSpec, q, footprint(voxelSize), glm::dvec3(0.0), mPrecision, out);
         return out[0];
     }
 

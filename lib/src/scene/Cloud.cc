@@ -7,12 +7,15 @@
 #include "scene/LevelSetDistance.h"
 
 #include "vdbnoise/Errors.h"
+#include "vdbnoise/field/Field.h"
+#include "vdbnoise/noise/Textures.h"
 
 #include <openvdb/tools/LevelSetRebuild.h>
 
 #include <algorithm>
 
 #include <cmath>
+#include <memory>
 
 namespace vdbnoise {
 
@@ -134,23 +137,64 @@ CloudVolume makeCloudVolume(const CloudParams& p, int res, double worldSize)
     return v;
 }
 
-/// The density between the veins, as a fraction of the veins' (MarbleVolumeParams::density).
-constexpr double kMarbleRockDensity = 0.03;
+/// The density of the rock between the veins, as a fraction of the veins' (MarbleVolumeParams::
+/// density): enough that the 6 m block is opaque with the renderer's default material.
+constexpr double kMarbleRockDensity = 0.25;
+
+namespace {
+
+/// The mean of a marble control colour's channels.
+double meanOfControl(int k)
+{
+    const float* c = detail::kMarbleColors[k];
+    return 1.5 * (double(c[0]) + double(c[1]) + double(c[2])) / 3.0;
+}
+
+/// How dark pbrt's marble colour is at spline parameter t: the mean of its channels from the
+/// rock's grey (control colour 0) at 0 to the veins' blue-black (control colour 7) at 1, clamped.
+double marbleDarkness(double t)
+{
+    static const double rock = meanOfControl(0), vein = meanOfControl(7);
+    const glm::dvec3 c = marbleSpline(t);
+    const double d = (rock - (c.x + c.y + c.z) / 3.0) / (rock - vein);
+    return d < 0.0 ? 0.0 : d > 1.0 ? 1.0 : d;  // t is finite (marbleParameter), so is d
+}
+
+/// marbleDarkness of a scalar marble (its t), so the density follows the colour grid's veins.
+class MarbleDarknessField final : public Field {
+public:
+    explicit MarbleDarknessField(FieldPtr t) : mT(std::move(t)) {}
+    double evaluate(const glm::dvec3& p, double h) const override
+    {
+        return marbleDarkness(mT->evaluate(p, h));
+    }
+    void evaluateLeaf(const LeafPoints& leaf, double* out) const override
+    {
+        mT->evaluateLeaf(leaf, out);
+        for (int n = 0; n < kLeafVoxels; ++n) out[n] = marbleDarkness(out[n]);
+    }
+    double cost() const override { return mT->cost() + 1.0; }
+    Interval bound(const Box&, double) const override { return {0.0, 1.0}; }
+    double octavesUsed(double h) const override { return mT->octavesUsed(h); }
+
+private:
+    FieldPtr mT;
+};
+
+}  // namespace
 
 FieldPtr makeMarbleDensityField(const MarbleVolumeParams& m)
 {
-    // pbrt's marble colour is darkest (its (0.2, 0.2, 0.33) control point) where the spline
-    // parameter t is near 0.79: a vein weight 1 − 8|t − 0.79| (clamped) makes the veins denser.
+    // Dense where pbrt's colour is dark: the density rises from the rock's to the veins' with the
+    // colour's darkness, so the volume and its `color` grid show the same veins.
     NoiseSpec spec;
     spec.type = NoiseType::Marble;
     spec.scale = m.scale;
     spec.variation = m.variation;
     spec.fractal =
         FractalParams{m.fractal.omega, m.fractal.maxOctaves, 0.0, m.fractal.seed, Compat::Default};
-    const FieldPtr t = noiseField(spec, m.frequency);
-    const FieldPtr distance = maxField(affineField(t, 1.0, -0.79), affineField(t, -1.0, 0.79));
-    const FieldPtr vein = clampField(affineField(distance, -8.0, 1.0), 0.0, 1.0);
-    return affineField(vein, (1.0 - kMarbleRockDensity) * m.density,
+    const FieldPtr dark = std::make_shared<MarbleDarknessField>(noiseField(spec, m.frequency));
+    return affineField(dark, (1.0 - kMarbleRockDensity) * m.density,
                        kMarbleRockDensity * m.density);
 }
 

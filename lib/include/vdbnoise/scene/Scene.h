@@ -135,9 +135,9 @@ struct CloudParams {
     double density = 1.0;
 };
 
-/// pbrt's marble over a solid block: `color` from the marble spline, and a density that is dense
-/// in the dark veins and thin between them (density·(0.03 + 0.97·vein)), so the veins show even
-/// without a colour and the block's core is opaque.
+/// pbrt's marble over a solid block: `color` from the marble spline, and a density that follows
+/// the colour's darkness (density·(1/4 + 3/4·darkness), docs/NOISE.md, Textures), so the veins
+/// show even without a colour and the block is opaque.
 struct MarbleVolumeParams {
     /// Marble's scale.
     double scale = 1.0;
@@ -149,7 +149,7 @@ struct MarbleVolumeParams {
     /// Noise cells per domain unit.
     double frequency = 10.0;
     /// Density of the veins (the extinction per metre at renderer density 1); the rock between
-    /// them has 3% of it.
+    /// them has a quarter of it.
     double density = 8.0;
 };
 
