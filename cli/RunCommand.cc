@@ -17,6 +17,7 @@ namespace {
 struct RunOptions {
     std::string path;
     std::string output;
+    std::string brick;
     ReportOptions report;
 };
 
@@ -44,6 +45,9 @@ void addRunCommand(CLI::App& app)
                     "scene file (JSON, as stored in a file's vdbnoise_parameters)")
         ->required();
     cmd->add_option("-o,--output", o->output, "output file (overrides the scene's)");
+    cmd->add_option("--brick", o->brick,
+                    "write brick K/N of the scene's volume only, or 'auto' "
+                    "(SLURM_ARRAY_TASK_ID/COUNT); overrides the scene's");
     cmd->add_flag("--quiet", o->report.quiet, "no progress bar or summary");
     cmd->add_flag("--stats", o->report.stats, "print what the sampler evaluated and skipped");
     cmd->callback([o] {
@@ -54,6 +58,7 @@ void addRunCommand(CLI::App& app)
             throw UserError(o->path + ": " + e.what());
         }
         if (!o->output.empty()) scene.volume.output = o->output;
+        if (!o->brick.empty()) scene.volume.brick = o->brick;
         if (scene.volume.output.empty())
             throw UserError(o->path + ": the scene names no \"output\" (or give -o)");
         runSceneFromCli(scene, o->report, /*fromFile=*/true);

@@ -20,8 +20,12 @@ function(run)
   set(run_output "${out}" PARENT_SCOPE)
 endfunction()
 
+# A scene file takes --brick on `run` as the volume commands do.
+file(WRITE "${WORK_DIR}/scene.json"
+     "{\"command\": \"cloud\", \"res\": 112, \"cloud\": {\"seed\": 2, \"shape\": \"sphere\"}}")
 # NAME|N|ARGUMENTS
 set(cases
+  "scene3|3|run ${WORK_DIR}/scene.json"
   "cloud|2|cloud --res 96"
   "cloud7|7|cloud --res 160 --seed 4"
   "cloud16|16|cloud --res 200"
