@@ -32,7 +32,7 @@ fi
 /usr/bin/python3 "$here/sky_panels.py" "$out/cloud.png" "${panels[@]}"
 /usr/bin/python3 "$here/sky_panels.py" "$out/marble.png" "$tmp/marble_default.png" \
   "marble, Blender's default material" "$tmp/marble_color.png" "marble, color attribute wired"
-# A cloud from a mesh: a torus of 40 m (docs/torus_obj.py) with smaller billows, from the side
+# A cloud from a mesh: a torus 54 m across (docs/torus_obj.py) with smaller billows, from the side
 # and from above; and an animation's contact sheet: frames 0, 24, 48, 72 of the default cloud at
 # 24 fps, no wind (the noise evolves).
 /usr/bin/python3 "$here/torus_obj.py" "$tmp/torus.obj"
