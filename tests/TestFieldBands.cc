@@ -170,6 +170,64 @@ TEST(FieldBands, TheWholeLineIsEvaluateLeafBitForBit)
     }
 }
 
+/// usesBands: the nodes that make more of a band than one threshold say so, up the chain, and
+/// a clamp over an input that does not takes the threshold path (a band of one value at every
+/// voxel built for nothing cost a dense thresholded field a sixth of its sampling), keeping
+/// every value above the threshold exact and the others at or below it.
+TEST(FieldBands, NodesSayWhetherTheyUseBandsAndAClampOverOneThatDoesNotKeepsTheThreshold)
+{
+    const std::vector<Named> fields = bandFields();
+    const auto uses = [&](const std::string& name) {
+        for (const Named& f : fields)
+            if (f.name == name) return f.field->usesBands();
+        ADD_FAILURE() << "no field " << name;
+        return false;
+    };
+    EXPECT_TRUE(uses("worley fbm"));
+    EXPECT_TRUE(uses("decreasing affine of worley fbm"));
+    EXPECT_TRUE(uses("worley fbm times a weight"));
+    EXPECT_TRUE(uses("displaced distance"));
+    EXPECT_TRUE(uses("max of distance and a plane"));
+    EXPECT_TRUE(uses("min of worley fbm and perlin fbm"));
+    EXPECT_TRUE(uses("clamped inside"));
+    EXPECT_TRUE(uses("sum with an infinite operand"));
+    EXPECT_FALSE(uses("perlin fbm (the default path)"));
+    NoiseSpec fbm;
+    fbm.type = NoiseType::FBm;
+    const FieldPtr perlin = noiseField(fbm, 4.0);
+    EXPECT_FALSE(affineField(perlin, 0.8, 0.5)->usesBands());
+    EXPECT_FALSE(minField(perlin, affineField(perlin, -1.0, 0.0))->usesBands());
+    EXPECT_FALSE(clampField(affineField(coordinateField(0), 2.0, 0.0), 0.0, 1.0)->usesBands());
+    // `field --noise fbm --low 0.25 --high 0.8`: clamp(affine(FBm)); and a map steep enough that
+    // the clamp's upper end is reached.
+    size_t exact = 0, clamped = 0;
+    for (const FieldPtr& density :
+         {clampField(affineField(perlin, 1.0 / 0.55, -0.25 / 0.55), 0.0, 1.0),
+          clampField(affineField(perlin, 4.0, 0.5), 0.0, 1.0)}) {
+        ASSERT_FALSE(density->usesBands());
+        for (const double threshold : {1e-4, 0.1, 0.5, 0.95}) {
+            for (int l = 0; l < 24; ++l) {
+                const LeafPoints leaf{glm::dvec3(0.03 * l, 0.5 - 0.02 * l, 0.2 + 0.01 * l),
+                                      1.0 / 128};
+                double a[kVoxels], b[kVoxels];
+                density->evaluateLeaf(leaf, a);
+                density->evaluateLeafAbove(leaf, threshold, b);
+                for (int v = 0; v < kVoxels; ++v) {
+                    if (a[v] > threshold) {
+                        ASSERT_TRUE(sameBits(a[v], b[v])) << threshold << " " << l << " " << v;
+                        ++exact;
+                        clamped += a[v] == 1.0;
+                    } else {
+                        ASSERT_LE(b[v], threshold) << threshold << " " << l << " " << v;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(exact, 1000u);
+    EXPECT_GT(clamped, 100u);
+}
+
 TEST(FieldBands, WorleyFbmStopsSearchingWhereTheRestCannotReachTheBand)
 {
     // Bands as thin as a cloud's boundary, in the middle of the billows' range and near its ends:

@@ -160,7 +160,13 @@ public:
             return;
         }
         // Non-decreasing: above threshold exactly where the input is, and every input at or
-        // above hi clamps to hi: the input's band is (threshold, hi).
+        // above hi clamps to hi: the input's band is (threshold, hi). An input that would read
+        // only its lower end gets the threshold alone, without the band's 512 pairs.
+        if (!mV->usesBands()) {
+            mV->evaluateLeafAbove(leaf, threshold, out);
+            detail::leafKernels().clampValues(out, mLo, mHi);
+            return;
+        }
         within(leaf, LeafBand::uniform(threshold, above(mHi)), out);
     }
     void evaluateLeafBelow(const LeafPoints& leaf, double threshold, double* out) const override
@@ -199,6 +205,7 @@ public:
         within(leaf, inner, out);
     }
     double cost() const override { return mV->cost() + 1.0; }
+    bool usesBands() const override { return mV->usesBands(); }
     Interval bound(const Box& box, double h) const override { return boundIn(box, h, unbounded()); }
     /// Values past lo or hi all clamp to it: the input's care is care within [lo, hi].
     Interval boundIn(const Box& box, double h, const Interval& care) const override

@@ -207,6 +207,15 @@ public:
 
     double cost() const override { return mCost; }
 
+    /// Min and max hand the band to both operands, a sum and a product to the dearer one.
+    bool usesBands() const override
+    {
+        if (cost() <= kExactCost) return false;
+        if (mOp == Op::Min || mOp == Op::Max) return mA->usesBands() || mB->usesBands();
+        if (mOp != Op::Add && mOp != Op::Mul) return false;
+        return (mAFirst ? mB : mA)->usesBands();
+    }
+
     Interval bound(const Box& box, double h) const override
     {
         return combine(mA->bound(box, h), mB->bound(box, h));
@@ -408,15 +417,11 @@ public:
             evaluateLeaf(leaf, out);
             return;
         }
-        // Only an affine map (a = 0, b = 1: the division by the range is exact) whose scale is
-        // far from the subnormals and from overflow maps a band back within the kernel's slack.
-        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
-        const double scale = std::fabs(d - c);
-        if (!mConstant || a != 0.0 || b != 1.0 || !std::isfinite(c) ||
-            !(scale >= 0x1p-500 && scale <= 0x1p500)) {
+        if (!mapsBands()) {
             Field::evaluateLeafWithin(leaf, band, out);
             return;
         }
+        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
         LeafBand inner;
         detail::leafKernels().bandOfRemap(band.lo, band.hi, a, b, c, d, inner.lo, inner.hi);
         mIn[0]->evaluateLeafWithin(leaf, inner, out);
@@ -424,6 +429,21 @@ public:
     }
 
     double cost() const override { return mCost; }
+
+    bool usesBands() const override
+    {
+        return cost() > kExactCost && mapsBands() && mIn[0]->usesBands();
+    }
+
+    /// Only an affine map (a = 0, b = 1: the division by the range is exact) whose scale is far
+    /// from the subnormals and from overflow maps a band back within the kernel's slack.
+    bool mapsBands() const
+    {
+        const double a = mConst[0], b = mConst[1], c = mConst[2], d = mConst[3];
+        const double scale = std::fabs(d - c);
+        return mConstant && a == 0.0 && b == 1.0 && std::isfinite(c) && scale >= 0x1p-500 &&
+               scale <= 0x1p500;
+    }
 
     /// Constant a, b, c, d (affineField): y(v) = remap(v, a, b, c, d) is monotone in v, so a
     /// threshold on y is one on v: on the same side when y increases, on the other when it

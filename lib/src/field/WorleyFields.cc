@@ -194,6 +194,7 @@ public:
     double octavesUsed(double voxelSize) const override { return octaves(voxelSize); }
 
     double cost() const override { return 30.0 * double(mFractal.maxOctaves); }
+    bool usesBands() const override { return true; }
 
 private:
     /// Adds the weighted octaves of the voxels of open to sum (the others get the least each

@@ -178,6 +178,11 @@ public:
     virtual void evaluateLeafWithin(const LeafPoints& leaf, const LeafBand& band,
                                     double* out) const;
 
+    /// Whether evaluateLeafWithin makes more of a band than the default does (one threshold, the
+    /// least lo or the greatest hi): a caller about to build a band of one value at every voxel
+    /// may call evaluateLeafAbove or evaluateLeafBelow instead when it is false. Default false.
+    virtual bool usesBands() const { return false; }
+
     /// A rough cost of evaluateLeaf, in units of a plain arithmetic node (default 1): a sum of
     /// two fields evaluates the cheaper one first, so that it can spare the dearer one. Never
     /// changes a value.
