@@ -22,7 +22,7 @@ endfunction()
 
 # A scene file takes --brick on `run` as the volume commands do.
 file(WRITE "${WORK_DIR}/scene.json"
-     "{\"command\": \"cloud\", \"res\": 112, \"cloud\": {\"seed\": 2, \"shape\": \"sphere\"}}")
+     "{\"command\": \"cloud\", \"res\": 300, \"cloud\": {\"seed\": 2, \"shape\": \"sphere\"}}")
 # NAME|N|ARGUMENTS
 set(cases
   "scene3|3|run ${WORK_DIR}/scene.json"

@@ -44,7 +44,7 @@ void validateVolume(VolumeSettings v)
 }
 
 /// The output's format options: a LOD range in order (its depth is checked against the domain by
-/// runScene), a NanoVDB type and no half floats only for a .nvdb output.
+/// runScene), a NanoVDB type and no half floats only for a .nvdb output, and no brick of one.
 void validateOutputFormat(const VolumeSettings& v)
 {
     if (v.lod.enabled &&
@@ -62,6 +62,12 @@ void validateOutputFormat(const VolumeSettings& v)
     if (nano && v.half) {
         throw ParamError(ParamInfo{"half", {}, ""},
                          "applies to .vdb outputs only (for .nvdb, nano type fp16)");
+    }
+    // merge reads .vdb parts (and writes the whole as .nvdb when asked).
+    if (nano && !v.brick.empty()) {
+        throw ParamError(ParamInfo{"brick", {}, ""},
+                         "parts are .vdb files: write each brick as .vdb and give merge -o "
+                         "OUT.nvdb");
     }
 }
 
