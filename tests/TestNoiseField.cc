@@ -241,6 +241,26 @@ double endsAgainstBound(const Field& f, const glm::dvec3& c, int axis, double ha
     return moved;
 }
 
+/// Perlin alone as a field: frequency 1, no offset.
+FieldPtr perlinField()
+{
+    NoiseSpec spec;
+    spec.type = NoiseType::Perlin;
+    return noiseField(spec, 1.0, glm::dvec3(0.0));
+}
+
+/// fn(c, Perlin's value and gradient at c, in double) at 10⁵ points c drawn from [0, 64)³.
+template <typename Fn>
+void atRandomPoints(uint64_t seed, Fn&& fn)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 64.0);
+    for (int i = 0; i < 100000; ++i) {
+        const glm::dvec3 c(u(rng), u(rng), u(rng));
+        fn(c, perlinWithGradient<double>(c));
+    }
+}
+
 }  // namespace
 
 TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
@@ -248,22 +268,16 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseIsSteepest)
     // Thin boxes along the axis of the steepest slopes found at 10⁵ points (above 2.4): the
     // values at their ends move by up to about 2.7 times the half width, within the bound
     // (kPerlinAxisSlope·‖Δq‖₁ around the centre); a reach of half that would not hold.
-    NoiseSpec spec;
-    spec.type = NoiseType::Perlin;
-    const FieldPtr f = noiseField(spec, 1.0, glm::dvec3(0.0));
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(0.0, 64.0);
+    const FieldPtr f = perlinField();
     int steep = 0;
     double widest = 0;
-    for (int i = 0; i < 100000; ++i) {
-        const glm::dvec3 c(u(rng), u(rng), u(rng));
-        const auto vg = perlinWithGradient<double>(c);
+    atRandomPoints(7, [&](const glm::dvec3& c, const auto& vg) {
         for (int a = 0; a < 3; ++a) {
             if (std::fabs(vg.gradient[a]) < 2.4) continue;
             ++steep;
             widest = std::max(widest, endsAgainstBound(*f, c, a, 0.004) / 0.004);
         }
-    }
+    });
     std::printf("%d steep points: the ends of their boxes moved up to %.3f times the half width\n",
                 steep, widest);
     EXPECT_GT(steep, 20);
@@ -276,17 +290,11 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseCurvesMost)
     // within the proven curvatures; and thin boxes along an axis where the slope is nearly 0 and
     // the curvature large (there Taylor's remainder is the whole bound) hold their ends, which
     // move by more than a quarter of the remainder would allow.
-    NoiseSpec spec;
-    spec.type = NoiseType::Perlin;
-    const FieldPtr f = noiseField(spec, 1.0, glm::dvec3(0.0));
-    std::mt19937_64 rng(9);
-    std::uniform_real_distribution<double> u(0.0, 64.0);
+    const FieldPtr f = perlinField();
     constexpr double e = 1e-5, half = 0.05;
     double most[2] = {0, 0}, deepest = 0;
     int flat = 0;
-    for (int i = 0; i < 100000; ++i) {
-        const glm::dvec3 c(u(rng), u(rng), u(rng));
-        const auto vg = perlinWithGradient<double>(c);
+    atRandomPoints(9, [&](const glm::dvec3& c, const auto& vg) {
         for (int a = 0; a < 3; ++a) {
             glm::dvec3 step(0.0);
             step[a] = e;
@@ -299,7 +307,7 @@ TEST(NoiseField, PerlinBoxBoundsHoldWhereTheNoiseCurvesMost)
             ++flat;
             deepest = std::max(deepest, endsAgainstBound(*f, c, a, half) / (half * half));
         }
-    }
+    });
     std::printf(
         "largest |d2N/dxa2| %.3f, |d2N/dxadxb| %.3f (proven %.1f, %.1f); %d flat, curved "
         "points: their ends moved up to %.3f times the half width squared\n",
