@@ -223,9 +223,7 @@ private:
                     v += w * (double(t.c) + double(t.t) * std::fabs(n.value));
                     break;
             }
-            const double scale =
-                t.op == detail::OctaveOp::AddLerpAbs ? std::fabs(double(t.t)) : 1.0;
-            reach += std::fabs(w) * scale * moves;
+            reach += detail::termScale(t) * moves;
         }
         // The fine terms' ranges and the constants, added to the coarse terms' interval.
         double fineLo = 0, fineHi = 0;

@@ -204,8 +204,7 @@ OctaveTerm octaveTerm(OctaveOp op, int octave, double lambda, uint32_t seed, flo
 void addTerm(FractalPlan& plan, const OctaveTerm& term)
 {
     plan.terms[plan.termCount++] = term;
-    plan.amplitude += std::fabs(double(term.weight)) *
-                      (term.op == OctaveOp::AddLerpAbs ? std::fabs(double(term.t)) : 1.0);
+    plan.amplitude += termScale(term);
 }
 
 void addConstant(FractalPlan& plan, float c)
@@ -292,6 +291,12 @@ FractalPlan makeFractalPlan(NoiseType type, double n, const FractalParams& param
         }
     }
     return plan;
+}
+
+double termScale(const OctaveTerm& t)
+{
+    return std::fabs(double(t.weight)) *
+           (t.op == OctaveOp::AddLerpAbs ? std::fabs(double(t.t)) : 1.0);
 }
 
 void termRange(const OctaveTerm& t, double& least, double& most)

@@ -100,6 +100,9 @@ float evaluateFractalPlan(const FractalPlan& plan, const glm::dvec3& q);
 /// w·(c + t·|N|) for AddAbs and AddLerpAbs.
 void termRange(const OctaveTerm& term, double& least, double& most);
 
+/// How much a plan's term moves its sum per unit its noise moves: |w|, and |w·t| for AddLerpAbs.
+double termScale(const OctaveTerm& term);
+
 /// A plan over a leaf whose voxels have noise-space coordinates (qx[i], qy[j], qz[k]), writing
 /// out[64i + 8j + k]; equal, bit for bit, to evaluateFractalPlan at each voxel. With a finite
 /// threshold the octaves stop once the partial sums plus a bound of everything still to come
