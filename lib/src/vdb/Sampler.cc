@@ -201,9 +201,8 @@ public:
             if (!spare) spare = std::make_unique<LeafT>(origin, 0.0f, false);
             spare->setOrigin(origin);
             uint64_t words[LeafT::NodeMaskType::WORD_COUNT];
-            const float* buffer = spare->buffer().data();
-            const int kept =
-                mField.evaluateLeafPacked(points, mS.cutoff, spare->buffer().data(), words);
+            float* buffer = spare->buffer().data();
+            const int kept = mField.evaluateLeafPacked(points, mS.cutoff, buffer, words);
             if (kept == 0) return nullptr;
             // The same bits (prune takes a median: of +0 and −0 mixed, either).
             if (kept == kLeafVoxels && std::all_of(buffer, buffer + kLeafVoxels, [&](float v) {
