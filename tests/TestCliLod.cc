@@ -250,6 +250,29 @@ TEST_F(CliLod, NvdbOfCloudMarbleAndCurlIsValidAndConvertsBackToTheSameVoxels)
     }
 }
 
+TEST_F(CliLod, SceneNanoTypeIsCheckedAgainstTheOutputItRunsWith)
+{
+    // The scene's own output (none, or a .vdb) is replaced by -o before the nano type is checked.
+    std::ofstream(path("none.json")) << R"({"command": "cloud", "res": 32, "lod": [0, 1],
+                                            "nano_type": "fp16"})";
+    std::ofstream(path("vdb.json")) << R"({"command": "cloud", "res": 32, "output": "x.vdb",
+                                           "nano_type": "fp8"})";
+    cli("run '" + path("none.json") + "' -o '" + path("none.nvdb") + "'");
+    cli("run '" + path("vdb.json") + "' -o '" + path("vdb.nvdb") + "'");
+    const auto none = vdbnoise::readNvdbInfo(path("none.nvdb"));
+    ASSERT_EQ(none.size(), 2u);
+    EXPECT_EQ(none[1].name, "density_level_1");
+    EXPECT_EQ(none[0].valueType, "fp16");
+    const auto vdb = vdbnoise::readNvdbInfo(path("vdb.nvdb"));
+    ASSERT_EQ(vdb.size(), 1u);
+    EXPECT_EQ(vdb[0].valueType, "fp8");
+    // Run as written, the .vdb output and the nano type still disagree.
+    const auto r = runCli("run '" + path("vdb.json") + "' --quiet");
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.err.find("nano type applies to .nvdb outputs only, not 'x.vdb'"), std::string::npos)
+        << r.err;
+}
+
 /// The output of a command with the given paths replaced by FILE.
 std::string withoutPaths(std::string text, const std::vector<std::string>& paths)
 {

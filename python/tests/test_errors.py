@@ -87,6 +87,11 @@ def test_unknown_keywords_raise_type_error():
     (lambda: vdbnoise.run({"command": "smoke"}), "command"),
     (lambda: vdbnoise.run("{not json"), "not valid JSON"),
     (lambda: vdbnoise.run({"command": "cloud", "compression": "lz4"}), "compression"),
+    (lambda: vdbnoise.cloud(res=8, lod=[2, 0]), "'lod' must be"),
+    (lambda: vdbnoise.cloud(res=8, nano_type="fp16"),
+     "nvdb outputs only, and there is no output"),
+    (lambda: vdbnoise.cloud(res=8, nano_type="fp3", output="c.nvdb"),
+     "unknown NanoVDB type .fp3."),
 ])
 def test_bad_scenes_raise_value_error(call, message):
     with pytest.raises(ValueError, match=message):

@@ -101,6 +101,24 @@ def test_output_writes_the_file_and_returns_its_path(tmp_path):
     assert_same_grids({g.name: g for g in grids}, cli_grids(tmp_path, "cloud", "--res", 16))
 
 
+def nvdb_info(path):
+    """`vdbnoise info --json` of a .nvdb file, its grids only (the file's name differs)."""
+    return json.loads(run_cli("info", path, "--json"))["grids"]
+
+
+def test_nano_type_and_lod_write_the_cli_file(tmp_path):
+    # The output comes as a keyword after the scene is parsed: the nano type is checked against
+    # it, not against the scene's own (absent) output.
+    path = tmp_path / "cloud.nvdb"
+    assert vdbnoise.cloud(res=16, lod=[0, 1], nano_type="fp16", output=path) == str(path)
+    run_cli("cloud", "--res", 16, "--lod", "0-1", "--nano-type", "fp16", "-o",
+            tmp_path / "cli.nvdb", "--quiet")
+    ours, theirs = nvdb_info(path), nvdb_info(tmp_path / "cli.nvdb")
+    assert [g["name"] for g in ours] == ["density_level_0", "density_level_1"]
+    assert all(g["type"] == "fp16" for g in ours)
+    assert ours == theirs
+
+
 def test_run_reads_the_parameters_a_file_stores(tmp_path):
     # A file's vdbnoise_parameters is a scene: run() of it gives the same grids.
     path = tmp_path / "field.vdb"

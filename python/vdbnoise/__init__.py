@@ -157,7 +157,7 @@ def run(scene, output=None, progress=None):
 
     scene: a dict (or JSON text) with the keys ``vdbnoise run`` reads: command ("cloud", "marble"
     or "field"), the volume keys (output, res, voxel_size, threads, max_memory_gib, compression,
-    half) and an object named after the command with its parameters (as stored in a file's
+    half, lod, nano_type, brick) and an object named after the command with its parameters (as stored in a file's
     ``vdbnoise_parameters`` metadata). output overrides the scene's. With an output the file is
     written and its path returned; without, the grids are returned as a dict of pyopenvdb grids
     by name (a temporary file is written and removed). progress: None or a callable
@@ -165,14 +165,20 @@ def run(scene, output=None, progress=None):
     exception it raises stops the run and propagates.
     """
     text = scene if isinstance(scene, str) else _json.dumps(scene, default=_json_value)
-    if output is None:
+    parsed = None
+    if not output:
         try:
             parsed = _json.loads(text)
         except ValueError:
             parsed = None  # the library's parser reports it
-        output = parsed.get("output") if isinstance(parsed, dict) else None
+        if output is None and isinstance(parsed, dict):
+            output = parsed.get("output")
     if output:
         return _vdbnoise.run_scene_json(text, _os.fspath(output), progress)
+    if isinstance(parsed, dict) and "nano_type" in parsed:
+        # The grids come back from a temporary .vdb: a NanoVDB type has nothing to apply to.
+        raise ValueError("scene: 'nano_type' is invalid: applies to .nvdb outputs only, and there "
+                         "is no output (give output='NAME.nvdb')")
     with _tempfile.TemporaryDirectory(prefix="vdbnoise-") as folder:
         path = _vdbnoise.run_scene_json(text, _os.path.join(folder, "volume.vdb"), progress)
         return _read_grids(path)
@@ -204,8 +210,11 @@ def cloud(**kwargs):
     seed, octaves, frequency, omega, octave_bias, coverage, erosion, detail_frequency, density,
     time and wind (animation); and the volume keys output (a .vdb path), res (voxels along the
     longest side, default 128), size (world extent in metres), voxel_size, threads, max_memory_gib,
-    compression ("blosc", "zip", "none"), half; progress (a callable, see ``run``). With
-    output: writes it and returns the path; without: returns {"density": pyopenvdb.FloatGrid}.
+    compression ("blosc", "zip", "none"), half, lod ([first, last]: a pyramid of grids
+    density_level_K, each sampled at 2^K times the voxel size), nano_type ("float", "fp16", "fp8",
+    "fp4", "fpn"; with an output ending in .nvdb, which writes NanoVDB), brick ("K/N"); progress
+    (a callable, see ``run``). With output: writes it and returns the path; without: returns
+    {"density": pyopenvdb.FloatGrid} (or the levels' grids).
     """
     return _volume("cloud", kwargs)
 

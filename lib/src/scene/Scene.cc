@@ -2,6 +2,8 @@
 
 #include "vdbnoise/scene/Scene.h"
 
+#include "scene/SceneChecks.h"
+
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/noise/Curl.h"
 #include "vdbnoise/vdb/Lod.h"
@@ -43,9 +45,8 @@ void validateVolume(VolumeSettings v)
     }
 }
 
-/// The output's format options: a LOD range in order (its depth is checked against the domain by
-/// runScene), a NanoVDB type and no half floats only for a .nvdb output, and no brick of one.
-void validateOutputFormat(const VolumeSettings& v)
+/// The LOD range in order (its depth is checked against the domain by runScene).
+void validateLodRange(const VolumeSettings& v)
 {
     if (v.lod.enabled &&
         (v.lod.first < 0 || v.lod.last < v.lod.first || v.lod.last > kMaxLodLevel)) {
@@ -54,10 +55,18 @@ void validateOutputFormat(const VolumeSettings& v)
           << "-" << v.lod.last;
         throw ParamError(ParamInfo{"lod", {}, ""}, m.str());
     }
+}
+
+/// The output's format options against the output: a NanoVDB type and no half floats only for
+/// a .nvdb output, and no brick of one.
+void validateOutputFormat(const VolumeSettings& v)
+{
     const bool nano = isNvdbPath(v.output);
     if (!nano && v.nanoType != NanoEncoding::Default) {
         throw ParamError(ParamInfo{"nano_type", {}, ""},
-                         "applies to .nvdb outputs only, not '" + v.output + "'");
+                         v.output.empty()
+                             ? std::string("applies to .nvdb outputs only, and there is no output")
+                             : "applies to .nvdb outputs only, not '" + v.output + "'");
     }
     if (nano && v.half) {
         throw ParamError(ParamInfo{"half", {}, ""},
@@ -169,8 +178,14 @@ void applyFieldDefaults(FieldVolumeParams& p, bool biasGiven, bool omegaGiven)
 
 void validate(const Scene& s)
 {
-    validateVolume(s.volume);
+    detail::validateParsedScene(s);
     validateOutputFormat(s.volume);
+}
+
+void detail::validateParsedScene(const Scene& s)
+{
+    validateVolume(s.volume);
+    validateLodRange(s.volume);
     switch (s.kind()) {
         case VolumeKind::Cloud: {
             CloudParams p = std::get<CloudParams>(s.params);

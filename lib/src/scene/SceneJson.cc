@@ -3,6 +3,8 @@
 
 #include "vdbnoise/scene/Scene.h"
 
+#include "scene/SceneChecks.h"
+
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/version.h"
 
@@ -301,7 +303,7 @@ Scene parseScene(const std::string& text)
         s.params = cloudscape;
     else
         s.params = field;
-    named(r, command.c_str(), [&] { validate(s); });
+    named(r, command.c_str(), [&] { detail::validateParsedScene(s); });
     return s;
 }
 

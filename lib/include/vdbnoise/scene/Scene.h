@@ -452,7 +452,9 @@ void visitMappingParams(FieldVolumeParams& p, V&& v)
 }
 
 /// Parses a scene from JSON text, strictly: unknown keys, wrong types and bad values throw
-/// ValueError naming the key ("scene: 'cloud.coverage' must be a number").
+/// ValueError naming the key ("scene: 'cloud.coverage' must be a number"). The output's format
+/// options (nano type and half floats against the output's extension, no brick of a .nvdb) are
+/// left to runScene's validate(), so that an output given elsewhere may replace the scene's.
 Scene parseScene(const std::string& json);
 
 /// Resolves the field defaults that depend on the noise (scene files and `vdbnoise field` alike):
