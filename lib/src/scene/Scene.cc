@@ -32,16 +32,17 @@ struct RangeCheck {
 void validateVolume(VolumeSettings v)
 {
     visitParams(v, RangeCheck{});
+    const ParamInfo voxelSize{"voxel_size", {}, ""};
     if (!(std::isfinite(v.voxelSize) && v.voxelSize >= 0)) {
         std::ostringstream m;
-        m << "voxel size must be finite and >= 0 (0: 1/res), got " << v.voxelSize;
-        throw ValueError(m.str());
+        m << "must be finite and >= 0 (0: 1/res), got " << v.voxelSize;
+        throw ParamError(voxelSize, m.str());
     }
     if (v.voxelSize > 0 && v.voxelSize < kMinVoxelSize) {
         std::ostringstream m;
-        m << "voxel size " << v.voxelSize << " is below " << kMinVoxelSize
+        m << v.voxelSize << " is below " << kMinVoxelSize
           << ", the smallest an OpenVDB transform can represent";
-        throw ValueError(m.str());
+        throw ParamError(voxelSize, m.str());
     }
 }
 
@@ -51,8 +52,8 @@ void validateLodRange(const VolumeSettings& v)
     if (v.lod.enabled &&
         (v.lod.first < 0 || v.lod.last < v.lod.first || v.lod.last > kMaxLodLevel)) {
         std::ostringstream m;
-        m << "must be levels A-B with 0 <= A <= B <= " << kMaxLodLevel << ", got " << v.lod.first
-          << "-" << v.lod.last;
+        m << "must be levels A to B with 0 <= A <= B <= " << kMaxLodLevel << ", got " << v.lod.first
+          << " to " << v.lod.last;
         throw ParamError(ParamInfo{"lod", {}, ""}, m.str());
     }
 }

@@ -168,6 +168,15 @@ void named(const Reader& r, const char* key, F&& f)
     }
 }
 
+/// Whether key is one of the volume settings (a top-level key of a scene).
+bool isVolumeKey(const std::string& key)
+{
+    VolumeSettings v;
+    bool found = false;
+    visitParams(v, [&](const ParamInfo& info, const auto&) { found = found || key == info.key; });
+    return found;
+}
+
 /// Reads each visited parameter from its key, when present.
 struct JsonRead {
     Reader& r;
@@ -303,7 +312,15 @@ Scene parseScene(const std::string& text)
         s.params = cloudscape;
     else
         s.params = field;
-    named(r, command.c_str(), [&] { detail::validateParsedScene(s); });
+    try {
+        detail::validateParsedScene(s);
+    } catch (const ParamError& e) {
+        // A volume key (top level) is named as itself, a parameter by the command's section.
+        if (isVolumeKey(e.key())) r.fail(e.key(), e.problem());
+        r.fail(command, std::string("is invalid: ") + e.what());
+    } catch (const ValueError& e) {
+        r.fail(command, std::string("is invalid: ") + e.what());
+    }
     return s;
 }
 
