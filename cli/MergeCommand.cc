@@ -7,6 +7,7 @@
 #include "vdbnoise/vdb/Merge.h"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,15 +29,17 @@ void addMergeCommand(CLI::App& app)
 {
     auto args = std::make_shared<MergeArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "merge", "join the bricks of a volume (written with --brick K/N) into one .vdb file");
+        "merge",
+        "join the bricks of a volume (written with --brick K/N) into one .vdb or .nvdb file");
     cmd->add_option("parts", args->parts, "every brick file of the volume, in any order")
         ->required();
     cmd->add_option("-o,--output", args->output, "the merged .vdb file (.nvdb: NanoVDB)")
         ->required();
-    cmd->add_option("--compression", args->compression, "none|blosc|zip")->capture_default_str();
+    cmd->add_option("--compression", args->compression, "none|blosc|zip (.vdb outputs)")
+        ->capture_default_str();
     cmd->add_flag("--half", args->half, "store floats as 16-bit halves");
     cmd->add_option("--nano-type", args->nanoType,
-                    ".nvdb output: float|fp16|fp8|fp4|fpn (default float)");
+                    ".nvdb output: float|fp16|fp8|fp4|fpn (default: the scene's, else float)");
     cmd->callback([args] {
         WriteOptions options;
         try {
@@ -46,17 +49,20 @@ void addMergeCommand(CLI::App& app)
         }
         options.halfFloat = args->half;
         const bool nvdb = isNvdbPath(args->output);
-        NanoOptions nano;
+        std::optional<NanoOptions> nano;  // unless given: the parts' scene's
         if (!args->nanoType.empty()) {
             if (!nvdb) throw UserError("--nano-type applies to .nvdb outputs only");
             try {
-                nano.type = parseNanoType(args->nanoType);
+                nano = NanoOptions{};
+                nano->type = parseNanoType(args->nanoType);
             } catch (const ValueError& e) {
                 throw UserError(std::string("--nano-type: ") + e.what());
             }
         }
-        if (nvdb && (args->half || args->compression != "blosc"))
-            throw UserError("--half and --compression apply to .vdb outputs only");
+        // As for a volume written at once: --compression is the .vdb's (ignored for .nvdb, whose
+        // encoding is --nano-type), and half floats have no place in a .nvdb.
+        if (nvdb && args->half)
+            throw UserError("--half applies to .vdb outputs only (for .nvdb, --nano-type fp16)");
         mergeBricks(args->parts, args->output, options, nano);
     });
 }

@@ -63,7 +63,8 @@ void validateLodRange(const VolumeSettings& v)
 void validateOutputFormat(const VolumeSettings& v)
 {
     const bool nano = isNvdbPath(v.output);
-    if (!nano && v.nanoType != NanoEncoding::Default) {
+    // A brick is a .vdb part whatever the whole will be: it keeps the nano type for merge.
+    if (!nano && v.nanoType != NanoEncoding::Default && v.brick.empty()) {
         throw ParamError(ParamInfo{"nano_type", {}, ""},
                          v.output.empty()
                              ? std::string("applies to .nvdb outputs only, and there is no output")

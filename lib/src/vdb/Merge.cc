@@ -10,6 +10,8 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>
 
+#include <nlohmann/json.hpp>
+
 #include <sys/stat.h>
 
 #include <map>
@@ -28,6 +30,14 @@ std::string stringMeta(const openvdb::GridBase& grid, const char* name)
 {
     const auto m = grid.getMetadata<openvdb::StringMetadata>(name);
     return m ? m->value() : std::string();
+}
+
+/// The scene a grid stores (meta::kParameters) as a JSON object; empty when it is not one.
+nlohmann::json storedScene(const openvdb::GridBase& grid)
+{
+    nlohmann::json scene =
+        nlohmann::json::parse(stringMeta(grid, meta::kParameters), nullptr, false);
+    return scene.is_object() ? scene : nlohmann::json::object();
 }
 
 /// What every grid of one part says about its brick.
@@ -125,7 +135,7 @@ bool sameFile(const std::string& a, const std::string& b)
 namespace {
 
 /// Merges the parts into grids ready to write to output (checked first: not a part, writable).
-openvdb::GridCPtrVec mergeParts(const std::vector<std::string>& paths, const std::string& output)
+openvdb::GridPtrVec mergeParts(const std::vector<std::string>& paths, const std::string& output)
 {
     if (paths.empty()) throw ValueError("merge needs at least one part");
     for (const std::string& p : paths) {
@@ -177,26 +187,49 @@ openvdb::GridCPtrVec mergeParts(const std::vector<std::string>& paths, const std
         throw ValueError(m.str());
     }
 
-    openvdb::GridCPtrVec out;
     for (const auto& grid : merged) {
         pruneGrid(*grid);
         grid->removeMeta(meta::kBrick);
         grid->removeMeta(meta::kStats);
-        out.push_back(grid);
     }
-    return out;
+    return merged;
 }
 
 }  // namespace
 
 void mergeBricks(const std::vector<std::string>& paths, const std::string& output,
-                 const WriteOptions& options, const NanoOptions& nano)
+                 const WriteOptions& options, const std::optional<NanoOptions>& nanoGiven)
 {
-    const openvdb::GridCPtrVec grids = mergeParts(paths, output);
-    if (isNvdbPath(output))
+    const openvdb::GridPtrVec merged = mergeParts(paths, output);
+    const openvdb::GridCPtrVec grids(merged.begin(), merged.end());
+    if (isNvdbPath(output)) {
+        // A volume written at once refuses half floats for .nvdb; its bricks do the same. The
+        // scene's nano type (kept by bricks written as .vdb) is the merged file's by default.
+        NanoOptions nano = nanoGiven.value_or(NanoOptions{});
+        for (const auto& grid : merged) {
+            const nlohmann::json scene = storedScene(*grid);
+            if (scene.value("half", false)) {
+                throw ValueError(
+                    "the parts are stored as half floats, which a .nvdb does not "
+                    "take: write the bricks without --half (and give merge "
+                    "--nano-type fp16 for 16-bit values)");
+            }
+            if (!nanoGiven && scene.contains("nano_type") && scene["nano_type"].is_string())
+                nano.type = parseNanoType(scene["nano_type"].get<std::string>());
+        }
         writeNvdb(output, grids, nano);
-    else
-        writeVdb(output, grids, options);
+        return;
+    }
+    // The stored scene says how the merged file is stored, so that it makes this file again.
+    for (const auto& grid : merged) {
+        nlohmann::json scene = storedScene(*grid);
+        if (scene.empty()) continue;
+        scene["half"] = options.halfFloat;
+        scene["compression"] = compressionName(options.compression);
+        scene.erase("nano_type");  // the whole's, had it been a .nvdb
+        grid->insertMeta(meta::kParameters, openvdb::StringMetadata(scene.dump()));
+    }
+    writeVdb(output, grids, options);
 }
 
 }  // namespace vdbnoise

@@ -306,7 +306,7 @@ void visitParams(VolumeSettings& s, V&& v)
                 false},
       s.threads);
     v(ParamInfo{"half", {}, "store floats as 16-bit halves"}, s.half);
-    v(ParamInfo{"compression", {}, "none|blosc|zip"}, s.compression);
+    v(ParamInfo{"compression", {}, "none|blosc|zip (.vdb outputs)"}, s.compression);
     v(ParamInfo{"max_memory_gib", ParamRange::nonNegative(),
                 "refuse when the memory estimate exceeds this many GiB (0: 80% of RAM)",
                 "--max-memory"},

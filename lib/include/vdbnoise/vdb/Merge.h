@@ -14,6 +14,7 @@
 #include "vdbnoise/vdb/Nano.h"
 #include "vdbnoise/vdb/Settings.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,9 +27,11 @@ namespace vdbnoise {
 /// ValueError for parts that do not belong together (naming the files and what differs, or the
 /// missing bricks), openvdb::IoError for a file that cannot be read or an output that cannot be
 /// written; on any error no output file is left (nor a partial one). An output ending in ".nvdb"
-/// is written as NanoVDB (Nano.h, with `nano`; `options` then do not apply), like a .nvdb output
-/// of the single-process run.
+/// is written as NanoVDB (Nano.h, with `nano`, by default the nano type of the parts' scene,
+/// float when it has none; `options` then do not apply), like a .nvdb output of the
+/// single-process run. The merged .vdb's stored scene records `options` (half, compression).
 void mergeBricks(const std::vector<std::string>& paths, const std::string& output,
-                 const WriteOptions& options = {}, const NanoOptions& nano = {});
+                 const WriteOptions& options = {},
+                 const std::optional<NanoOptions>& nano = std::nullopt);
 
 }  // namespace vdbnoise
