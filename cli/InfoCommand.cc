@@ -37,7 +37,7 @@ std::vector<GridInfo> inspectNvdb(const std::string& path)
 
 void runInfo(const InfoArgs& args)
 {
-    const bool nano = isNvdbPath(args.input) || isNvdbFile(args.input);
+    const bool nano = readsAsNvdb(args.input);
     const std::vector<GridInfo> grids = nano ? inspectNvdb(args.input) : inspectVdb(args.input);
     if (args.json) {
         std::cout << gridInfoJson(args.input, grids) << std::endl;

@@ -335,3 +335,111 @@ TEST_F(CliLod, InfoAndSliceReadNvdbLikeVdb)
 }
 
 }  // namespace
+
+/// The bytes of a file.
+std::string fileBytes(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// The stored scene (vdbnoise_parameters) of a .vdb's first grid.
+nlohmann::json storedScene(const std::string& path)
+{
+    const auto grids = vdbnoise::readVdb(path);
+    return nlohmann::json::parse((*grids)[0]->metaValue<std::string>(vdbnoise::meta::kParameters));
+}
+
+TEST_F(CliLod, BricksOfANanoSceneMergeIntoItsNvdbAndMergedScenesMakeTheirFile)
+{
+    // A scene meant for an fp16 pyramid, made as two .vdb bricks: they keep its nano type, and
+    // merge makes the file the scene makes in one process.
+    std::ofstream(path("sky.json")) << R"({"command": "cloud", "res": 64, "lod": [0, 1],
+                                           "nano_type": "fp16", "output": "sky.nvdb"})";
+    cli("run '" + path("sky.json") + "' -o '" + path("whole.nvdb") + "'");
+    for (int k = 0; k < 2; ++k) {
+        cli("run '" + path("sky.json") + "' --brick " + std::to_string(k) + "/2 -o '" +
+            path("p" + std::to_string(k) + ".vdb") + "'");
+    }
+    const std::string parts = "'" + path("p0.vdb") + "' '" + path("p1.vdb") + "'";
+    const auto merge = runCli("merge " + parts + " -o '" + path("merged.nvdb") + "'");
+    ASSERT_EQ(merge.exitCode, 0) << merge.err;
+    EXPECT_TRUE(fileBytes(path("merged.nvdb")) == fileBytes(path("whole.nvdb")));
+    EXPECT_EQ(vdbnoise::readNvdbInfo(path("merged.nvdb"))[0].valueType, "fp16");
+
+    // Merged into a .vdb with --half and no compression: the stored scene says so (and no
+    // longer names a nano type), and run makes the same file again.
+    const auto mergeVdb =
+        runCli("merge " + parts + " -o '" + path("merged.vdb") + "' --half --compression none");
+    ASSERT_EQ(mergeVdb.exitCode, 0) << mergeVdb.err;
+    const nlohmann::json scene = storedScene(path("merged.vdb"));
+    EXPECT_EQ(scene["half"], true) << scene.dump();
+    EXPECT_EQ(scene["compression"], "none");
+    EXPECT_FALSE(scene.contains("nano_type"));
+    std::ofstream(path("merged.json")) << scene.dump();
+    cli("run '" + path("merged.json") + "' -o '" + path("again.vdb") + "'");
+    const nlohmann::json again = storedScene(path("again.vdb"));
+    EXPECT_EQ(again["half"], true);
+    EXPECT_EQ(again["compression"], "none");
+    expectSameGrids(vdbnoise::readVdb(path("merged.vdb")), vdbnoise::readVdb(path("again.vdb")),
+                    "merged vs run");
+
+    // Half-float bricks make no .nvdb, as a half-float run makes none.
+    for (int k = 0; k < 2; ++k) {
+        cli("cloud --res 64 --half --brick " + std::to_string(k) + "/2 -o '" +
+            path("h" + std::to_string(k) + ".vdb") + "'");
+    }
+    const auto half = runCli("merge '" + path("h0.vdb") + "' '" + path("h1.vdb") + "' -o '" +
+                             path("h.nvdb") + "'");
+    EXPECT_NE(half.exitCode, 0);
+    EXPECT_NE(half.err.find("half floats"), std::string::npos) << half.err;
+    EXPECT_FALSE(std::ifstream(path("h.nvdb")).good());
+}
+
+TEST_F(CliLod, InfoShowsEachLevelsMetadataAndReadsFilesByTheirContent)
+{
+    cli("field --noise curl --res 32 --lod 0-1 -o '" + path("curl.vdb") + "'");
+    const auto json = runCli("info --json '" + path("curl.vdb") + "'");
+    ASSERT_EQ(json.exitCode, 0) << json.err;
+    const auto grids = nlohmann::json::parse(json.out)["grids"];
+    for (const auto& g : grids) {
+        const auto& ours = g["vdbnoise"];
+        const int level = g["name"].get<std::string>().back() - '0';
+        EXPECT_EQ(ours["lod_level"], level) << ours.dump();
+        EXPECT_DOUBLE_EQ(ours["voxel_size"].get<double>(), std::ldexp(1.0 / 32, level));
+    }
+    EXPECT_TRUE(grids[0]["vdbnoise"].contains("max_speed")) << grids[0].dump();
+    const auto text = runCli("info '" + path("curl.vdb") + "'");
+    EXPECT_NE(text.out.find("lod level 1, max speed "), std::string::npos) << text.out;
+
+    // ".NVDB" writes NanoVDB too; a NanoVDB file named .vdb and a VDB file named .nvdb read by
+    // what they hold.
+    cli("cloud --res 16 -o '" + path("up.NVDB") + "'");
+    EXPECT_TRUE(vdbnoise::isNvdbFile(path("up.NVDB")));
+    runShell("cp '" + path("up.NVDB") + "' '" + path("nano.vdb") + "'");
+    cli("cloud --res 16 -o '" + path("plain.vdb") + "'");
+    runShell("cp '" + path("plain.vdb") + "' '" + path("plain.nvdb") + "'");
+    for (const char* name : {"nano.vdb", "plain.nvdb"}) {
+        const auto r = runCli(std::string("info '") + path(name) + "'");
+        EXPECT_EQ(r.exitCode, 0) << name << ": " << r.err;
+        EXPECT_NE(r.out.find("active voxels"), std::string::npos) << r.out;
+    }
+
+    // nanovdb_convert's files carry a partial checksum by default, or none: both read.
+    for (const char* mode : {"partial", "none"}) {
+        const std::string file = path(std::string("conv_") + mode + ".nvdb");
+        const auto convert = runShell("nanovdb_convert -f -c " + std::string(mode) + " '" +
+                                      path("plain.vdb") + "' '" + file + "'");
+        ASSERT_EQ(convert.exitCode, 0) << convert.out << convert.err;
+        const auto r = runCli("info '" + file + "'");
+        EXPECT_EQ(r.exitCode, 0) << mode << ": " << r.err;
+        expectSameGrids(vdbnoise::readVdb(path("plain.vdb")), vdbnoise::readNvdb(file), mode);
+    }
+
+    // More threads than cores: the same file, without TBB's warning.
+    const auto many = runCli("cloud --res 16 --threads 64 --quiet -o '" + path("t.vdb") + "'");
+    EXPECT_EQ(many.exitCode, 0);
+    EXPECT_EQ(many.err, "");
+    expectSameGrids(vdbnoise::readVdb(path("plain.vdb")), vdbnoise::readVdb(path("t.vdb")),
+                    "64 threads");
+}

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace vdbnoise {
@@ -39,6 +40,14 @@ std::string bytesText(openvdb::Index64 bytes)
     char text[48];
     std::snprintf(text, sizeof(text), u == 0 ? "%.0f %s" : "%.3g %s", v, units[u]);
     return text;
+}
+
+/// A metadata value as info's text shows it (reals as number() does).
+std::string metaText(const std::variant<int64_t, double, std::string>& value)
+{
+    if (const auto* i = std::get_if<int64_t>(&value)) return std::to_string(*i);
+    if (const auto* d = std::get_if<double>(&value)) return number(*d);
+    return std::get<std::string>(value);
 }
 
 /// A metadata JSON string as a JSON value, or the string itself when it does not parse.
@@ -87,6 +96,8 @@ std::string gridInfoJson(const std::string& path, const std::vector<GridInfo>& g
         if (g.octaves) ours["octaves"] = *g.octaves;
         if (g.parametersJson) ours["parameters"] = embeddedJson(*g.parametersJson);
         if (g.statsJson) ours["stats"] = embeddedJson(*g.statsJson);
+        for (const auto& entry : g.otherMeta)
+            std::visit([&](const auto& v) { ours[entry.first] = v; }, entry.second);
         j["vdbnoise"] = ours;
         list.push_back(j);
     }
@@ -126,6 +137,12 @@ std::string gridInfoText(const std::string& path, const std::vector<GridInfo>& g
             ours += (ours.empty() ? "" : ", ") + std::string("seed ") + std::to_string(*g.seed);
         if (g.octaves)
             ours += (ours.empty() ? "" : ", ") + std::string("octaves ") + number(*g.octaves);
+        for (const auto& [name, value] : g.otherMeta) {
+            std::string label = name;
+            for (char& c : label)
+                if (c == '_') c = ' ';
+            ours += (ours.empty() ? "" : ", ") + label + " " + metaText(value);
+        }
         if (!ours.empty()) out << "    " << ours << "\n";
         if (g.parametersJson) out << "    parameters " << *g.parametersJson << "\n";
         if (g.statsJson) out << "    stats " << *g.statsJson << "\n";

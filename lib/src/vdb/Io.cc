@@ -15,6 +15,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -248,8 +249,12 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
 bool isNvdbPath(const std::string& path)
 {
     const std::string ext = ".nvdb";
-    return path.size() >= ext.size() &&
-           path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+    if (path.size() < ext.size()) return false;
+    for (size_t i = 0; i < ext.size(); ++i) {
+        const char c = path[path.size() - ext.size() + i];
+        if (char(std::tolower((unsigned char)c)) != ext[i]) return false;
+    }
+    return true;
 }
 
 }  // namespace vdbnoise

@@ -278,14 +278,12 @@ std::string checkGrid(const nanovdb::NanoGrid<BuildT>& grid, uint64_t size,
     const auto* base = reinterpret_cast<const uint8_t*>(&grid);
     const std::string structure = checkStructure<BuildT>(base, size);
     if (!structure.empty()) return structure;
-    // A full checksum: its second half (all nodes) present unless there are no nodes (NanoVDB
-    // leaves it empty then), and both halves matching.
-    const uint64_t stored = grid.checksum();
-    const bool noNodes = grid.tree().isEmpty();
-    if ((stored & 0xFFFFFFFFu) == 0xFFFFFFFFu || (!noNodes && (stored >> 32) == 0xFFFFFFFFu)) {
-        return "grid '" + meta.gridName + "' has no full checksum";
-    }
-    if (!nanovdb::validateChecksum(grid, nanovdb::ChecksumMode::Full)) {
+    // The checksum the writer stored, in its mode: full (vdbnoise's files; the header and every
+    // node), partial (nanovdb_convert's default; the header and root), or none. The structure is
+    // checked above whatever the mode, so a file without a full checksum cannot crash a reader;
+    // only damage to its values could pass unseen.
+    const nanovdb::ChecksumMode mode = nanovdb::GridChecksum(grid.checksum()).mode();
+    if (!nanovdb::validateChecksum(grid, mode)) {
         return "the checksum of grid '" + meta.gridName + "' does not match its data";
     }
     if (!(reinterpret_cast<const nanovdb::GridData*>(base)->mVersion == version)) {
@@ -460,6 +458,16 @@ bool isNvdbFile(const std::string& path)
     uint64_t magic = 0;
     if (!in.read(reinterpret_cast<char*>(&magic), sizeof(magic))) return false;
     return magic == NANOVDB_MAGIC_NUMBER;
+}
+
+bool readsAsNvdb(const std::string& path)
+{
+    if (isNvdbFile(path)) return true;
+    std::ifstream in(path, std::ios::in | std::ios::binary);
+    int32_t magic = 0;
+    const bool vdb = bool(in.read(reinterpret_cast<char*>(&magic), sizeof(magic))) &&
+                     magic == int32_t(openvdb::OPENVDB_MAGIC);
+    return !vdb && isNvdbPath(path);
 }
 
 std::vector<NanoGridInfo> readNvdbInfo(const std::string& path)

@@ -296,8 +296,7 @@ openvdb::GridPtrVec sliceGrids(const std::string& vdbPath, const SliceOptions& o
 {
     openvdb::GridPtrVec grids;
     // A .nvdb file (Nano.h) is validated and converted whole; its grids are picked like a .vdb's.
-    const size_t n = vdbPath.size();
-    const bool nano = (n >= 5 && vdbPath.compare(n - 5, 5, ".nvdb") == 0) || isNvdbFile(vdbPath);
+    const bool nano = readsAsNvdb(vdbPath);
     if (nano && options.grid != "all") {
         // Its grids are float and Vec3, all sliceable.
         const openvdb::GridPtrVecPtr all = readNvdb(vdbPath);

@@ -473,6 +473,25 @@ GridInfo inspectGrid(const openvdb::GridBase& grid)
         info.octaves = m->value();
     if (const auto* m = metaAs<openvdb::StringMetadata>(grid, meta::kStats))
         info.statsJson = m->value();
+    const std::string prefix = "vdbnoise_";
+    for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
+        const std::string& name = it->first;
+        if (name.compare(0, prefix.size(), prefix) != 0) continue;
+        if (name == meta::kGenerator || name == meta::kSeed || name == meta::kParameters ||
+            name == meta::kOctaves || name == meta::kStats)
+            continue;
+        const openvdb::Metadata& m = *it->second;
+        std::variant<int64_t, double, std::string> value = m.str();
+        if (const auto* d = dynamic_cast<const openvdb::DoubleMetadata*>(&m))
+            value = d->value();
+        else if (const auto* f = dynamic_cast<const openvdb::FloatMetadata*>(&m))
+            value = double(f->value());
+        else if (const auto* i = dynamic_cast<const openvdb::Int64Metadata*>(&m))
+            value = int64_t(i->value());
+        else if (const auto* j = dynamic_cast<const openvdb::Int32Metadata*>(&m))
+            value = int64_t(j->value());
+        info.otherMeta.emplace_back(name.substr(prefix.size()), value);
+    }
     return info;
 }
 

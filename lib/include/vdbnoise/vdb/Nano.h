@@ -77,13 +77,20 @@ struct NanoGridInfo {
 /// True when path's file starts with the NanoVDB magic number (false when it cannot be read).
 bool isNvdbFile(const std::string& path);
 
+/// Whether a reader takes path as NanoVDB: its file starts with NanoVDB's magic number, or its
+/// name ends in .nvdb (isNvdbPath) and the file does not start with OpenVDB's. A .vdb renamed
+/// .nvdb reads as a .vdb and the other way round; a file that is neither gets the error of the
+/// reader its name asks for.
+bool readsAsNvdb(const std::string& path);
+
 /// Validates path completely and describes its grids, in file order. Throws openvdb::IoError
 /// with a one-line message unless the file is an uncompressed .nvdb of float, fp4/8/16/N or
 /// vec3f grids whose structure is consistent (every node inside its buffer, node counts as
-/// recorded), whose full checksums match, and whose file headers agree with the grids; so a
-/// truncated or corrupt file is an error, never a crash. One gap is NanoVDB's own: its full
-/// checksum (32.4) hashes an FpN leaf's fixed header but not the variable-length codes after it,
-/// so damage there only changes values and cannot be detected.
+/// recorded), whose checksums match in the mode they were written (full, as writeNvdb writes
+/// them; partial, nanovdb_convert's default; or none), and whose file headers agree with the
+/// grids; so a truncated or corrupt file is an error, never a crash. Damage to the values a
+/// partial or absent checksum leaves out cannot be seen, and neither can damage to an FpN
+/// leaf's variable-length codes: NanoVDB's full checksum (32.4) hashes its fixed header only.
 std::vector<NanoGridInfo> readNvdbInfo(const std::string& path);
 
 /// Validates path like readNvdbInfo and converts each grid to OpenVDB: float and quantised grids

@@ -55,7 +55,7 @@ struct SamplerStats {
     std::string toJson() const;
 };
 
-/// True when path names a NanoVDB output (it ends in ".nvdb").
+/// True when path names a NanoVDB output (it ends in ".nvdb", in any case: ".NVDB" too).
 bool isNvdbPath(const std::string& path);
 
 }  // namespace vdbnoise

@@ -23,6 +23,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 namespace vdbnoise {
@@ -81,6 +83,10 @@ struct GridInfo {
     std::optional<double> octaves;
     /// Metadata meta::kStats (a JSON string), when present.
     std::optional<std::string> statsJson;
+    /// The grid's other metadata named "vdbnoise_…" (the LOD level and voxel size, curl's
+    /// maximum speed, a brick), by name without the prefix, in name order: integers, reals, and
+    /// the text of any other type.
+    std::vector<std::pair<std::string, std::variant<int64_t, double, std::string>>> otherMeta;
 };
 
 /// Describes one grid (statistics over its active values, serially; the grid is not modified).
