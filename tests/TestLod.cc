@@ -14,13 +14,16 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/util/NullInterrupter.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <mutex>
 #include <vector>
 
 namespace {
@@ -105,6 +108,50 @@ TEST(LodLevels, NamesVoxelSizesOctavesMetadataAndCoverage)
         }
         EXPECT_LE(sk.domain.dim().x(), (64 >> k) + 1);
     }
+}
+
+/// Records what the sampler tells its interrupter.
+struct RecordingInterrupter final : openvdb::util::NullInterrupter {
+    void start(const char*) override { ++starts; }
+    void end() override { ++ends; }
+    bool wasInterrupted(int percent) override
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        percents.push_back(percent);
+        return false;
+    }
+    int starts = 0, ends = 0;
+    std::mutex mutex;
+    std::vector<int> percents;
+};
+
+TEST(LodLevels, ProgressRunsOnceFromZeroToOneHundredOverAllLevels)
+{
+    const FieldPtr field = noiseField(lodFbmSpec(kGridOctaveBias), kLodFrequency);
+    SamplerSettings s = cube(64);
+    s.threaded = false;  // the percents in order
+    RecordingInterrupter progress;
+    s.interrupter = &progress;
+    sampleLod(*field, s, {0, 3}, "density");
+    EXPECT_EQ(progress.starts, 1);
+    EXPECT_EQ(progress.ends, 1);
+    ASSERT_FALSE(progress.percents.empty());
+    EXPECT_TRUE(std::is_sorted(progress.percents.begin(), progress.percents.end()));
+    EXPECT_EQ(progress.percents.back(), 100);
+    // Level 0 ends at its share (the levels after it take a quarter each of the one before).
+    const auto first100 = std::find(progress.percents.begin(), progress.percents.end(), 100) -
+                          progress.percents.begin();
+    const int level0End = int(100.0 / (1 + 1.0 / 4 + 1.0 / 16 + 1.0 / 64));
+    EXPECT_GT(std::count(progress.percents.begin(), progress.percents.end(), level0End), 0);
+    EXPECT_GE(first100, ptrdiff_t(progress.percents.size()) - 4);
+
+    // A sampling with nothing to evaluate reports its end too.
+    RecordingInterrupter empty;
+    SamplerSettings none = cube(32);
+    none.interrupter = &empty;
+    sampleField(*constantField(0.0), none);
+    ASSERT_FALSE(empty.percents.empty());
+    EXPECT_EQ(empty.percents.back(), 100);
 }
 
 TEST(LodLevels, SparseFieldsStaySparseAndLevelsCostAtMostOnePointTwoTimesLevelA)

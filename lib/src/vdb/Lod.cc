@@ -3,6 +3,9 @@
 #include "vdbnoise/Errors.h"
 #include "vdbnoise/vdb/Io.h"
 
+#include <openvdb/util/NullInterrupter.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -22,6 +25,35 @@ int parseLevel(const std::string& text)
     }
     return v;
 }
+
+/// The interrupter of one level of a pyramid: the level's percent mapped into its share
+/// [lo, hi] of the whole, one start and one end for all the levels.
+class LevelProgress final : public openvdb::util::NullInterrupter {
+public:
+    LevelProgress(openvdb::util::NullInterrupter* whole, double lo, double hi, bool first,
+                  bool last)
+        : mWhole(whole), mLo(lo), mHi(hi), mFirst(first), mLast(last)
+    {}
+
+    void start(const char* name) override
+    {
+        if (mFirst) mWhole->start(name);
+    }
+    void end() override
+    {
+        if (mLast) mWhole->end();
+    }
+    bool wasInterrupted(int percent) override
+    {
+        if (percent < 0) return mWhole->wasInterrupted(percent);
+        return mWhole->wasInterrupted(int(mLo + (mHi - mLo) * std::min(percent, 100) / 100.0));
+    }
+
+private:
+    openvdb::util::NullInterrupter* mWhole;
+    double mLo, mHi;
+    bool mFirst, mLast;
+};
 
 /// floor(a / b) for b > 0.
 int64_t floorDiv(int64_t a, int64_t b)
@@ -112,8 +144,18 @@ std::vector<LodLevel> sampleLod(const Field& field, const SamplerSettings& level
 {
     checkLodRange(range, level0);
     std::vector<LodLevel> levels;
+    // Each level's share of the progress: a sparse volume's work lies on its surface, about a
+    // quarter of the level before it.
+    double total = 0;
+    for (int k = range.first; k <= range.last; ++k) total += std::ldexp(1.0, -2 * k);
+    double done = 0;
     for (int k = range.first; k <= range.last; ++k) {
-        const SamplerSettings s = lodLevelSettings(level0, k);
+        SamplerSettings s = lodLevelSettings(level0, k);
+        const double share = std::ldexp(1.0, -2 * k) / total;
+        LevelProgress progress(level0.interrupter, 100 * done, 100 * std::min(1.0, done + share),
+                               k == range.first, k == range.last);
+        done += share;
+        if (level0.interrupter) s.interrupter = &progress;
         LodLevel level;
         level.level = k;
         level.grid = sampleField(field, s, &level.stats);

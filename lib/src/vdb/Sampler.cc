@@ -352,6 +352,12 @@ public:
         }
     }
 
+    /// Reports 100% when there was nothing to step through (step reports it otherwise).
+    void finish()
+    {
+        if (mI && mTotal == 0 && mI->wasInterrupted(100)) mCancelled = true;
+    }
+
 private:
     openvdb::util::NullInterrupter* mI;
     uint64_t mTotal;
@@ -436,6 +442,7 @@ openvdb::FloatGrid::Ptr sampleField(const Field& field, const SamplerSettings& s
         built[i] = walker.evaluateLeaf(leaves[i].origin, uniform[i]);
         progress.step();
     });
+    progress.finish();
     if (settings.interrupter) settings.interrupter->end();
     if (progress.cancelled()) {
         for (LeafT* leaf : built) delete leaf;
