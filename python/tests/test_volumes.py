@@ -119,6 +119,18 @@ def test_nano_type_and_lod_write_the_cli_file(tmp_path):
     assert ours == theirs
 
 
+def test_returned_grids_store_a_scene_without_the_temporary_file(tmp_path):
+    # The grids come from a temporary file that is gone: their stored scene names no output.
+    grids = vdbnoise.cloud(res=16, lod=np.array([0, 1]))
+    for grid in grids.values():
+        scene = json.loads(grid["vdbnoise_parameters"])
+        assert scene["output"] == "" and scene["lod"] == [0, 1]
+    scene["output"] = str(tmp_path / "again.vdb")
+    assert vdbnoise.run(scene) == scene["output"]
+    again, _ = pyopenvdb.readAll(scene["output"])
+    assert_same_grids(grids, {g.name: g for g in again})
+
+
 def test_run_reads_the_parameters_a_file_stores(tmp_path):
     # A file's vdbnoise_parameters is a scene: run() of it gives the same grids.
     path = tmp_path / "field.vdb"

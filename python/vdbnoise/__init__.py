@@ -106,9 +106,9 @@ def marble(points=None, **kwargs):
     compat="default", precision="double", dpdx=None, dpdy=None)`` returns colours (..., 3).
 
     ``marble(**kw)`` makes the volume of ``vdbnoise marble`` (a density block and a Vec3 ``color``
-    grid): keywords scale, variation, octaves, omega, frequency, seed and the volume keys
-    output, res, voxel_size, threads, max_memory_gib, compression, half. See ``cloud`` for what
-    it returns.
+    grid): keywords scale, variation, octaves, omega, frequency, seed and the volume keys of
+    ``cloud`` (output, res, size, voxel_size, threads, max_memory_gib, compression, half, lod,
+    nano_type, brick). See ``cloud`` for what it returns.
     """
     if points is None:
         return _volume("marble", kwargs)
@@ -139,24 +139,30 @@ def gradient(points, *, octaves=8.0, omega=0.5, seed=0, compat="default", precis
 
 
 def _json_value(value):
-    """JSON form of numpy scalars (json.dumps knows only Python numbers)."""
-    if hasattr(value, "item"):
-        return value.item()
+    """JSON form of numpy scalars and arrays (json.dumps knows only Python numbers and lists)."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
     raise TypeError("%r is not a JSON value" % (value,))
 
 
 def _read_grids(path):
-    """The grids of a .vdb file as a dict name -> pyopenvdb grid."""
+    """The grids of a temporary .vdb file as a dict name -> pyopenvdb grid; their stored scene
+    names no output (the file is gone), so that ``vdbnoise run`` asks for one."""
     import pyopenvdb  # Debian's python3-openvdb (OpenVDB 10, the library's own)
     grids, _ = pyopenvdb.readAll(path)
+    written = '"output":' + _json.dumps(path)  # as the library's compact JSON spells it
+    for grid in grids:
+        if "vdbnoise_parameters" in grid:
+            grid["vdbnoise_parameters"] = grid["vdbnoise_parameters"].replace(written,
+                                                                              '"output":""')
     return {grid.name: grid for grid in grids}
 
 
 def run(scene, output=None, progress=None):
     """Writes the volume a scene describes and returns it.
 
-    scene: a dict (or JSON text) with the keys ``vdbnoise run`` reads: command ("cloud", "marble"
-    or "field"), the volume keys (output, res, voxel_size, threads, max_memory_gib, compression,
+    scene: a dict (or JSON text) with the keys ``vdbnoise run`` reads: command ("cloud",
+    "cloudscape", "marble" or "field"), the volume keys (output, res, voxel_size, threads, max_memory_gib, compression,
     half, lod, nano_type, brick) and an object named after the command with its parameters (as stored in a file's
     ``vdbnoise_parameters`` metadata). output overrides the scene's. With an output the file is
     written and its path returned; without, the grids are returned as a dict of pyopenvdb grids
