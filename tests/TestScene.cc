@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
@@ -236,6 +237,40 @@ TEST_F(SceneTest, RunSceneKeepsToTheThreadCount)
     ThreadRecorder recorder;
     runScene(scene, &recorder);
     EXPECT_EQ(recorder.mConcurrency, std::set<int>{tbb::task_arena().max_concurrency()});
+}
+
+/// Records the starts, ends and percents an interrupter is told.
+class PercentRecorder : public openvdb::util::NullInterrupter {
+public:
+    void start(const char*) override { ++mStarts; }
+    void end() override { ++mEnds; }
+    bool wasInterrupted(int percent) override
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        if (percent >= 0) mPercents.push_back(percent);
+        return false;
+    }
+    int mStarts = 0, mEnds = 0;
+    std::vector<int> mPercents;
+    std::mutex mMutex;
+};
+
+TEST_F(SceneTest, ALodSceneReportsOneProgressOverAllItsLevels)
+{
+    // What the CLI's bar and Python's callback see: one run from 0 to 100, not one per level.
+    Scene scene;
+    scene.volume.output = path("lod.vdb");
+    scene.volume.res = 64;
+    scene.volume.threads = 1;  // the percents in order
+    scene.volume.lod = {true, 0, 2};
+    PercentRecorder recorder;
+    runScene(scene, &recorder);
+    EXPECT_EQ(recorder.mStarts, 1);
+    EXPECT_EQ(recorder.mEnds, 1);
+    ASSERT_FALSE(recorder.mPercents.empty());
+    EXPECT_TRUE(std::is_sorted(recorder.mPercents.begin(), recorder.mPercents.end()));
+    EXPECT_EQ(recorder.mPercents.back(), 100);
+    EXPECT_EQ(std::count(recorder.mPercents.begin(), recorder.mPercents.end(), 100), 1);
 }
 
 TEST_F(SceneTest, WriteVdbLeavesItsGridsUntouched)

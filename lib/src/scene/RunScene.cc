@@ -210,8 +210,10 @@ openvdb::GridPtrVec sampleLevels(const Scene& scene, const SamplerSettings& leve
     const LodRange range{scene.volume.lod.first, scene.volume.lod.last};
     checkLodRange(range, level0);
     openvdb::GridPtrVec all;
+    const LodProgress progress(level0.interrupter, range);
     for (int k = range.first; k <= range.last; ++k) {
-        const SamplerSettings settings = lodLevelSettings(level0, k);
+        SamplerSettings settings = lodLevelSettings(level0, k);
+        settings.interrupter = progress.level(k);
         SamplerStats s;
         for (const auto& g : sampleStamped(scene, settings, parameters, s, brick)) {
             g->setName(lodGridName(g->getName(), k));

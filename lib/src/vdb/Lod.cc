@@ -139,23 +139,41 @@ SamplerSettings lodLevelSettings(const SamplerSettings& level0, int level)
     return s;
 }
 
+LodProgress::LodProgress(openvdb::util::NullInterrupter* whole, const LodRange& range)
+    : mFirst(range.first)
+{
+    if (!whole) return;
+    // Each level's share: a sparse volume's work lies on its surface, about a quarter of the
+    // level before it.
+    double total = 0;
+    for (int k = range.first; k <= range.last; ++k) total += std::ldexp(1.0, -2 * k);
+    double done = 0;
+    for (int k = range.first; k <= range.last; ++k) {
+        const double share = std::ldexp(1.0, -2 * k) / total;
+        mLevels.push_back(std::make_unique<LevelProgress>(whole, 100 * done,
+                                                          100 * std::min(1.0, done + share),
+                                                          k == range.first, k == range.last));
+        done += share;
+    }
+}
+
+LodProgress::~LodProgress() = default;
+
+openvdb::util::NullInterrupter* LodProgress::level(int k) const
+{
+    const size_t i = size_t(k - mFirst);
+    return i < mLevels.size() ? mLevels[i].get() : nullptr;
+}
+
 std::vector<LodLevel> sampleLod(const Field& field, const SamplerSettings& level0,
                                 const LodRange& range, const std::string& name)
 {
     checkLodRange(range, level0);
     std::vector<LodLevel> levels;
-    // Each level's share of the progress: a sparse volume's work lies on its surface, about a
-    // quarter of the level before it.
-    double total = 0;
-    for (int k = range.first; k <= range.last; ++k) total += std::ldexp(1.0, -2 * k);
-    double done = 0;
+    const LodProgress progress(level0.interrupter, range);
     for (int k = range.first; k <= range.last; ++k) {
         SamplerSettings s = lodLevelSettings(level0, k);
-        const double share = std::ldexp(1.0, -2 * k) / total;
-        LevelProgress progress(level0.interrupter, 100 * done, 100 * std::min(1.0, done + share),
-                               k == range.first, k == range.last);
-        done += share;
-        if (level0.interrupter) s.interrupter = &progress;
+        s.interrupter = progress.level(k);
         LodLevel level;
         level.level = k;
         level.grid = sampleField(field, s, &level.stats);

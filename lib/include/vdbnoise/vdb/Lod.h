@@ -12,6 +12,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,22 @@ struct LodLevel {
     int level = 0;
     openvdb::FloatGrid::Ptr grid;
     SamplerStats stats;
+};
+
+/// The progress of a pyramid's levels as one: level(k) forwards level k's percent to whole,
+/// mapped into its share of the pyramid (each level a quarter of the one before, as a sparse
+/// volume's work), with one start (at the first level) and one end (at the last).
+class LodProgress {
+public:
+    LodProgress(openvdb::util::NullInterrupter* whole, const LodRange& range);
+    ~LodProgress();
+
+    /// The interrupter for level k of the range (nullptr when whole is); lives as long as this.
+    openvdb::util::NullInterrupter* level(int k) const;
+
+private:
+    std::vector<std::unique_ptr<openvdb::util::NullInterrupter>> mLevels;
+    int mFirst = 0;
 };
 
 /// Samples levels range.first..range.last of field directly, each with lodLevelSettings, named
