@@ -61,7 +61,12 @@ void addRunCommand(CLI::App& app)
         if (!o->brick.empty()) scene.volume.brick = o->brick;
         if (scene.volume.output.empty())
             throw UserError(o->path + ": the scene names no \"output\" (or give -o)");
-        runSceneFromCli(scene, o->report, /*fromFile=*/true);
+        try {
+            runSceneFromCli(scene, o->report, /*fromFile=*/true);
+        } catch (const UserError& e) {
+            // The checks that wait for the output (-o may replace the scene's) name the file too.
+            throw UserError(o->path + ": " + e.what());
+        }
     });
 }
 

@@ -114,13 +114,19 @@ def test_nano_type_and_lod_write_the_cli_file(tmp_path):
     run_cli("cloud", "--res", 16, "--lod", "0-1", "--nano-type", "fp16", "-o",
             tmp_path / "cli.nvdb", "--quiet")
     ours, theirs = nvdb_info(path), nvdb_info(tmp_path / "cli.nvdb")
+    # A brick keeps the nano type for merge, with an output or without one.
+    assert sorted(vdbnoise.cloud(res=16, nano_type="fp16", brick="0/2")) == ["density"]
     assert [g["name"] for g in ours] == ["density_level_0", "density_level_1"]
     assert all(g["type"] == "fp16" for g in ours)
     assert ours == theirs
 
 
-def test_returned_grids_store_a_scene_without_the_temporary_file(tmp_path):
-    # The grids come from a temporary file that is gone: their stored scene names no output.
+def test_returned_grids_store_a_scene_without_the_temporary_file(tmp_path, monkeypatch):
+    # The grids come from a temporary file that is gone: their stored scene names no output,
+    # even where the temporary folder's name is not ASCII.
+    folder = tmp_path / "tmp café"
+    folder.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(folder))
     grids = vdbnoise.cloud(res=16, lod=np.array([0, 1]))
     for grid in grids.values():
         scene = json.loads(grid["vdbnoise_parameters"])

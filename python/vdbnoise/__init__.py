@@ -150,7 +150,7 @@ def _read_grids(path):
     names no output (the file is gone), so that ``vdbnoise run`` asks for one."""
     import pyopenvdb  # Debian's python3-openvdb (OpenVDB 10, the library's own)
     grids, _ = pyopenvdb.readAll(path)
-    written = '"output":' + _json.dumps(path)  # as the library's compact JSON spells it
+    written = '"output":' + _json.dumps(path, ensure_ascii=False)  # as the library spells it
     for grid in grids:
         if "vdbnoise_parameters" in grid:
             grid["vdbnoise_parameters"] = grid["vdbnoise_parameters"].replace(written,
@@ -181,8 +181,9 @@ def run(scene, output=None, progress=None):
             output = parsed.get("output")
     if output:
         return _vdbnoise.run_scene_json(text, _os.fspath(output), progress)
-    if isinstance(parsed, dict) and "nano_type" in parsed:
-        # The grids come back from a temporary .vdb: a NanoVDB type has nothing to apply to.
+    if isinstance(parsed, dict) and "nano_type" in parsed and not parsed.get("brick"):
+        # The grids come back from a temporary .vdb: a NanoVDB type has nothing to apply to
+        # (a brick's keeps it for merge, as the library does).
         raise ValueError("scene: 'nano_type' is invalid: applies to .nvdb outputs only, and there "
                          "is no output (give output='NAME.nvdb')")
     with _tempfile.TemporaryDirectory(prefix="vdbnoise-") as folder:

@@ -208,14 +208,21 @@ void mergeBricks(const std::vector<std::string>& paths, const std::string& outpu
         NanoOptions nano = nanoGiven.value_or(NanoOptions{});
         for (const auto& grid : merged) {
             const nlohmann::json scene = storedScene(*grid);
-            if (scene.value("half", false)) {
+            const auto half = scene.find("half");
+            if (half != scene.end() && half->is_boolean() && half->get<bool>()) {
                 throw ValueError(
                     "the parts are stored as half floats, which a .nvdb does not "
                     "take: write the bricks without --half (and give merge "
                     "--nano-type fp16 for 16-bit values)");
             }
-            if (!nanoGiven && scene.contains("nano_type") && scene["nano_type"].is_string())
-                nano.type = parseNanoType(scene["nano_type"].get<std::string>());
+            const auto type = scene.find("nano_type");
+            if (!nanoGiven && type != scene.end() && type->is_string()) {
+                try {
+                    nano.type = parseNanoType(type->get<std::string>());
+                } catch (const ValueError& e) {
+                    throw ValueError("the parts' scene: nano_type: " + std::string(e.what()));
+                }
+            }
         }
         writeNvdb(output, grids, nano);
         return;
