@@ -5,13 +5,9 @@
 
 #include "vdbnoise/Errors.h"
 
-#include <tbb/global_control.h>
-#include <tbb/info.h>
-
 #include <sys/resource.h>
 #include <algorithm>
 #include <cstdio>
-#include <memory>
 
 namespace vdbnoise::cli {
 
@@ -34,14 +30,7 @@ void runSceneFromCli(const Scene& scene, const ReportOptions& report, bool fromF
     } catch (const ValueError& e) {
         throw UserError(e.what());
     }
-    // runScene keeps to scene.volume.threads itself (a task arena). More threads than cores are
-    // the user's to ask for: TBB's limit is raised to them, or it would refuse them with a
-    // warning.
-    std::unique_ptr<tbb::global_control> threads;
-    if (scene.volume.threads > tbb::info::default_concurrency()) {
-        threads = std::make_unique<tbb::global_control>(
-            tbb::global_control::max_allowed_parallelism, size_t(scene.volume.threads));
-    }
+    // runScene keeps to scene.volume.threads itself (a task arena, more threads than cores too).
     installInterruptHandler();
     ProgressBar progress(report.quiet);
     SceneResult result;

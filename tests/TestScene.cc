@@ -12,6 +12,8 @@
 
 #include <openvdb/openvdb.h>
 
+#include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/task_arena.h>
 
 #include <gtest/gtest.h>
@@ -57,17 +59,21 @@ std::string withThisVersion(std::string json)
     return json;
 }
 
-/// Records, from the sampler's worker calls, the arena's concurrency and the threads it ran on.
+/// Records, from the sampler's worker calls, the arena's concurrency, TBB's process-wide limit
+/// and the threads it ran on.
 class ThreadRecorder : public openvdb::util::NullInterrupter {
 public:
     bool wasInterrupted(int) override
     {
         std::lock_guard<std::mutex> lock(mMutex);
         mConcurrency.insert(tbb::this_task_arena::max_concurrency());
+        mLimits.insert(
+            tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
         mThreads.insert(std::this_thread::get_id());
         return false;
     }
     std::set<int> mConcurrency;
+    std::set<size_t> mLimits;
     std::set<std::thread::id> mThreads;
     std::mutex mMutex;
 };
@@ -216,7 +222,12 @@ TEST(SceneFormat, LibraryMessagesNameNoOption)
 
 TEST_F(SceneTest, RunSceneKeepsToTheThreadCount)
 {
-    for (const int threads : {1, 2, 3}) {
+    // More threads than cores (the last count) raise TBB's process-wide limit for the run, or
+    // the arena would get no more workers than cores; fewer leave it as it was.
+    const size_t limit =
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    const int cores = tbb::info::default_concurrency();
+    for (const int threads : {1, 2, 3, cores + 3}) {
         Scene scene;
         scene.volume.output = path("cloud.vdb");
         scene.volume.res = 64;  // 512 leaves: the interrupter is called every 64
@@ -225,6 +236,11 @@ TEST_F(SceneTest, RunSceneKeepsToTheThreadCount)
         runScene(scene, &recorder);
         ASSERT_FALSE(recorder.mConcurrency.empty());
         EXPECT_EQ(recorder.mConcurrency, std::set<int>{threads}) << threads;
+        EXPECT_EQ(recorder.mLimits, std::set<size_t>{threads > cores ? size_t(threads) : limit})
+            << threads;
+        EXPECT_EQ(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism),
+                  limit)
+            << "restored after " << threads;
         if (threads == 1) {
             EXPECT_EQ(recorder.mThreads, std::set<std::thread::id>{std::this_thread::get_id()});
         }

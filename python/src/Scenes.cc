@@ -7,7 +7,6 @@
 #include "vdbnoise/scene/Scene.h"
 
 #include <openvdb/util/NullInterrupter.h>
-#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <atomic>
@@ -89,11 +88,6 @@ std::string runSceneJson(const std::string& json, const std::string& output,
     }
     try {
         py::gil_scoped_release release;
-        std::unique_ptr<tbb::global_control> threads;
-        if (scene.volume.threads > 0) {
-            threads = std::make_unique<tbb::global_control>(
-                tbb::global_control::max_allowed_parallelism, size_t(scene.volume.threads));
-        }
         runScene(scene, interrupter.get());
     } catch (const Cancelled&) {
         if (interrupter) interrupter->rethrowCallbackError();  // the GIL is held again here

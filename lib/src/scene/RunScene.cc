@@ -13,10 +13,13 @@
 
 #include <openvdb/tools/Prune.h>
 
+#include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/task_arena.h>
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 namespace vdbnoise {
@@ -300,7 +303,14 @@ SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interru
 {
     validate(scene);
     // The library, not only the CLI, keeps to the thread count: everything runs in an arena of
-    // that many threads (the calling thread included).
+    // that many threads (the calling thread included). More threads than cores are the caller's
+    // to ask for: TBB's process-wide limit is raised to them for the run, or the arena would get
+    // no more workers than cores (and TBB would print a warning).
+    std::unique_ptr<tbb::global_control> above;
+    if (scene.volume.threads > tbb::info::default_concurrency()) {
+        above = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(scene.volume.threads));
+    }
     tbb::task_arena arena(scene.volume.threads > 0 ? scene.volume.threads
                                                    : tbb::task_arena::automatic);
     SceneResult result;

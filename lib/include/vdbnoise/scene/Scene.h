@@ -516,9 +516,9 @@ struct SceneResult {
 };
 
 /// Samples the scene and writes its file atomically, in a task arena of volume.threads threads
-/// (0: all cores; the result is the same for any count, see docs/NOISE.md, "Sampling into sparse
-/// grids"). Throws ValueError, openvdb::IoError, Cancelled (no file is left behind in any of
-/// these cases).
+/// (0: all cores; more than the cores raise TBB's process-wide limit for the run; the result is
+/// the same for any count, see docs/NOISE.md, "Sampling into sparse grids"). Throws ValueError,
+/// openvdb::IoError, Cancelled (no file is left behind in any of these cases).
 SceneResult runScene(const Scene& scene, openvdb::util::NullInterrupter* interrupter = nullptr);
 
 }  // namespace vdbnoise
