@@ -3,6 +3,7 @@
 // the single-process grid bit for bit, topology included; bad bricks and bad merges are errors
 // that leave nothing behind.
 
+#include "TestUtil.h"
 #include "slurm/BrickCases.h"
 
 #include "vdbnoise/Errors.h"
@@ -312,8 +313,7 @@ TEST_F(BricksTest, MergeRefusesBadParts)
 
     // Truncated part.
     {
-        std::ifstream in(parts[1], std::ios::binary);
-        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        const std::string bytes = fileBytes(parts[1]);
         std::ofstream(dir.file("truncated.vdb"), std::ios::binary)
             << bytes.substr(0, bytes.size() / 2);
     }

@@ -24,22 +24,14 @@
 #include <map>
 #include <regex>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+using vdbnoise::test::fileBytes;
 using vdbnoise::test::RunResult;
 using vdbnoise::test::runShell;
 
 namespace {
-
-std::string readBytes(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 void writeBytes(const std::string& path, const std::string& bytes)
 {
@@ -80,7 +72,7 @@ const std::string& fixtureVdb(const std::string& compression)
     const std::string path = dir + "/fixture.vdb";
     const RunResult r = vdbnoise::test::runCli("cloud --res 32 --quiet --compression " +
                                                compression + " -o '" + path + "'");
-    std::string bytes = readBytes(path);
+    std::string bytes = fileBytes(path);
     runShell("rm -rf '" + dir + "'");
     if (r.exitCode != 0 || bytes.empty())
         throw std::runtime_error("cannot write the fixture: " + r.err);
@@ -97,7 +89,7 @@ const std::string& fixtureNvdb()
     const std::string path = dir + "/fixture.nvdb";
     const RunResult r =
         vdbnoise::test::runCli("cloud --res 32 --lod 0-1 --quiet -o '" + path + "'");
-    bytes = readBytes(path);
+    bytes = fileBytes(path);
     runShell("rm -rf '" + dir + "'");
     if (r.exitCode != 0 || bytes.empty())
         throw std::runtime_error("cannot write the fixture: " + r.err);

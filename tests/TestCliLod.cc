@@ -25,6 +25,7 @@
 #include <fstream>
 #include <regex>
 
+using vdbnoise::test::fileBytes;
 using vdbnoise::test::runCli;
 using vdbnoise::test::runShell;
 
@@ -335,13 +336,6 @@ TEST_F(CliLod, InfoAndSliceReadNvdbLikeVdb)
 }
 
 }  // namespace
-
-/// The bytes of a file.
-std::string fileBytes(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 /// The stored scene (vdbnoise_parameters) of a .vdb's first grid.
 nlohmann::json storedScene(const std::string& path)

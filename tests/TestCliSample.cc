@@ -5,23 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 using vdbnoise::test::CsvTable;
 using vdbnoise::test::dataPath;
+using vdbnoise::test::fileBytes;
 using vdbnoise::test::readCsv;
 using vdbnoise::test::runCli;
 
 namespace {
-
-std::string slurp(const std::string& path)
-{
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 std::vector<std::vector<double>> parseOutput(const std::string& out, std::string& header)
 {
@@ -53,7 +45,7 @@ void expectError(const vdbnoise::test::RunResult& r, const std::string& mention)
 
 TEST(CliSample, PerlinReproducesPbrtBitForBit)
 {
-    const auto r = runCli("sample --noise perlin", slurp(dataPath("noise.csv")));
+    const auto r = runCli("sample --noise perlin", fileBytes(dataPath("noise.csv")));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     std::string header;
     const auto rows = parseOutput(r.out, header);
@@ -130,7 +122,7 @@ TEST(CliSample, MarbleDefaultsAndDots)
     }
 
     const CsvTable d = readCsv(dataPath("dots.csv"));
-    r = runCli("sample --noise dots", slurp(dataPath("dots.csv")));
+    r = runCli("sample --noise dots", fileBytes(dataPath("dots.csv")));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     rows = parseOutput(r.out, header);
     EXPECT_EQ(header, "inside");

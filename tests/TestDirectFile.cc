@@ -5,6 +5,8 @@
 // UUID that reading the whole file back gives, pieces rewritten by later seeks included; a
 // failed write is sticky and says why.
 
+#include "TestUtil.h"
+
 #include "vdb/ContentUuid.h"
 #include "vdb/DirectFile.h"
 
@@ -18,13 +20,13 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <ostream>
 #include <random>
 #include <string>
 #include <vector>
 
 using namespace vdbnoise;
+using vdbnoise::test::fileBytes;
 
 namespace {
 
@@ -43,12 +45,6 @@ struct TempFile {
         ::rmdir(dir.c_str());
     }
 };
-
-std::string readAll(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 /// A file as a string: writes at a position, extending with zeros.
 struct FileModel {
@@ -135,7 +131,7 @@ TEST(DirectFileBuf, WritesWhatAPlainFileWouldForAnyPatternOfWritesAndSeeks)
                     wrote = buffer.directWrites();
                 }
                 ASSERT_EQ(::close(fd), 0);
-                const std::string bytes = readAll(file.path);
+                const std::string bytes = fileBytes(file.path);
                 const std::string what = std::string(direct ? "direct" : "buffered") + " block " +
                                          std::to_string(block) + " seed " + std::to_string(seed);
                 ASSERT_EQ(bytes.size(), model.bytes.size()) << what;
@@ -191,7 +187,7 @@ TEST(DirectFileBuf, ASeekPastTheEndAloneDoesNotGrowTheFile)
         EXPECT_FALSE(buffer.failed());
     }
     ::close(fd);
-    EXPECT_EQ(readAll(file.path), "abcd");
+    EXPECT_EQ(fileBytes(file.path), "abcd");
 }
 
 TEST(DirectFileBuf, WritesAfterAFailureFailToo)

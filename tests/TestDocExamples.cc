@@ -3,6 +3,8 @@
 // header; a test that needs a file makes it with the examples before it, in a scratch directory
 // that is the working directory while the test runs.
 
+#include "TestUtil.h"
+
 #include "vdbnoise/field/Field.h"
 #include "vdbnoise/noise/Batch.h"
 #include "vdbnoise/noise/Fractal.h"
@@ -24,12 +26,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
+
+using vdbnoise::test::fileBytes;
 
 namespace {
 
@@ -37,12 +39,6 @@ bool fileExists(const std::string& path)
 {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
-std::string readBytes(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 /// Runs each test in its own scratch directory, so the examples' relative file names work.
@@ -236,11 +232,11 @@ TEST_F(DocExamples, WritingAFile)
     const openvdb::FloatGrid::Ptr grid = ioExample();
 
     ASSERT_TRUE(fileExists("noise.vdb"));
-    const std::string first = readBytes("noise.vdb");
+    const std::string first = fileBytes("noise.vdb");
     vdbnoise::WriteOptions options;
     options.compression = vdbnoise::Compression::Zip;
     vdbnoise::writeVdb("again.vdb", {grid}, options);
-    EXPECT_EQ(readBytes("again.vdb"), first);  // deterministic: same grids, same bytes
+    EXPECT_EQ(fileBytes("again.vdb"), first);  // deterministic: same grids, same bytes
 }
 
 TEST_F(DocExamples, ReadingAFile)
@@ -301,8 +297,8 @@ TEST_F(DocExamples, RunningAScene)
     resolved.volume.size = vdbnoise::worldSize(scene);
     EXPECT_EQ(*info[0].parametersJson, vdbnoise::sceneToJson(resolved));
     // The stored JSON regenerates the file byte for byte (`vdbnoise run`).
-    const std::string first = readBytes("cloud.vdb");
+    const std::string first = fileBytes("cloud.vdb");
     ASSERT_EQ(std::remove("cloud.vdb"), 0);
     vdbnoise::runScene(vdbnoise::parseScene(*info[0].parametersJson));
-    EXPECT_EQ(readBytes("cloud.vdb"), first);
+    EXPECT_EQ(fileBytes("cloud.vdb"), first);
 }

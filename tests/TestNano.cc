@@ -16,7 +16,8 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <iterator>
+
+using vdbnoise::test::fileBytes;
 
 namespace {
 
@@ -108,12 +109,6 @@ uint32_t bits(float v)
     uint32_t b;
     std::memcpy(&b, &v, sizeof(b));
     return b;
-}
-
-std::string slurp(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 void spit(const std::string& path, const std::string& bytes)
@@ -306,7 +301,7 @@ TEST(NanoTools, NanovdbValidateAcceptsEveryFileAndConvertGivesTheSameVoxels)
         EXPECT_EQ(r.err, "") << r.err;
     }
     // nanovdb_validate does report a corrupt file (the check above is not vacuous).
-    std::string bytes = slurp(f.write("tool_corrupt.nvdb"));
+    std::string bytes = fileBytes(f.write("tool_corrupt.nvdb"));
     bytes[bytes.size() - 100] ^= 0x10;
     spit(f.dir + "/tool_corrupt.nvdb", bytes);
     const auto bad = vdbnoise::test::runShell("nanovdb_validate '" + f.dir + "/tool_corrupt.nvdb'");
@@ -359,7 +354,7 @@ TEST(NanoRead, MissingEmptyNotNanoAndTruncatedFilesAreErrors)
     EXPECT_TRUE(refused(f.dir + "/a.vdb"));
     EXPECT_FALSE(vdbnoise::isNvdbFile(f.dir + "/a.vdb"));
     for (const NanoType t : {NanoType::Float, NanoType::Fp4, NanoType::FpN}) {
-        const std::string bytes = slurp(f.write("whole.nvdb", {t, 0.01f}));
+        const std::string bytes = fileBytes(f.write("whole.nvdb", {t, 0.01f}));
         const std::string cut = f.dir + "/cut.nvdb";
         size_t tried = 0;
         const size_t step = bytes.size() / 150;
@@ -376,7 +371,7 @@ TEST(NanoRead, EveryBitFlipIsReportedAsCorruptExceptInFpnCodes)
 {
     const Files& f = files();
     for (const NanoType t : {NanoType::Float, NanoType::FpN}) {
-        const std::string bytes = slurp(f.write("flip.nvdb", {t, 0.01f}));
+        const std::string bytes = fileBytes(f.write("flip.nvdb", {t, 0.01f}));
         const std::string path = f.dir + "/flipped.nvdb";
         size_t tried = 0, accepted = 0, valueOnly = 0;
         const size_t step = bytes.size() / 400;

@@ -35,6 +35,7 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using vdbnoise::test::fileBytes;
 using vdbnoise::test::runCli;
 using vdbnoise::test::RunResult;
 using vdbnoise::test::runShell;
@@ -244,14 +245,6 @@ std::vector<std::string> listDir(const std::string& dir)
     return names;
 }
 
-std::string slurp(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 void writeBytes(const std::string& path, const std::string& bytes)
 {
     std::ofstream(path, std::ios::binary) << bytes;
@@ -423,7 +416,7 @@ struct Png {
 
 Png readPng(const std::string& path)
 {
-    const std::string bytes = slurp(path);
+    const std::string bytes = fileBytes(path);
     EXPECT_GE(bytes.size(), 8u);
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "PNG signature";
     png_image image;
@@ -829,7 +822,7 @@ TEST(SliceBadInput, TruncatedFilesAreReportedForEveryCompression)
     const BadDir d("truncated");
     const Files& f = files();
     for (const std::string& src : {f.scene, f.sceneZip, f.sceneNone}) {
-        const std::string bytes = slurp(src);
+        const std::string bytes = fileBytes(src);
         for (const size_t cut : {size_t(12), bytes.size() * 2 / 5, bytes.size() - 1}) {
             std::printf("  %s cut to %zu of %zu bytes\n", fs::path(src).filename().c_str(), cut,
                         bytes.size());
@@ -844,7 +837,7 @@ TEST(SliceBadInput, BitFlippedFilesNeverCrash)
     const BadDir d("flipped");
     const Files& f = files();
     // The file version right after the magic number, made older than any OpenVDB file format.
-    std::string bytes = slurp(f.scene);
+    std::string bytes = fileBytes(f.scene);
     bytes[8] = char(bytes[8] ^ 0x5a);
     writeBytes(d.dir + "/version.vdb", bytes);
     expectBothFail(d.dir + "/version.vdb", "is corrupt or truncated", d.out());
@@ -854,7 +847,7 @@ TEST(SliceBadInput, BitFlippedFilesNeverCrash)
     std::mt19937 rng(5);
     int detected = 0, accepted = 0;
     for (const std::string& src : {f.scene, f.sceneZip, f.sceneNone}) {
-        const std::string original = slurp(src);
+        const std::string original = fileBytes(src);
         for (int trial = 0; trial < 12; ++trial) {
             std::string damaged = original;
             const size_t at = 8 + rng() % (damaged.size() - 8);
@@ -916,5 +909,5 @@ TEST(SliceBadInput, UnknownGridIndexOutOfRangeAndUnwritableOutput)
     fs::copy_file(f.scene, self);
     expectCleanFailure(runCli("slice '" + self + "' -o '" + self + "'"), "is the input file",
                        d.out());
-    EXPECT_EQ(slurp(self), slurp(f.scene));
+    EXPECT_EQ(fileBytes(self), fileBytes(f.scene));
 }

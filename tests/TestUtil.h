@@ -1,12 +1,13 @@
 #pragma once
 
-// Helpers shared by the tests: reading the reference CSVs and running the CLI.
+// Helpers shared by the tests: reading files and the reference CSVs, and running the CLI.
 
 #include <sys/wait.h>
 #include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -49,6 +50,13 @@ inline CsvTable readCsv(const std::string& path)
     return t;
 }
 
+/// The bytes of a file (empty when it cannot be read).
+inline std::string fileBytes(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 /// Path of a file in tests/data.
 inline std::string dataPath(const std::string& name)
 {
@@ -81,14 +89,8 @@ inline RunResult runShell(const std::string& command, const std::string& input =
         r.exitCode = WEXITSTATUS(status);
     else if (WIFSIGNALED(status))
         r.exitCode = 128 + WTERMSIG(status);
-    const auto slurp = [](const std::string& p) {
-        std::ifstream f(p);
-        std::stringstream s;
-        s << f.rdbuf();
-        return s.str();
-    };
-    r.out = slurp(base + ".out");
-    r.err = slurp(base + ".err");
+    r.out = fileBytes(base + ".out");
+    r.err = fileBytes(base + ".err");
     for (const char* ext : {"", ".in", ".out", ".err"}) std::remove((base + ext).c_str());
     return r;
 }

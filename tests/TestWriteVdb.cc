@@ -2,6 +2,8 @@
 // OpenVDB's own bytes, leaf for leaf and file for file, for every codec, half floats, value type
 // and thread count.
 
+#include "TestUtil.h"
+
 #include "vdb/ParallelBuffers.h"
 
 #include "vdbnoise/vdb/Io.h"
@@ -17,14 +19,13 @@
 #include <unistd.h>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 using namespace vdbnoise;
+using vdbnoise::test::fileBytes;
 
 namespace {
 
@@ -121,12 +122,6 @@ void expectParallelBuffersAsOpenVdbs(const TreeT& tree)
     }
 }
 
-std::string readBytes(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 }  // namespace
 
 TEST(ParallelBuffers, LeafBuffersAreOpenVdbsBytesForEveryCodecHalfFloatsAndThreadCount)
@@ -172,7 +167,7 @@ TEST(ParallelBuffers, FilesAreOpenVdbsOwnButForTheirContentUuid)
             openvdb::io::File file(theirs);
             file.setCompression(codec);
             file.write(copies);
-            const std::string a = readBytes(ours), b = readBytes(theirs);
+            const std::string a = fileBytes(ours), b = fileBytes(theirs);
             ASSERT_EQ(a.size(), b.size()) << compressionName(compression) << " " << half;
             // The header's random UUID (36 characters at byte 21) is ours a content hash.
             EXPECT_TRUE(a.compare(0, 21, b, 0, 21) == 0);
